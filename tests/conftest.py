@@ -8,6 +8,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import settings
+
+# The default run is deterministic: the same examples every time, so a red CI run
+# means a change broke something, never that the dice found an old corner.
+# POE2DH_HYPOTHESIS_EXPLORE=1 draws fresh examples (run it when hunting for bugs).
+settings.register_profile("deterministic", derandomize=True, print_blob=True)
+settings.register_profile("explore", derandomize=False, print_blob=True)
+settings.load_profile("explore" if os.environ.get("POE2DH_HYPOTHESIS_EXPLORE") else "deterministic")
 
 ROOT = Path(__file__).resolve().parents[1]
 ROBOTS = ROOT / "robots"
