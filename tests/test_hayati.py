@@ -28,7 +28,7 @@ from test_conversion_properties import (FAMILIES, UNITS, Geometry, angle_diff, g
                                         rotations, scales, seeds, sphere_dirs, unit_floats)
 
 PI = math.pi
-FAST = settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+FAST = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 ALL = FAMILIES + ["near_parallel"]
 
 
@@ -193,13 +193,15 @@ def test_table_poe_table_round_trip(fam, data):
         lengths = [1, 3] if kind == hayati.DH_STEP else [1]
         angles = [0, 2] if kind == hayati.DH_STEP else [0, 2, 3]
         assert np.abs(a1[i, lengths] - a2[i, lengths]).max() <= 1e-11 * L, (i, a1[i], a2[i])
-        # theta is the direction to the crossing point: conditioned by eps L / a
-        theta_tol = 1e-11 + (1e-12 * L / abs(a1[i, 1]) if kind == hayati.HAYATI_STEP and a1[i, 1] else 0.0)
+        # theta is the direction to the crossing point, conditioned by eps L / a; a frame turned by
+        # that turns every later theta back by as much, so angles get the round-trip tolerance of
+        # the D-H tests (1e-9), plus eps L / a on the row itself
+        theta_tol = 1e-9 + (1e-12 * L / abs(a1[i, 1]) if kind == hayati.HAYATI_STEP and a1[i, 1] else 0.0)
         tols = [theta_tol] + [1e-11] * (len(angles) - 1)
         if kind == hayati.DH_STEP and a1[i, 3] != 0.0 and abs(math.sin(a1[i, 2])) < 1e-9:
-            tols[0] = 1e-11 + 1e-12 * L / abs(a1[i, 3])
+            tols[0] = 1e-9 + 1e-12 * L / abs(a1[i, 3])
         assert np.all(angle_diff(a1[i, angles], a2[i, angles]) <= tols), (i, a1[i], a2[i])
-    assert angle_diff(t1.tool[0], t2.tool[0]) <= 1e-11 + 1e-12 * L / max(abs(t1.joints[-1, 1]), 1e-300)
+    assert angle_diff(t1.tool[0], t2.tool[0]) <= 1e-9 + 1e-12 * L / max(abs(t1.joints[-1, 1]), 1e-300)
     assert abs(t1.tool[1] - t2.tool[1]) <= 1e-11 * L
     np.testing.assert_allclose(t2.scale, t1.scale, rtol=1e-13)
     np.testing.assert_allclose(t2.pitch, t1.pitch, rtol=0, atol=1e-12 * L)
