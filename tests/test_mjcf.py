@@ -1,0 +1,285 @@
+"""MJCF reader, MuJoCo oracle and MJCF exporter: checked against MuJoCo, Pinocchio and the URDF twins."""
+
+from __future__ import annotations
+
+import math
+import os
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from poe2dh import dh as dh_mod
+from poe2dh import mjcf, poe, urdf
+from poe2dh.conversion import poe_to_dh
+from poe2dh.dh import DHModel
+from poe2dh.errors import InputError
+from poe2dh.exporters import urdf_limits
+from poe2dh.poe import length_scale
+
+mujoco = pytest.importorskip("mujoco", reason="mujoco is a test dependency (pip install -e '.[test]')")
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT / "tests" / "data" / "mjcf"
+TWINS = {"ur5e": ROOT / "robots" / "ur5e.urdf", "panda": ROOT / "robots" / "panda.urdf",
+         "scara": ROOT / "robots" / "scara.urdf", "leg": DATA / "leg.urdf"}
+PINOCCHIO_READS = {"ur5e", "panda", "scara"}  # Pinocchio's MJCF parser fails on leg.xml (include/frame)
+TOL = 1e-12
+
+
+def _configs(chain, N=100, seed=7):
+    rng = np.random.default_rng(seed)
+    return chain.lower + (chain.upper - chain.lower) * rng.random((N, chain.model.n))
+
+
+def _rel(T, T_ref, L):
+    return float(np.abs(T - T_ref).max() / L)
+
+
+def _same_table(a: DHModel, b: DHModel, L: float):
+    assert a.types == b.types and a.names == b.names
+    ang = [0, 2]
+    for x, y in ((a.joints, b.joints), (a.base[None], b.base[None])):
+        assert np.abs(x[:, ang] - y[:, ang]).max() <= TOL
+        assert np.abs(x[:, [1, 3]] - y[:, [1, 3]]).max() <= TOL * L
+    assert abs(a.tool[0] - b.tool[0]) <= TOL and abs(a.tool[1] - b.tool[1]) <= TOL * L
+
+
+@pytest.mark.parametrize("name", sorted(TWINS))
+def test_twin_same_table_and_mujoco_fk(name):
+    path = str(DATA / f"{name}.xml")
+    ch = mjcf.load_chain(path)
+    tw = urdf.load_chain(str(TWINS[name]))
+    assert (ch.base_link, ch.tip_link) == (tw.base_link, tw.tip_link)
+    assert ch.model.names == tw.model.names and ch.model.types == tw.model.types
+    np.testing.assert_allclose(ch.lower, tw.lower, atol=1e-15)
+    np.testing.assert_allclose(ch.upper, tw.upper, atol=1e-15)
+    L = length_scale(tw.model)
+    _same_table(poe_to_dh(ch.model), poe_to_dh(tw.model), L)
+    Q = _configs(ch)
+    T_mj = mjcf.mujoco_fk(path, ch.base_link, ch.tip_link, Q)
+    assert _rel(poe.fk(ch.model, Q), T_mj, L) <= TOL
+    assert _rel(dh_mod.fk(poe_to_dh(ch.model), Q), T_mj, L) <= TOL
+    if name in PINOCCHIO_READS:
+        T_pin = mjcf.pinocchio_fk(path, ch.base_link, ch.tip_link, ch.model.names, Q)
+        assert _rel(T_pin, T_mj, L) <= TOL
+
+
+def test_pinocchio_refuses_leg_and_says_so():
+    with pytest.raises(InputError, match="Pinocchio cannot parse"):
+        mjcf.pinocchio_fk(str(DATA / "leg.xml"), "pelvis", "foot", ("hip_yaw",), np.zeros((1, 1)))
+
+
+def test_ref_is_qpos0_and_degrees_by_default(tmp_path):
+    # Independent of our reader: MuJoCo's own qpos0 is the ref, read in degrees by default ...
+    p = tmp_path / "one.xml"
+    p.write_text('<mujoco><worldbody><body name="a" pos="1 0 0"><joint name="j" ref="30" range="-90 90"/>'
+                 '<geom size="0.1"/><body name="b" pos="1 0 0"/></body></worldbody></mujoco>')
+    m = mujoco.MjModel.from_xml_path(str(p))
+    assert m.qpos0[0] == pytest.approx(math.radians(30))
+    ch = mjcf.load_chain(str(p))
+    assert ch.base_link == "world" and ch.tip_link == "b"
+    np.testing.assert_allclose(ch.lower, [-math.pi / 2], atol=1e-15)
+    # ... and our q = qpos: at q = 0 the second body is turned -30 deg from the XML pose.
+    T0 = poe.fk(ch.model, np.zeros(1))
+    np.testing.assert_allclose(T0[:3, 3], [1 + math.cos(math.radians(-30)), math.sin(math.radians(-30)), 0],
+                               atol=1e-15)
+    Q = np.linspace(-1.5, 1.5, 7)[:, None]
+    assert _rel(poe.fk(ch.model, Q), mjcf.mujoco_fk(str(p), "world", "b", Q), 2.0) <= TOL
+
+
+def test_missing_mesh_falls_back_to_a_mesh_free_copy():
+    path = str(DATA / "scara.xml")
+    with pytest.raises(ValueError):
+        mujoco.MjModel.from_xml_path(path)  # the mesh file is not shipped
+    ch = mjcf.load_chain(path)
+    Q = _configs(ch, 10)
+    assert _rel(poe.fk(ch.model, Q), mjcf.mujoco_fk(path, "base_link", "tool0", Q), length_scale(ch.model)) <= TOL
+
+
+def test_oracle_catches_a_perturbed_quaternion(tmp_path):
+    src = (DATA / "ur5e.xml").read_text()
+    bad = src.replace('quat="0.5 0.5 -0.5 -0.5"', 'quat="0.5 0.5 -0.5 -0.501"')
+    assert bad != src
+    p = tmp_path / "ur5e_bad.xml"
+    p.write_text(bad)
+    ch = mjcf.load_chain(str(DATA / "ur5e.xml"))
+    Q = _configs(ch, 20)
+    L = length_scale(ch.model)
+    assert _rel(poe.fk(ch.model, Q), mjcf.mujoco_fk(str(p), "base_link", "tool0", Q), L) > 1e-5
+    # and our reader sees the perturbation the same way MuJoCo does
+    ch_bad = mjcf.load_chain(str(p))
+    assert _rel(poe.fk(ch_bad.model, Q), mjcf.mujoco_fk(str(p), "base_link", "tool0", Q), L) <= TOL
+
+
+_SPECS = ["xyz", "XYZ", "zyx", "ZYX", "xYz", "zxz", "ZXZ", "yzy", "XyX"]
+
+
+def test_every_orientation_spec_matches_mujoco(tmp_path, rng):
+    """Random bodies, each with one orientation spec, in degree and radian models: body poses vs MuJoCo's."""
+    for seq in _SPECS:
+        for angle in ("degree", "radian"):
+            k = 180 / math.pi if angle == "degree" else 1.0
+            bodies = []
+            specs = []
+            for i in range(12):
+                kind = ["quat", "axisangle", "euler", "xyaxes", "zaxis", "zaxis_flip"][i % 6]
+                if kind == "quat":
+                    v = " ".join(repr(float(x)) for x in rng.normal(size=4))
+                elif kind == "axisangle":
+                    v = " ".join(repr(float(x)) for x in list(rng.normal(size=3)) + [rng.uniform(-3, 3) * k])
+                elif kind == "euler":
+                    v = " ".join(repr(float(x)) for x in rng.uniform(-3, 3, 3) * k)
+                elif kind == "xyaxes":
+                    v = " ".join(repr(float(x)) for x in rng.normal(size=6))
+                elif kind == "zaxis":
+                    v = " ".join(repr(float(x)) for x in rng.normal(size=3))
+                else:
+                    kind, v = "zaxis", ["0 0 -1", "0 0 1", "1e-9 0 -1", "0 1 0"][i % 4]
+                pos = " ".join(repr(float(x)) for x in rng.normal(size=3))
+                bodies.append(f'<body name="b{i}" pos="{pos}" {kind}="{v}"><joint/><geom size="0.1"/></body>')
+                specs.append(kind)
+            p = tmp_path / f"spec_{seq}_{angle}.xml"
+            p.write_text(f'<mujoco><compiler angle="{angle}" eulerseq="{seq}"/><worldbody>{"".join(bodies)}'
+                         "</worldbody></mujoco>")
+            m = mujoco.MjModel.from_xml_path(str(p))
+            d = mujoco.MjData(m)
+            mujoco.mj_kinematics(m, d)
+            for i in range(12):
+                ch = mjcf.load_chain(str(p), tip=f"b{i}")
+                T = ch.local.H[0]
+                bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"b{i}")
+                assert np.abs(T[:3, :3] - d.xmat[bid].reshape(3, 3)).max() <= 1e-14, (seq, angle, specs[i])
+                assert np.abs(T[:3, 3] - d.xpos[bid]).max() <= 1e-14
+
+
+def test_several_joints_in_one_body_and_defaults(tmp_path):
+    p = tmp_path / "multi.xml"
+    p.write_text("""<mujoco><default><joint axis="1 0 0"/><default class="s"><joint type="slide" axis="0 1 1"/>
+      </default></default><worldbody><body name="base"><body name="a" pos="0.1 0.2 0.3" euler="10 20 30"
+      childclass="s"><joint name="j1" class="main" pos="0.1 0 0"/><joint name="j2"/><joint name="j3" class="main"
+      axis="0 0 1" pos="0 0.2 0" ref="15"/><geom size="0.05"/><body name="tip" pos="0.3 0 0"/></body></body>
+      </worldbody></mujoco>""")
+    with pytest.warns(urdf.InputNote, match="not a unit vector"):
+        ch = mjcf.load_chain(str(p))
+    assert ch.base_link == "base" and ch.model.types == ("R", "P", "R") and ch.model.names == ("j1", "j2", "j3")
+    rng = np.random.default_rng(3)
+    Q = rng.uniform(-1, 1, (50, 3))
+    assert _rel(poe.fk(ch.model, Q), mjcf.mujoco_fk(str(p), "base", "tip", Q), length_scale(ch.model)) <= TOL
+
+
+def test_gymnasium_robots_match_mujoco():
+    """Third-party MJCF: the models gymnasium ships (hinge/slide chains, multi-joint bodies, defaults)."""
+    gym = pytest.importorskip("gymnasium")
+    assets = Path(gym.__file__).parent / "envs" / "mujoco" / "assets"
+    tips = {"ant.xml": [("torso", "body#4")], "half_cheetah.xml": [(None, "bfoot"), (None, "ffoot")],
+            "humanoid.xml": [("torso", "left_shin"), ("torso", "right_lower_arm")],
+            "humanoidstandup.xml": [("torso", "right_shin")], "reacher.xml": [(None, "fingertip")],
+            "walker2d.xml": [(None, "foot_left")], "walker2d_v5.xml": [(None, "foot")]}
+    files = sorted(assets.glob("*.xml"))
+    assert len(files) >= 10
+    count = 0
+    for f in files:
+        for base, tip in tips.get(f.name, [(None, None)]):
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                ch = mjcf.load_chain(str(f), base, tip)
+            Q = _configs(ch, 30)
+            L = length_scale(ch.model)
+            T_mj = mjcf.mujoco_fk(str(f), ch.base_link, ch.tip_link, Q)
+            assert _rel(poe.fk(ch.model, Q), T_mj, L) <= TOL, f.name
+            assert _rel(dh_mod.fk(poe_to_dh(ch.model), Q), T_mj, L) <= TOL, f.name
+            if not ch.tip_link.startswith("body#"):
+                T_pin = mjcf.pinocchio_fk(str(f), ch.base_link, ch.tip_link, ch.model.names, Q)
+                assert _rel(T_pin, T_mj, L) <= TOL, f.name
+            count += 1
+    assert count >= 15
+
+
+@pytest.mark.parametrize("name", sorted(TWINS))
+@pytest.mark.parametrize("convention", ["standard", "modified"])
+def test_export_round_trip(tmp_path, name, convention):
+    tw = urdf.load_chain(str(TWINS[name]))
+    dh = poe_to_dh(tw.model)
+    text = mjcf.mjcf_text(dh, convention, limits=urdf_limits(tw.urdf_text))
+    p = tmp_path / f"{name}.xml"
+    p.write_text(text)
+    Q = _configs(tw)
+    L = length_scale(tw.model)
+    assert _rel(mjcf.mujoco_fk(str(p), dh.base_link, dh.tip_link, Q), dh_mod.fk(dh, Q), L) <= TOL
+    back = mjcf.load_chain(str(p))
+    assert (back.base_link, back.tip_link) == (dh.base_link, dh.tip_link)
+    np.testing.assert_allclose(back.lower, tw.lower, atol=0)
+    np.testing.assert_allclose(back.upper, tw.upper, atol=0)
+    dh2 = poe_to_dh(back.model)
+    _same_table(dh2, dh, L)
+
+
+def test_export_refuses_helical_and_scale():
+    h = DHModel(np.zeros(4), np.array([[0, 0, 0, 1.0]]), np.zeros(2), ("H",), pitch=np.array([0.1]),
+                names=("screw",))
+    with pytest.raises(InputError, match="screw.*helical"):
+        mjcf.mjcf_text(h)
+    s = DHModel(np.zeros(4), np.array([[0, 0, 0, 1.0]]), np.zeros(2), ("R",), scale=np.array([2.0]), names=("j",))
+    with pytest.raises(InputError, match="scale"):
+        mjcf.mjcf_text(s)
+
+
+def _write(tmp_path, body, name="m.xml", head=""):
+    p = tmp_path / name
+    p.write_text(f"{head}<mujoco>{body}</mujoco>")
+    return str(p)
+
+
+def test_hostile_and_malformed(tmp_path):
+    def err(text, match, name="m.xml", head="", **kw):
+        with pytest.raises(InputError, match=match):
+            mjcf.load_chain(_write(tmp_path, text, name, head), **kw)
+
+    arm = '<worldbody><body name="a"><joint name="j"/><body name="b" pos="1 0 0"/></body></worldbody>'
+    err(arm, "DOCTYPE", head='<!DOCTYPE m [<!ENTITY x "1">]>')
+    err('<worldbody><body name="a" pos="nan 0 0"><joint/></body></worldbody>', "NaN")
+    err('<worldbody><body name="a" quat="1 0 0 0" euler="0 0 0"><joint/></body></worldbody>', "several orientations")
+    err('<worldbody><body name="a" quat="0 0 0 0"><joint/></body></worldbody>', "zero or degenerate")
+    err('<worldbody><body name="a"><freejoint/><body name="b"><joint name="j"/></body></body></worldbody>',
+        "body 'a'.*free joint", base="world", tip="b")
+    err('<worldbody><body name="a"><joint type="ball"/><body name="b"><joint/></body></body></worldbody>',
+        "body 'a'.*ball", tip="b")
+    err('<worldbody><body name="a"><joint/><body name="b"><joint/></body><body name="c"><joint/></body>'
+        "</body></worldbody>", "ending at b, c")
+    err(arm, "not a body", tip="nope")
+    err('<worldbody><body name="a"><joint class="x"/></body></worldbody>', "class 'x' is not defined")
+    err('<compiler coordinate="global"/>' + arm, "coordinate")
+    err('<worldbody><body name="a"><joint type="spring"/></body></worldbody>', "unknown joint type")
+    (tmp_path / "loop.xml").write_text('<mujoco><include file="loop.xml"/></mujoco>')
+    err('<include file="loop.xml"/>', "loop")
+    err('<include file="../outside.xml"/>', "leaves the model's folder")
+    err('<include file="missing.xml"/>', "no such file")
+    (tmp_path / "ent.xml").write_text('<!DOCTYPE m [<!ENTITY x "1">]><mujoco/>')
+    err('<include file="ent.xml"/>' + arm, "DOCTYPE")
+    with pytest.raises(InputError, match="expected <mujoco>"):
+        p = tmp_path / "r.xml"
+        p.write_text("<robot/>")
+        mjcf.load_chain(str(p))
+
+
+def test_include_resolves_like_mujoco(tmp_path):
+    """Nested includes are relative to the top-level file's folder, as MuJoCo resolves them."""
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "sub" / "a.xml").write_text(
+        '<mujoco><worldbody><body name="a"><joint name="j"/><geom size="0.1"/><include file="b.xml"/>'
+        "</body></worldbody></mujoco>")
+    (tmp_path / "b.xml").write_text('<mujoco><body name="tip" pos="3 0 0"/></mujoco>')
+    (tmp_path / "sub" / "b.xml").write_text('<mujoco><body name="tip" pos="2 0 0"/></mujoco>')
+    p = _write(tmp_path, '<include file="sub/a.xml"/>')
+    ch = mjcf.load_chain(p)
+    Q = np.array([[0.0], [0.7]])
+    T = mjcf.mujoco_fk(p, "world", "tip", Q)
+    assert T[0, 0, 3] == 3.0
+    assert _rel(poe.fk(ch.model, Q), T, 3.0) <= TOL
+
+
+def test_is_mjcf():
+    assert mjcf.is_mjcf('<?xml version="1.0"?>\n<!-- c --><mujoco model="x"/>')
+    assert not mjcf.is_mjcf("<robot name='x'/>") and not mjcf.is_mjcf("<mujocox/>")
