@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data" / "mjcf"
 TWINS = {"ur5e": ROOT / "robots" / "ur5e.urdf", "panda": ROOT / "robots" / "panda.urdf",
          "scara": ROOT / "robots" / "scara.urdf", "leg": DATA / "leg.urdf"}
-PINOCCHIO_READS = {"ur5e", "panda", "scara"}  # Pinocchio's MJCF parser fails on leg.xml (include/frame)
+PINOCCHIO_READS = {"ur5e", "panda", "scara"}  # Pinocchio fails on leg.xml's <include>, drops its <frame>
 TOL = 1e-12
 
 
@@ -66,9 +66,20 @@ def test_twin_same_table_and_mujoco_fk(name):
         assert _rel(T_pin, T_mj, L) <= TOL
 
 
-def test_pinocchio_refuses_leg_and_says_so():
+def test_pinocchio_disagreements_on_leg(tmp_path):
+    """Pinocchio (4.x) cannot read <include>, and drops the bodies inside a <frame>: both reported, not hidden."""
+    from poe2dh.errors import VerificationError
+
     with pytest.raises(InputError, match="Pinocchio cannot parse"):
         mjcf.pinocchio_fk(str(DATA / "leg.xml"), "pelvis", "foot", ("hip_yaw",), np.zeros((1, 1)))
+    root, text = mjcf.read_mjcf(str(DATA / "leg.xml"))  # includes inlined
+    p = tmp_path / "leg_inlined.xml"
+    p.write_text(text)
+    ch = mjcf.load_chain(str(p))
+    Q = _configs(ch, 5)
+    assert _rel(poe.fk(ch.model, Q), mjcf.mujoco_fk(str(p), "pelvis", "foot", Q), length_scale(ch.model)) <= TOL
+    with pytest.raises(VerificationError, match="no unique frame for link 'foot'"):
+        mjcf.pinocchio_fk(str(p), "pelvis", "foot", ch.model.names, Q)
 
 
 def test_ref_is_qpos0_and_degrees_by_default(tmp_path):
