@@ -24,10 +24,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import lie
+from ._scalar import cos_sin, cross3, dot3, fma, norm3
 from .dh import DHModel, dh_matrix
 from .errors import ConditioningWarning
 from .joints import EPS, PRISMATIC, unit_twist
-from .poe import POEModel, length_scale, normalised
+from .poe import POEModel, _normalised, length_scale
 
 __all__ = ["Step", "Conversion", "convert", "poe_to_dh", "dh_to_poe", "joint_frames", "error_bound",
            "DEFAULT_TARGET"]
@@ -125,26 +126,28 @@ def _clean_length(x: float, tol: float) -> float:
 
 def _screw_step(w, v, L: float, origin: float, tol_len: float):
     """Lemmas 1-2: (theta, d, alpha, a) putting F's z on the line of unit w with twist (w, v); plus a Step."""
-    w = w / np.linalg.norm(w)
-    wx, wy, wz = (float(c) for c in w)
+    nw = norm3(*w)
+    wx, wy, wz = w[0] / nw, w[1] / nw, w[2] / nw
+    vx, vy, vz = v
     delta = math.hypot(wx, wy)
-    h = float(w @ v)
+    h = dot3(wx, wy, wz, vx, vy, vz)
     # v carries h w for a helical joint: its rounding, ~eps |h|, is noise in every length below.
     tol_len = tol_len + LENGTH_SNAP * abs(h)
-    r0 = np.cross(w, v)  # the axis point nearest F's origin
-    d_keep = abs(float(r0[2])) / delta / delta if delta > 0 else math.inf  # two divisions: delta^2 may underflow
+    r0x, r0y, r0z = cross3(wx, wy, wz, vx, vy, vz)  # the axis point nearest F's origin
+    d_keep = abs(r0z) / delta / delta if delta > 0 else math.inf  # two divisions: delta^2 may underflow
     cost_snap = delta * (L + origin)
     cost_keep = KEEP_COST * EPS * d_keep
     if delta <= ANGLE_SNAP or cost_snap <= cost_keep:
         # Parallel (alpha = 0) or anti-parallel (pi): the common normal through F's
         # origin meets the axis where it crosses F's xy-plane.
         alpha = 0.0 if wz > 0 else math.pi
-        p = r0 - (float(r0[2]) / wz) * w
-        a = math.hypot(float(p[0]), float(p[1]))
-        theta = math.atan2(float(p[1]), float(p[0])) if a > tol_len else 0.0
+        c = r0z / wz
+        px, py = r0x - c * wx, r0y - c * wy
+        a = math.hypot(px, py)
+        theta = math.atan2(py, px) if a > tol_len else 0.0
         params = (theta, 0.0, alpha, a)
         return params, (delta, d_keep, True, cost_snap)
-    s = wz * h - float(v[2])
+    s = wz * h - vz
     alpha0 = math.atan2(delta, wz)
     a = s / delta
     if abs(a) <= tol_len:
@@ -153,14 +156,14 @@ def _screw_step(w, v, L: float, origin: float, tol_len: float):
         sign = 1.0 if s > 0 else -1.0
         a = abs(a)
     theta = math.atan2(sign * wx, -sign * wy)
-    d = float(r0[2]) / delta / delta
+    d = r0z / delta / delta
     return (theta, d, sign * alpha0, a), (delta, d_keep, False, cost_keep)
 
 
 def _prismatic_step(v):
     """Lemma 3: the axis has no position, so it goes through F's origin (a = d = 0)."""
-    v = v / np.linalg.norm(v)
-    vx, vy, vz = (float(c) for c in v)
+    nv = norm3(*v)
+    vx, vy, vz = v[0] / nv, v[1] / nv, v[2] / nv
     delta = math.hypot(vx, vy)
     if delta <= ANGLE_SNAP:  # keeping a tiny alpha costs nothing here (no d), so snap only noise
         return (0.0, 0.0, 0.0 if vz > 0 else math.pi, 0.0), (delta, 0.0, True, 0.0)
@@ -168,11 +171,13 @@ def _prismatic_step(v):
 
 
 def _tool_step(G, L: float, origin: float, tol_len: float):
-    """Lemma 4: G = Rz(t1) Tz(d1) Rx(a1) Tx(l1) . Rz(tt) Tz(dt); returns ((t1, d1, a1, l1), (tt, dt), info)."""
-    g13, g23, g33 = float(G[0, 2]), float(G[1, 2]), float(G[2, 2])
+    """Lemma 4: G = Rz(t1) Tz(d1) Rx(a1) Tx(l1) . Rz(tt) Tz(dt); returns ((t1, d1, a1, l1), (tt, dt), info).
+
+    G is the 3x4 top of the transform, as rows of floats.
+    """
+    g13, g23, g33 = G[0][2], G[1][2], G[2][2]
     delta = math.hypot(g13, g23)
-    b = G[:3, 3]
-    bx, by, bz = (float(c) for c in b)
+    bx, by, bz = G[0][3], G[1][3], G[2][3]
     alpha = math.atan2(delta, g33)  # in [0, pi]
     if delta > 0:
         t1 = math.atan2(g13, -g23)
@@ -187,13 +192,61 @@ def _tool_step(G, L: float, origin: float, tol_len: float):
         alpha = 0.0 if g33 > 0 else math.pi
         l1 = math.hypot(bx, by)
         t1 = math.atan2(by, bx) if l1 > tol_len else 0.0
-        rest = math.atan2(float(G[1, 0]), float(G[0, 0]))
+        rest = math.atan2(G[1][0], G[0][0])
         tt = rest - t1 if alpha == 0.0 else t1 - rest
         return (t1, bz, alpha, l1), (tt, 0.0), (delta, d_keep, True, cost_snap)
-    tt = math.atan2(float(G[2, 0]), float(G[2, 1]))
+    tt = math.atan2(G[2][0], G[2][1])
     l1 = c1 * bx + s1 * by
     d1 = bz - dt * g33
     return (t1, d1, alpha, l1), (tt, dt), (delta, d_keep, False, cost_keep)
+
+
+# The walk keeps a frame as the 3x4 top of its matrix, rows of floats; the
+# bottom row is 0 0 0 1.  Each helper rounds as the numpy expression it names.
+
+def _inv_apply(F, x):
+    """(w, v) = Ad(F^-1) x, with F^-1 = [[R^T, -R^T p], [0, 1]], as ``lie.adjoint_apply(lie.inv(F), x)``."""
+    (r00, r01, r02, p0), (r10, r11, r12, p1), (r20, r21, r22, p2) = F
+    # einsum sums from +0: R^T p (a transposed view) in order, R^T x (rows of a copy) as (t0 + t2) + t1.
+    q0 = -((0.0 + r00 * p0 + r10 * p1) + r20 * p2)
+    q1 = -((0.0 + r01 * p0 + r11 * p1) + r21 * p2)
+    q2 = -((0.0 + r02 * p0 + r12 * p1) + r22 * p2)
+    x0, x1, x2, x3, x4, x5 = x
+    w0 = (0.0 + r00 * x0 + r20 * x2) + r10 * x1
+    w1 = (0.0 + r01 * x0 + r21 * x2) + r11 * x1
+    w2 = (0.0 + r02 * x0 + r22 * x2) + r12 * x1
+    c0, c1, c2 = cross3(q0, q1, q2, w0, w1, w2)
+    v0 = ((0.0 + r00 * x3 + r20 * x5) + r10 * x4) + c0
+    v1 = ((0.0 + r01 * x3 + r21 * x5) + r11 * x4) + c1
+    v2 = ((0.0 + r02 * x3 + r22 * x5) + r12 * x4) + c2
+    return (w0, w1, w2), (v0, v1, v2)
+
+
+def _dh_rows(theta, d, alpha, a):
+    """The 3x4 top of ``dh_matrix(theta, d, alpha, a)``, entry for entry."""
+    ct, st = cos_sin(theta)
+    ca, sa = cos_sin(alpha)
+    return ((ct, -st * ca, st * sa, a * ct), (st, ct * ca, -ct * sa, a * st), (0.0, sa, ca, d))
+
+
+def _mul_rows(F, B):
+    """Top 3x4 of [F; 0 0 0 1] @ [B; 0 0 0 1], rounded as BLAS's float64 ``@`` (fused, k = 0..3)."""
+    (b00, b01, b02, b03), (b10, b11, b12, b13), (b20, b21, b22, b23) = B
+    out = []
+    for f0, f1, f2, f3 in F:
+        out.append((fma(f2, b20, fma(f1, b10, fma(f0, b00, 0.0))) + f3 * 0.0,
+                    fma(f2, b21, fma(f1, b11, fma(f0, b01, 0.0))) + f3 * 0.0,
+                    fma(f2, b22, fma(f1, b12, fma(f0, b02, 0.0))) + f3 * 0.0,
+                    fma(f2, b23, fma(f1, b13, fma(f0, b03, 0.0))) + f3))
+    return out
+
+
+def _inv_rows(F):
+    """Top 3x4 of ``lie.inv(F)``."""
+    (r00, r01, r02, p0), (r10, r11, r12, p1), (r20, r21, r22, p2) = F
+    return ((r00, r10, r20, -((0.0 + r00 * p0 + r10 * p1) + r20 * p2)),
+            (r01, r11, r21, -((0.0 + r01 * p0 + r11 * p1) + r21 * p2)),
+            (r02, r12, r22, -((0.0 + r02 * p0 + r12 * p1) + r22 * p2)))
 
 
 def convert(model: POEModel, target: float = DEFAULT_TARGET, warn: bool = True) -> Conversion:
@@ -204,23 +257,22 @@ def convert(model: POEModel, target: float = DEFAULT_TARGET, warn: bool = True) 
     """
     L = length_scale(model)
     tol_len = LENGTH_SNAP * L
-    xb, scale, pitch = normalised(model)
-    F = np.eye(4)
+    xb, scale, pitch = _normalised(model, L)
+    F = ((1.0, 0.0, 0.0, 0.0), (0.0, 1.0, 0.0, 0.0), (0.0, 0.0, 1.0, 0.0))
     params, steps = [], []
-    for i in range(model.n):
-        Finv = lie.inv(F)
-        xi = lie.adjoint_apply(Finv, xb[i])
-        origin = float(np.linalg.norm(F[:3, 3]))
+    for i, x in enumerate(xb.tolist()):
+        w, v = _inv_apply(F, x)
+        origin = norm3(F[0][3], F[1][3], F[2][3])
         if model.types[i] == PRISMATIC:
-            p, info = _prismatic_step(xi[3:])
+            p, info = _prismatic_step(v)
         else:
-            p, info = _screw_step(xi[:3], xi[3:], L, origin, tol_len)
+            p, info = _screw_step(w, v, L, origin, tol_len)
         p = (_clean_angle(p[0]), _clean_length(p[1], tol_len), _clean_angle(p[2]), _clean_length(p[3], tol_len))
         steps.append(Step(i, *info, origin))
         params.append(p)
-        F = F @ dh_matrix(*p)
-    G = lie.inv(F) @ model.M
-    origin = float(np.linalg.norm(F[:3, 3]))
+        F = _mul_rows(F, _dh_rows(*p))
+    G = _mul_rows(_inv_rows(F), model.M[:3].tolist())
+    origin = norm3(F[0][3], F[1][3], F[2][3])
     ln, ht, info = _tool_step(G, L, origin, tol_len)
     params.append((_clean_angle(ln[0]), _clean_length(ln[1], tol_len), _clean_angle(ln[2]),
                    _clean_length(ln[3], tol_len)))
@@ -250,14 +302,23 @@ def joint_frames(model: POEModel) -> np.ndarray:
     return _frames(dh)[:-1]
 
 
+def _frame_rows(dh: DHModel) -> list:
+    """Top 3x4 rows of F_1 = Hb, F_(i+1) = F_i L_i, and the last the tool's F_n L_n Ht: n + 1 frames."""
+    F = _dh_rows(*dh.base.tolist())
+    out = []
+    for row in dh.joints.tolist():
+        out.append(F)
+        F = _mul_rows(F, _dh_rows(*row))
+    tt, dt = dh.tool.tolist()
+    out.append(_mul_rows(F, _dh_rows(tt, dt, 0.0, 0.0)))
+    return out
+
+
 def _frames(dh: DHModel) -> np.ndarray:
     """Frames F_1 = Hb, F_(i+1) = F_i L_i, and the last the tool's F_n L_n Ht: (n+1, 4, 4)."""
-    out = np.empty((dh.n + 1, 4, 4))
-    F = dh_matrix(*dh.base)
-    for i in range(dh.n):
-        out[i] = F
-        F = F @ dh_matrix(*dh.joints[i])
-    out[dh.n] = F @ dh_matrix(dh.tool[0], dh.tool[1], 0.0, 0.0)
+    out = np.zeros((dh.n + 1, 4, 4))
+    out[:, :3] = _frame_rows(dh)
+    out[:, 3, 3] = 1.0
     return out
 
 
@@ -267,12 +328,25 @@ def dh_to_poe(dh: DHModel) -> POEModel:
         from .dh import to_standard
 
         dh = to_standard(dh)
-    frames = _frames(dh)
-    twists = np.empty((dh.n, 6))
-    for i in range(dh.n):
-        twists[i] = dh.scale[i] * lie.adjoint_apply(frames[i], unit_twist(dh.types[i], dh.pitch[i]))
-    return POEModel(twists, frames[-1], dh.types, dh.names, robot=dh.robot, base_link=dh.base_link,
-                    tip_link=dh.tip_link, length_unit=dh.length_unit)
+    frames = _frame_rows(dh)
+    twists = []
+    for F, t, h, s in zip(frames, dh.types, dh.pitch.tolist(), dh.scale.tolist()):
+        x0, x1, x2, x3, x4, x5 = unit_twist(t, h).tolist()
+        (r00, r01, r02, p0), (r10, r11, r12, p1), (r20, r21, r22, p2) = F
+        # Ad(F) x as lie.adjoint_apply: einsum sums each row from +0 as (t0 + t2) + t1.
+        w0 = (0.0 + r00 * x0 + r02 * x2) + r01 * x1
+        w1 = (0.0 + r10 * x0 + r12 * x2) + r11 * x1
+        w2 = (0.0 + r20 * x0 + r22 * x2) + r21 * x1
+        c0, c1, c2 = cross3(p0, p1, p2, w0, w1, w2)
+        twists.append((s * w0, s * w1, s * w2,
+                       s * (((0.0 + r00 * x3 + r02 * x5) + r01 * x4) + c0),
+                       s * (((0.0 + r10 * x3 + r12 * x5) + r11 * x4) + c1),
+                       s * (((0.0 + r20 * x3 + r22 * x5) + r21 * x4) + c2)))
+    M = np.zeros((4, 4))
+    M[:3] = frames[-1]
+    M[3, 3] = 1.0
+    return POEModel(np.array(twists).reshape(dh.n, 6), M, dh.types, dh.names, robot=dh.robot,
+                    base_link=dh.base_link, tip_link=dh.tip_link, length_unit=dh.length_unit)
 
 
 def error_bound(conv: Conversion) -> float:

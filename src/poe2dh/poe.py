@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _soa, lie
+from ._scalar import cross3, dot3, norm3
 from .errors import InputError, ModelError
 from .joints import PRISMATIC, ROUNDING, TYPES, normalise
 
@@ -140,14 +141,15 @@ def length_scale(model: POEModel) -> float:
     part h w of v) counts as 0, so a spherical wrist at the origin, generically
     rotated, has scale 1 and not its 1e-17 noise.
     """
-    dists = [float(np.linalg.norm(model.M[:3, 3]))]
-    for xi, t in zip(model.twists, model.types):
+    M = model.M
+    dists = [norm3(float(M[0, 3]), float(M[1, 3]), float(M[2, 3]))]
+    # Plain floats (numpy's per-call cost on 3-vectors dominates), rounded as np.cross, @ and norm.
+    for (w0, w1, w2, v0, v1, v2), t in zip(model.twists.tolist(), model.types):
         if t != PRISMATIC:
-            w, v = xi[:3], xi[3:]
-            nw2 = float(w @ w)
+            nw2 = dot3(w0, w1, w2, w0, w1, w2)
             if nw2 > 0:
-                dist = float(np.linalg.norm(np.cross(w, v))) / nw2
-                pitch = abs(float(w @ v)) / nw2
+                dist = norm3(*cross3(w0, w1, w2, v0, v1, v2)) / nw2
+                pitch = abs(dot3(w0, w1, w2, v0, v1, v2)) / nw2
                 if dist > ROUNDING * (1.0 + pitch):
                     dists.append(dist)
     L = max(dists)
@@ -156,7 +158,11 @@ def length_scale(model: POEModel) -> float:
 
 def normalised(model: POEModel):
     """(xibar (n, 6), scale (n,), pitch (n,)) of a base-form model, per SPEC section 1."""
-    L = length_scale(model)
+    return _normalised(model, length_scale(model))
+
+
+def _normalised(model: POEModel, L: float):
+    """:func:`normalised` given the model's length scale L (so a caller needing both computes it once)."""
     xb = np.empty_like(model.twists)
     s = np.empty(model.n)
     h = np.empty(model.n)
