@@ -6,7 +6,8 @@
 1. ``poe2dh.convert(model, warn=False)`` on random R/P/H chains of n = 6, 100
    and 1000 joints (bench_core's chains), against ``pin.forwardKinematics`` on
    the Pinocchio model of the same chain (``verify.pinocchio_from_poe``), both
-   timed in this process, best of K.  Reported: time per joint, the conversion
+   timed in this process, best of K (at n = 1000 the yardstick is 10 FK calls
+   of the 100-joint chain: Pinocchio's Data for 1000 joints takes gigabytes).  Reported: time per joint, the conversion
    in FK calls (targets: <= 300 at n = 6), and t(1000) / t(100) (target < 12).
 2. ``python -X importtime -c "import poe2dh.cli"`` in a subprocess: the
    cumulative import time of each top-level module, poe2dh's own share, and
@@ -43,11 +44,16 @@ def bench_convert(repeat: int, rng) -> list[dict]:
     rows = []
     for n in (6, 100, 1000):
         model = random_chain(n, rng)
-        pm, _ = pinocchio_from_poe(model)
-        data, q = pm.createData(), pin.neutral(pm)
         tc = best_of(lambda: poe2dh.convert(model, warn=False), repeat, 0.05)["best"]
-        tp = best_of(lambda: pin.forwardKinematics(pm, data, q), repeat, 0.05)["best"]
-        rows.append({"n": n, "convert_s": tc, "per_joint_s": tc / n, "pin_fk_s": tp, "fk_calls": tc / tp})
+        if n <= 100:
+            pm, _ = pinocchio_from_poe(model)
+            data, q = pm.createData(), pin.neutral(pm)
+            tp = best_of(lambda: pin.forwardKinematics(pm, data, q), repeat, 0.05)["best"]
+            fk_n = n
+        else:  # a 1000-joint pin.Data takes gigabytes (n x n blocks): FK of the 100-joint chain, x n/100
+            tp = rows[-1]["pin_fk_s"] * n / fk_n
+        rows.append({"n": n, "convert_s": tc, "per_joint_s": tc / n, "pin_fk_s": tp, "fk_calls": tc / tp,
+                     "fk_extrapolated": n > 100})
     return rows
 
 
@@ -59,7 +65,8 @@ def importtime() -> tuple[dict, float]:
     for line in err.splitlines():
         if not line.startswith("import time:") or "self [us]" in line:
             continue
-        self_us, cum_us, name = (x.strip() for x in line[len("import time:"):].split("|"))
+        self_us, cum_us, name = line[len("import time:"):].split("|")
+        name = name[1:].rstrip()  # importtime indents a nested import by two spaces per level
         if name.strip().startswith("poe2dh"):
             own += int(self_us) / 1e6
         if not name.startswith(" "):  # depth 0: a module imported directly by the statement's closure
@@ -90,7 +97,8 @@ def main(argv=None) -> int:
     print(f"   {'n':>5} {'convert':>11} {'per joint':>11} {'pin FK':>9} {'= FK calls':>11}")
     for r in rows:
         print(f"   {r['n']:>5} {r['convert_s'] * 1e3:>8.3f} ms {r['per_joint_s'] * 1e6:>8.1f} us "
-              f"{r['pin_fk_s'] * 1e6:>6.2f} us {r['fk_calls']:>11.0f}")
+              f"{r['pin_fk_s'] * 1e6:>6.2f} us {r['fk_calls']:>11.0f}"
+              + ("  (FK: 100-joint chain x 10)" if r["fk_extrapolated"] else ""))
     by = {r["n"]: r["convert_s"] for r in rows}
     print(f"   t(1000)/t(100) = {by[1000] / by[100]:.2f} (target < 12); n = 6 in {rows[0]['fk_calls']:.0f} FK calls "
           "(target <= 300)")
