@@ -34,7 +34,7 @@ from .errors import InputError, Poe2dhError
 from .identification import (ANGLE, LENGTH, PITCH, SCALE, chart_point, dh_jacobian, null_combinations,
                              numerical_rank, poe_chart, poe_fk_jacobian, unit_scales)
 from .joints import HELICAL, PRISMATIC, REVOLUTE
-from .poe import POEModel, fk, length_scale
+from .poe import POEModel, fk, length_scale, normalised
 
 __all__ = ["Measurements", "quaternion_to_matrix", "matrix_to_quaternion", "measurements_csv",
            "parse_measurements", "read_measurements", "perturb", "simulate", "Residuals", "residual_stats",
@@ -44,6 +44,11 @@ __all__ = ["Measurements", "quaternion_to_matrix", "matrix_to_quaternion", "meas
 #: RMS uncertainty of the identified POE parameters (lengths / L): the conversion, not the data,
 #: then decides how well it is known.
 FRAGILE_AMPLIFICATION = 10.0
+
+#: Robust losses: a residual beyond this many robust standard deviations (1.4826 x the median absolute
+#: residual of the least-squares fit) is in the loss's outlier regime, and its pose is reported.
+OUTLIER_SIGMAS = 3.0
+LOSSES = ("linear", "soft_l1", "huber")
 
 #: A measured quaternion may be off unit length by this much (rounding of a printed file); it is normalised.
 QUATERNION_TOLERANCE = 1e-4
@@ -220,12 +225,12 @@ def read_measurements(path: str, n: int) -> Measurements:
     return parse_measurements(read_text(path), path, n)
 
 
-def perturb(model: POEModel, sigma: float, rng: np.random.Generator) -> POEModel:
+def perturb(model: POEModel, sigma: float, rng: np.random.Generator, scale: bool = True) -> POEModel:
     """The model moved by a random chart step: each coordinate N(0, sigma) in rad, sigma * L for lengths
-    and pitches (L the length scale), sigma for scales (relative to 1)."""
+    and pitches (L the length scale), sigma for scales (relative to 1; kept when ``scale`` is False)."""
     if not (sigma >= 0 and math.isfinite(sigma)):
         raise InputError(f"--perturb must be a non-negative number, got {sigma}")
-    chart = poe_chart(model)
+    chart = poe_chart(model, scale=scale)
     x = sigma * rng.standard_normal(chart.size) * unit_scales(chart.kinds, length_scale(model))
     return chart_point(chart, x)
 
@@ -367,6 +372,12 @@ class Calibration:
     dh_notes: dict = field(default_factory=dict)  # why a D-H parameter is fragile
     conditioning: list = field(default_factory=list)
     jacobian: str = "analytic"
+    fix_scale: bool = False
+    helical: bool = False
+    loss: str = "linear"
+    outliers: list = field(default_factory=list)  # 1-based indices (in the fitted poses) in the robust regime
+    holdout: Residuals | None = None  # residuals on the poses kept out of the fit
+    holdout_count: int = 0
 
     @property
     def fragile(self) -> list[str]:
@@ -402,19 +413,35 @@ class Calibration:
             "fragile_rule": f"uncertainty above {FRAGILE_AMPLIFICATION:g} x the median of its kind in the table, "
                             "or theta/alpha of a skew step whose a is within 3 sigma of 0",
             "conditioning": self.conditioning,
+            "fix_scale": self.fix_scale, "helical": self.helical, "fitted": self.fitted_text(),
+            "loss": self.loss, "outliers": self.outliers, "holdout_poses": self.holdout_count,
+            "residuals_holdout": None if self.holdout is None else res(self.holdout),
         }
 
     def to_json(self) -> str:
         return json.dumps(self.to_dict(), indent=2) + "\n"
 
-    def to_text(self) -> str:
+    def fitted_text(self) -> str:
+        """Which joint parameters the fit identified besides the axes and the tool, and which it held."""
+        scale = "held at exactly 1 (--fix-scale)" if self.fix_scale else "fitted per joint"
+        h = sum(t == HELICAL for t in self.actual.types)
+        pitch = ("fitted for every revolute joint (--helical)" if self.helical else
+                 f"fitted for the {h} helical joint{'s' if h != 1 else ''}, revolute joints kept revolute"
+                 if h else "none (every revolute joint kept revolute)")
+        return f"joint scales: {scale}; pitches: {pitch}"
+
+    def to_text(self, angles: str = "rad") -> str:
         u = self.actual.length_unit or "length"
-        unit = {ANGLE: "rad", LENGTH: u, PITCH: f"{u}/rad", SCALE: ""}
+        deg = angles == "deg"
+        au = "deg" if deg else "rad"
+        unit = {ANGLE: au, LENGTH: u, PITCH: f"{u}/rad", SCALE: "1"}
+        conv = {ANGLE: 180 / math.pi if deg else 1.0, LENGTH: 1.0, PITCH: 1.0, SCALE: 1.0}
 
         def res(r):
             s = f"position RMS {r.position_rms:.4g} {u}, max {r.position_max:.4g} {u}"
             if r.rotation_rms is not None:
-                s += f"; rotation RMS {r.rotation_rms:.4g} rad, max {r.rotation_max:.4g} rad"
+                f = conv[ANGLE]
+                s += f"; rotation RMS {r.rotation_rms * f:.4g} {au}, max {r.rotation_max * f:.4g} {au}"
             return s
 
         what = "positions only" if self.position_only else \
@@ -429,23 +456,30 @@ class Calibration:
             f"residuals before: {res(self.before)}",
             f"residuals after:  {res(self.after)}",
             f"noise estimate (weighted residual RMS per equation): {self.sigma:.4g} {u}",
+            self.fitted_text(),
         ]
+        if self.holdout is not None:
+            lines.insert(4, f"held-out residuals ({self.holdout_count} poses not fitted): {res(self.holdout)}")
+        if self.loss != "linear":
+            lines.append(f"robust loss {self.loss}: {len(self.outliers)} outlier pose(s) (a residual beyond "
+                         f"{OUTLIER_SIGMAS:g} robust sigmas)" + (": measurement rows " + ", ".join(
+                             map(str, self.outliers)) if self.outliers else ""))
         if self.held_combinations:
             lines.append("not identifiable from these measurements (held at nominal; each combination leaves "
                          "every measured quantity unchanged):")
             lines += [f"  {c}" for c in self.held_combinations]
         lines.append(f"{'POE parameter':<36}{'correction':>16}{'1-sigma':>12}  unit")
         for n, k, v, s in zip(self.names, self.kinds, self.corrections, self.std):
-            std = "held" if n in self.held else f"{s:.3g}"
-            lines.append(f"{n:<36}{v:>16.6g}{std:>12}  {unit[k]}")
+            std = "held" if n in self.held else f"{s * conv[k]:.3g}"
+            lines.append(f"{n:<36}{v * conv[k]:>16.6g}{std:>12}  {unit[k]}")
         lines.append(f"actual D-H table (standard), 1-sigma and amplification (uncertainty over the median of "
                      f"its kind; fragile above {FRAGILE_AMPLIFICATION:g}):")
-        lines.append(f"{'D-H parameter':<36}{'value':>20}{'1-sigma':>12}{'ampl.':>9}  status")
+        lines.append(f"{'D-H parameter':<36}{'value':>20}{'1-sigma':>12}{'ampl.':>9}  {'unit':<8}status")
         for n, k, v, s, a, st in zip(self.dh_names, self.dh_kinds, self.dh_values, self.dh_std,
                                      self.dh_amplification, self.dh_status):
-            std = f"{s:.3g}" if math.isfinite(s) else "-"
+            std = f"{s * conv[k]:.3g}" if math.isfinite(s) else "-"
             amp = f"{a:.3g}" if math.isfinite(a) else "-"
-            lines.append(f"{n:<36}{v:>20.12g}{std:>12}{amp:>9}  {st}")
+            lines.append(f"{n:<36}{v * conv[k]:>20.12g}{std:>12}{amp:>9}  {unit[k]:<8}{st}")
         if self.fragile:
             lines.append("fragile D-H parameters (the conditioning of the conversion, not the data, limits "
                          "them; the POE model is the robust result):")
@@ -485,13 +519,23 @@ def _unit_free_covariance(A: np.ndarray, sigma: float):
 
 def calibrate(nominal: POEModel, meas: Measurements, position_only: bool = False,
               rotation_weight: float | None = None, helical: bool = False, jacobian: str = "analytic",
-              max_evaluations: int = 200) -> Calibration:
+              max_evaluations: int = 200, fix_scale: bool = False, loss: str = "linear",
+              holdout: float = 0.0, seed: int = 0) -> Calibration:
     """Identify the actual POE model from measured poses, starting at ``nominal``; see the module docstring.
 
     ``helical`` treats every revolute joint as helical (its pitch identified: the
-    general POE model).  ``jacobian`` is 'analytic' or 'finite-difference' (forward
-    differences, for comparison only).  Coordinates the measurements cannot identify
-    (rank of the unit-free Jacobian at the nominal model, see
+    general POE model); without it a revolute joint stays revolute (pitch exactly 0).
+    ``fix_scale`` holds every joint scale at exactly 1 (the joint reads its true
+    angle or length), which formats without a scale (URDF, MATLAB, Robotics
+    Toolbox) need; otherwise each scale is fitted.  ``jacobian`` is 'analytic' or
+    'finite-difference' (forward differences, for comparison only).  ``loss`` is
+    'linear' (least squares, Levenberg-Marquardt) or scipy's robust 'soft_l1' /
+    'huber' (trust region, refitted from the least-squares solution with the
+    inlier scale :data:`OUTLIER_SIGMAS` times a robust noise estimate); poses in
+    the robust regime are listed as outliers.  ``holdout`` is the fraction of the
+    poses (chosen at random with ``seed``) kept out of the fit to measure its
+    prediction error.  Coordinates the measurements cannot identify (rank of the
+    unit-free Jacobian at the nominal model, see
     :func:`poe2dh.identification.numerical_rank`) are held at nominal.
     """
     try:
@@ -510,14 +554,31 @@ def calibrate(nominal: POEModel, meas: Measurements, position_only: bool = False
                          f"the nominal model in {nominal.length_unit!r}")
     if jacobian not in ("analytic", "finite-difference"):
         raise InputError(f"unknown jacobian {jacobian!r} (expected analytic or finite-difference)")
+    if loss not in LOSSES:
+        raise InputError(f"unknown loss {loss!r} (expected {', '.join(LOSSES)})")
+    if not (0.0 <= holdout < 1.0):
+        raise InputError(f"--holdout must be a fraction in [0, 1), got {holdout}")
     position_only = position_only or meas.position_only
     if helical:
         nominal = replace(nominal, types=tuple(HELICAL if t == REVOLUTE else t for t in nominal.types))
+    if fix_scale:
+        nominal = unit_scale_model(nominal)
     L = length_scale(nominal)
     w = L if rotation_weight is None else float(rotation_weight)
     if not (w > 0 and math.isfinite(w)):
         raise InputError(f"--rotation-weight must be a positive number, got {rotation_weight}")
-    chart = poe_chart(nominal)
+    chart = poe_chart(nominal, scale=not fix_scale)
+    if fix_scale:
+        chart = replace(chart, scale=np.ones(n))  # exactly 1, not |w| = 1 +- eps of the centre's twists
+    held_out, fit_index = None, np.arange(len(meas))
+    if holdout > 0:
+        k = int(round(holdout * len(meas)))
+        if k < 1 or k >= len(meas):
+            raise InputError(f"--holdout {holdout:g} of {len(meas)} poses keeps {k} out: need 1 .. {len(meas) - 1}")
+        perm = np.random.default_rng(seed).permutation(len(meas))
+        out_idx, in_idx = np.sort(perm[:k]), np.sort(perm[k:])
+        held_out, fit_index = _subset(meas, out_idx), in_idx
+        meas = _subset(meas, in_idx)
     per_pose = 3 if position_only else 6
     if len(meas) * per_pose < chart.size:
         # Fewer equations than parameters would hold most of them at nominal for want of data, not geometry.
@@ -566,6 +627,14 @@ def calibrate(nominal: POEModel, meas: Measurements, position_only: bool = False
                             max_nfev=max_evaluations)
         iterations += int(sol.njev)
         evaluations += int(sol.nfev)
+        if loss != "linear":
+            # LM has no robust loss: refit by trust region from the least-squares solution, with the
+            # inlier scale from that solution's residuals (median absolute deviation, robust to outliers).
+            f_scale = OUTLIER_SIGMAS * 1.4826 * float(np.median(np.abs(sol.fun))) or 1e-300
+            sol = least_squares(fun, sol.x, jac=jac, method="trf", loss=loss, f_scale=f_scale, xtol=1e-12,
+                                ftol=1e-12, gtol=1e-12, max_nfev=max_evaluations)
+            iterations += int(sol.njev)
+            evaluations += int(sol.nfev)
         x = full_x(sol.x, free, x0)
         A_all = jac_u(x)
         grown, combos = identifiable(A_all)
@@ -574,7 +643,13 @@ def calibrate(nominal: POEModel, meas: Measurements, position_only: bool = False
         free, held_combos = grown, combos
     seconds = time.perf_counter() - t0
     actual = chart_point(chart, x)
+    if fix_scale:
+        actual = unit_scale_model(actual)
     after = residual_stats(actual, meas, position_only)
+    outliers = []
+    if loss != "linear":
+        r = np.abs(res_u(x)).reshape(len(meas), -1).max(axis=1)
+        outliers = [int(fit_index[i]) + 1 for i in np.flatnonzero(r > f_scale)]
     A = A_all[:, free]
     dof = max(A.shape[0] - int(free.sum()), 1)
     sigma_u = float(np.sqrt(2 * sol.cost / dof))  # unit-free; times L is length
@@ -583,12 +658,26 @@ def calibrate(nominal: POEModel, meas: Measurements, position_only: bool = False
     std[free] = std_free * D[free]
 
     conv = convert(actual, warn=False)
-    dh_diag = _dh_uncertainty(conv.dh, actual, meas, w, position_only, sigma_u, L)
+    dh = conv.dh
+    if fix_scale:
+        dh = replace(dh, scale=np.ones(n))  # unit_scale_model made every |w| or |v| 1 to rounding
+    dh_diag = _dh_uncertainty(dh, actual, meas, w, position_only, sigma_u, L)
     return Calibration(
         nominal, actual, chart.names, chart.kinds, x, std, tuple(nm for nm, f in zip(chart.names, free) if not f),
         held_combos, before, after, iterations, evaluations, int(sol.status), str(sol.message),
-        bool(sol.status > 0), seconds, sigma_u * L, w, position_only, len(meas), conv.dh, *dh_diag,
-        conditioning=conv.warnings(), jacobian=jacobian)
+        bool(sol.status > 0), seconds, sigma_u * L, w, position_only, len(meas), dh, *dh_diag,
+        conditioning=conv.warnings(), jacobian=jacobian, fix_scale=fix_scale, helical=helical, loss=loss,
+        outliers=outliers, holdout=None if held_out is None else residual_stats(actual, held_out, position_only),
+        holdout_count=0 if held_out is None else len(held_out))
+
+
+def unit_scale_model(model: POEModel) -> POEModel:
+    """The model with every joint scale exactly 1: each twist divided by |w| (R, H) or |v| (P)."""
+    return replace(model, twists=normalised(model)[0])
+
+
+def _subset(meas: Measurements, idx: np.ndarray) -> Measurements:
+    return replace(meas, q=meas.q[idx], p=meas.p[idx], R=None if meas.R is None else meas.R[idx])
 
 
 def _dh_uncertainty(dh: DHModel, actual: POEModel, meas: Measurements, w: float, position_only: bool,

@@ -191,6 +191,17 @@ def build_parser() -> argparse.ArgumentParser:
     cb.add_argument("--position-only", action="store_true", help="fit positions only (ignore quaternion columns)")
     cb.add_argument("--helical", action="store_true",
                     help="identify a pitch for every revolute joint (treat it as helical: the general POE model)")
+    cb.add_argument("--fix-scale", action="store_true",
+                    help="hold every joint scale at exactly 1 (default: fit one per joint); URDF, MATLAB and "
+                         "Robotics Toolbox outputs need it")
+    cb.add_argument("--loss", choices=["linear", "soft_l1", "huber"], default="linear",
+                    help="linear: least squares (default); soft_l1, huber: robust to outliers (listed in the report)")
+    cb.add_argument("--holdout", type=float, default=0.0, metavar="FRACTION",
+                    help="keep this fraction of the poses (random, --seed) out of the fit; report their residuals")
+    cb.add_argument("--seed", type=int, default=0, help="random choice of the --holdout poses (default 0)")
+    cb.add_argument("--urdf-output", metavar="URDF",
+                    help="URDF input: also write it with the chain's joint origins calibrated (needs --fix-scale, "
+                         "no helical joint)")
     cb.add_argument("--rotation-weight", type=float, default=None, metavar="LENGTH_PER_RAD",
                     help="weight of rotation residuals (default: the model's length scale)")
     cb.add_argument("-o", "--output", required=True, help="actual robot as a D-H JSON table; written atomically")
@@ -357,7 +368,12 @@ def cmd_simulate(args) -> int:
         from .conversion import poe_to_dh
         from .tables import dumps_table
 
-        outputs.append((args.truth, dumps_table(poe_to_dh(truth))))
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            table = dumps_table(poe_to_dh(truth))
+        for wmsg in caught:  # the truth's conditioning notes name the file they describe
+            warnings.warn_explicit(f"{args.truth}: {wmsg.message}", wmsg.category, wmsg.filename, wmsg.lineno)
+        outputs.append((args.truth, table))
     for path, _ in outputs:
         check_output(path, (args.input,), args.force)
     for path, text in outputs:
@@ -371,14 +387,24 @@ def cmd_calibrate(args) -> int:
 
     src = _load(args)
     inputs = (args.input, args.measurements)
-    for path in filter(None, (args.output, args.poe_output)):  # refuse before minutes of fitting, not after
+    for path in filter(None, (args.output, args.poe_output, args.urdf_output)):  # refuse before fitting
         check_output(path, inputs, args.force)
+    if args.urdf_output:
+        from .urdf_calibrated import check_urdf_output
+
+        check_urdf_output(src, args.fix_scale, args.helical)
     meas = read_measurements(args.measurements, src.model.n)
     res = calibrate(src.model, meas, position_only=args.position_only, rotation_weight=args.rotation_weight,
-                    helical=args.helical)
+                    helical=args.helical, fix_scale=args.fix_scale, loss=args.loss, holdout=args.holdout,
+                    seed=args.seed)
     if not res.converged:
         sys.stderr.write(f"{PROG}: calibration did not converge after {res.iterations} iterations: {res.message}\n")
         return 1
+    urdf_text = None
+    if args.urdf_output:  # built (and checked) before any file is written
+        from .urdf_calibrated import calibrated_urdf
+
+        urdf_text = calibrated_urdf(src.chain, res.actual)
     write_output(args.output, dumps_table(res.dh, args.convention, args.angles), inputs=inputs, force=args.force)
     if args.poe_output:
         from .poe_files import dumps, matrix_text, poe_to_json_dict
@@ -386,7 +412,9 @@ def cmd_calibrate(args) -> int:
         text = matrix_text(res.actual) if args.poe_output.lower().endswith(".txt") else \
             dumps(poe_to_json_dict(res.actual))
         write_output(args.poe_output, text, inputs=inputs, force=args.force)
-    sys.stdout.write(res.to_json() if args.format == "json" else res.to_text())
+    if urdf_text is not None:
+        write_output(args.urdf_output, urdf_text, inputs=inputs, force=args.force)
+    sys.stdout.write(res.to_json() if args.format == "json" else res.to_text(args.angles))
     return 0
 
 
