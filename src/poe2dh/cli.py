@@ -119,6 +119,16 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--samples", type=int, default=1000, help="configurations for --verify (default 1000)")
     c.add_argument("--tolerance", type=float, default=None, help="relative tolerance for --verify (default 1e-9)")
     c.add_argument("--seed", type=int, default=0)
+    c.add_argument("--as-revolute", action="store_true",
+                   help="the nearest model without helical joints: each helical joint's pitch dropped (its axis "
+                        "and scale kept); the FK change is reported on stderr")
+    c.add_argument("--max-pitch", type=float, default=None, metavar="P",
+                   help="with --as-revolute: refuse (exit 2) when some |pitch| exceeds P (length unit per rad)")
+    c.add_argument("--unit-scale", action="store_true",
+                   help="set every joint scale to 1 (axes and pitches kept); the FK change is reported on stderr")
+    c.add_argument("--like", metavar="TABLE",
+                   help="pick each row's sign choices (x-axis flips; base/tool split) closest to this D-H table of "
+                        "the same robot (JSON, CSV or YAML, e.g. the vendor's); FK is unchanged")
     c.add_argument("-o", "--output", help="output file (default: stdout); written atomically")
     c.add_argument("--force", action="store_true", help="replace an existing output file")
 
@@ -224,7 +234,13 @@ def cmd_convert(args) -> int:
     from .conversion import convert
     from .exporters import export, urdf_limits
 
-    src = _load(args)
+    src = orig = _load(args)
+    if args.max_pitch is not None and not args.as_revolute:
+        from .errors import InputError
+
+        raise InputError("--max-pitch applies with --as-revolute only")
+    if args.as_revolute or args.unit_scale:
+        src = _nearest(src, args)
     conv = convert(src.model)
     if args.verify:
         from .verify import verify_source
@@ -233,12 +249,41 @@ def cmd_convert(args) -> int:
         if not report.ok:
             sys.stderr.write(f"{PROG}: verification failed: {report.summary()}\n")
             return 1
+    dh = conv.dh
+    if args.like:
+        from .poe import length_scale
+        from .signs import like, read_table
+
+        dh = like(dh, read_table(args.like), length_scale(src.model), where=f"--like {args.like}", seed=args.seed)
     limits = None
-    if args.format == "urdf" and getattr(src, "chain", None) is not None:
-        limits = urdf_limits(src.chain.urdf_text)  # keep the source's joint limits in the D-H URDF
-    text = export(conv.dh, args.format, args.convention, args.angles, args.precision, limits)
+    if args.format == "urdf" and getattr(orig, "chain", None) is not None:
+        limits = urdf_limits(orig.chain.urdf_text)  # keep the source's joint limits in the D-H URDF
+    text = export(dh, args.format, args.convention, args.angles, args.precision, limits)
     write_output(args.output, text, inputs=(args.input,), force=args.force)
     return 0
+
+
+def _nearest(src, args):
+    """The source with its model replaced by the nearest R/P or unit-scale model; the FK change on stderr.
+
+    The changed model is no longer the file's robot, so --verify then checks the table against it (through
+    Pinocchio built from its twists), not against the file.
+    """
+    from dataclasses import replace
+
+    from .identification import sample_configurations
+    from .nearest import as_revolute, fk_change, unit_scale
+
+    old = src.model
+    new = as_revolute(old, args.max_pitch, args.input) if args.as_revolute else old
+    new = unit_scale(new) if args.unit_scale else new
+    import numpy as np
+
+    Q = sample_configurations(old, args.samples, np.random.default_rng(args.seed), *src.limits)
+    what = " and ".join(w for w, on in (("--as-revolute", args.as_revolute), ("--unit-scale", args.unit_scale)) if on)
+    sys.stderr.write(f"{PROG}: note: {args.input}: {what} changes FK by {fk_change(old, new, Q).text()}\n")
+    return replace(src, model=new, chain=None, kind=src.kind + "+nearest") if src.chain is not None else \
+        replace(src, model=new)
 
 
 def cmd_dh2poe(args) -> int:
