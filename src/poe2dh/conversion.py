@@ -226,6 +226,9 @@ def convert(model: POEModel, target: float = DEFAULT_TARGET, warn: bool = True) 
                    _clean_length(ln[3], tol_len)))
     steps.append(Step(model.n, *info, origin))
     tool = (_clean_angle(ht[0]), _clean_length(ht[1], tol_len))
+    # |w| (or |v|) of a unit axis carried through a few rotations is 1 +- a few eps: a scale that close
+    # to 1 is 1, so a unit-scale table read back (D-H -> POE -> D-H) keeps exactly 1.
+    scale = np.where(np.abs(scale - 1.0) <= ANGLE_SNAP, 1.0, scale)
     dh = DHModel(
         base=np.array(params[0]), joints=np.array(params[1:]).reshape(model.n, 4), tool=np.array(tool),
         types=model.types, pitch=np.where(np.array(model.types) == "H", pitch, 0.0) + 0.0, scale=scale,
