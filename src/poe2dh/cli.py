@@ -119,6 +119,16 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--samples", type=int, default=1000, help="configurations for --verify (default 1000)")
     c.add_argument("--tolerance", type=float, default=None, help="relative tolerance for --verify (default 1e-9)")
     c.add_argument("--seed", type=int, default=0)
+    c.add_argument("--as-revolute", action="store_true",
+                   help="the nearest model without helical joints: each helical joint's pitch dropped (its axis "
+                        "and scale kept); the FK change is reported on stderr")
+    c.add_argument("--max-pitch", type=float, default=None, metavar="P",
+                   help="with --as-revolute: refuse (exit 2) when some |pitch| exceeds P (length unit per rad)")
+    c.add_argument("--unit-scale", action="store_true",
+                   help="set every joint scale to 1 (axes and pitches kept); the FK change is reported on stderr")
+    c.add_argument("--like", metavar="TABLE",
+                   help="pick each row's sign choices (x-axis flips; base/tool split) closest to this D-H table of "
+                        "the same robot (JSON, CSV or YAML, e.g. the vendor's); FK is unchanged")
     c.add_argument("-o", "--output", help="output file (default: stdout); written atomically")
     c.add_argument("--force", action="store_true", help="replace an existing output file")
 
@@ -191,6 +201,17 @@ def build_parser() -> argparse.ArgumentParser:
     cb.add_argument("--position-only", action="store_true", help="fit positions only (ignore quaternion columns)")
     cb.add_argument("--helical", action="store_true",
                     help="identify a pitch for every revolute joint (treat it as helical: the general POE model)")
+    cb.add_argument("--fix-scale", action="store_true",
+                    help="hold every joint scale at exactly 1 (default: fit one per joint); URDF, MATLAB and "
+                         "Robotics Toolbox outputs need it")
+    cb.add_argument("--loss", choices=["linear", "soft_l1", "huber"], default="linear",
+                    help="linear: least squares (default); soft_l1, huber: robust to outliers (listed in the report)")
+    cb.add_argument("--holdout", type=float, default=0.0, metavar="FRACTION",
+                    help="keep this fraction of the poses (random, --seed) out of the fit; report their residuals")
+    cb.add_argument("--seed", type=int, default=0, help="random choice of the --holdout poses (default 0)")
+    cb.add_argument("--urdf-output", metavar="URDF",
+                    help="URDF input: also write it with the chain's joint origins calibrated (needs --fix-scale, "
+                         "no helical joint)")
     cb.add_argument("--rotation-weight", type=float, default=None, metavar="LENGTH_PER_RAD",
                     help="weight of rotation residuals (default: the model's length scale)")
     cb.add_argument("-o", "--output", required=True, help="actual robot as a D-H JSON table; written atomically")
@@ -213,7 +234,13 @@ def cmd_convert(args) -> int:
     from .conversion import convert
     from .exporters import export, urdf_limits
 
-    src = _load(args)
+    src = orig = _load(args)
+    if args.max_pitch is not None and not args.as_revolute:
+        from .errors import InputError
+
+        raise InputError("--max-pitch applies with --as-revolute only")
+    if args.as_revolute or args.unit_scale:
+        src = _nearest(src, args)
     conv = convert(src.model)
     if args.verify:
         from .verify import verify_source
@@ -222,12 +249,41 @@ def cmd_convert(args) -> int:
         if not report.ok:
             sys.stderr.write(f"{PROG}: verification failed: {report.summary()}\n")
             return 1
+    dh = conv.dh
+    if args.like:
+        from .poe import length_scale
+        from .signs import like, read_table
+
+        dh = like(dh, read_table(args.like), length_scale(src.model), where=f"--like {args.like}", seed=args.seed)
     limits = None
-    if args.format == "urdf" and getattr(src, "chain", None) is not None:
-        limits = urdf_limits(src.chain.urdf_text)  # keep the source's joint limits in the D-H URDF
-    text = export(conv.dh, args.format, args.convention, args.angles, args.precision, limits)
+    if args.format == "urdf" and getattr(orig, "chain", None) is not None:
+        limits = urdf_limits(orig.chain.urdf_text)  # keep the source's joint limits in the D-H URDF
+    text = export(dh, args.format, args.convention, args.angles, args.precision, limits)
     write_output(args.output, text, inputs=(args.input,), force=args.force)
     return 0
+
+
+def _nearest(src, args):
+    """The source with its model replaced by the nearest R/P or unit-scale model; the FK change on stderr.
+
+    The changed model is no longer the file's robot, so --verify then checks the table against it (through
+    Pinocchio built from its twists), not against the file.
+    """
+    from dataclasses import replace
+
+    from .identification import sample_configurations
+    from .nearest import as_revolute, fk_change, unit_scale
+
+    old = src.model
+    new = as_revolute(old, args.max_pitch, args.input) if args.as_revolute else old
+    new = unit_scale(new) if args.unit_scale else new
+    import numpy as np
+
+    Q = sample_configurations(old, args.samples, np.random.default_rng(args.seed), *src.limits)
+    what = " and ".join(w for w, on in (("--as-revolute", args.as_revolute), ("--unit-scale", args.unit_scale)) if on)
+    sys.stderr.write(f"{PROG}: note: {args.input}: {what} changes FK by {fk_change(old, new, Q).text()}\n")
+    return replace(src, model=new, chain=None, kind=src.kind + "+nearest") if src.chain is not None else \
+        replace(src, model=new)
 
 
 def cmd_dh2poe(args) -> int:
@@ -357,7 +413,12 @@ def cmd_simulate(args) -> int:
         from .conversion import poe_to_dh
         from .tables import dumps_table
 
-        outputs.append((args.truth, dumps_table(poe_to_dh(truth))))
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            table = dumps_table(poe_to_dh(truth))
+        for wmsg in caught:  # the truth's conditioning notes name the file they describe
+            warnings.warn_explicit(f"{args.truth}: {wmsg.message}", wmsg.category, wmsg.filename, wmsg.lineno)
+        outputs.append((args.truth, table))
     for path, _ in outputs:
         check_output(path, (args.input,), args.force)
     for path, text in outputs:
@@ -371,14 +432,24 @@ def cmd_calibrate(args) -> int:
 
     src = _load(args)
     inputs = (args.input, args.measurements)
-    for path in filter(None, (args.output, args.poe_output)):  # refuse before minutes of fitting, not after
+    for path in filter(None, (args.output, args.poe_output, args.urdf_output)):  # refuse before fitting
         check_output(path, inputs, args.force)
+    if args.urdf_output:
+        from .urdf_calibrated import check_urdf_output
+
+        check_urdf_output(src, args.fix_scale, args.helical)
     meas = read_measurements(args.measurements, src.model.n)
     res = calibrate(src.model, meas, position_only=args.position_only, rotation_weight=args.rotation_weight,
-                    helical=args.helical)
+                    helical=args.helical, fix_scale=args.fix_scale, loss=args.loss, holdout=args.holdout,
+                    seed=args.seed)
     if not res.converged:
         sys.stderr.write(f"{PROG}: calibration did not converge after {res.iterations} iterations: {res.message}\n")
         return 1
+    urdf_text = None
+    if args.urdf_output:  # built (and checked) before any file is written
+        from .urdf_calibrated import calibrated_urdf
+
+        urdf_text = calibrated_urdf(src.chain, res.actual)
     write_output(args.output, dumps_table(res.dh, args.convention, args.angles), inputs=inputs, force=args.force)
     if args.poe_output:
         from .poe_files import dumps, matrix_text, poe_to_json_dict
@@ -386,7 +457,9 @@ def cmd_calibrate(args) -> int:
         text = matrix_text(res.actual) if args.poe_output.lower().endswith(".txt") else \
             dumps(poe_to_json_dict(res.actual))
         write_output(args.poe_output, text, inputs=inputs, force=args.force)
-    sys.stdout.write(res.to_json() if args.format == "json" else res.to_text())
+    if urdf_text is not None:
+        write_output(args.urdf_output, urdf_text, inputs=inputs, force=args.force)
+    sys.stdout.write(res.to_json() if args.format == "json" else res.to_text(args.angles))
     return 0
 
 
