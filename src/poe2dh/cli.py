@@ -210,11 +210,11 @@ def _load(args):
 
 
 def cmd_convert(args) -> int:
-    from .conversion import convert
     from .exporters import export, urdf_limits
+    from .inputs import conversion
 
     src = _load(args)
-    conv = convert(src.model)
+    conv = conversion(src)  # a D-H table read in is written out as it is, not re-derived
     if args.verify:
         from .verify import verify_source
 
@@ -233,7 +233,7 @@ def cmd_convert(args) -> int:
 def cmd_dh2poe(args) -> int:
     from .errors import InputError
     from .inputs import load
-    from .poe_files import dumps, matrix_text, poe_to_json_dict
+    from .poe_files import matrix_text, poe_json_text
 
     src = load(args.input)
     if not src.kind.startswith("dh-"):
@@ -241,13 +241,11 @@ def cmd_dh2poe(args) -> int:
                          "use 'poe2dh show' for any model's POE forms")
     model = src.model
     if args.format == "json":
-        out = dumps(poe_to_json_dict(model, args.form))
+        out = poe_json_text(model, args.form)
     elif args.format == "txt":
-        from .poe import to_tool
-
         if args.form == "local":
             raise InputError("--format txt holds base or tool form only (the local form needs a frame per joint)")
-        out = matrix_text(model if args.form == "base" else to_tool(model))
+        out = matrix_text(model, args.form)
     else:
         from .report import poe_text
 
@@ -381,10 +379,9 @@ def cmd_calibrate(args) -> int:
         return 1
     write_output(args.output, dumps_table(res.dh, args.convention, args.angles), inputs=inputs, force=args.force)
     if args.poe_output:
-        from .poe_files import dumps, matrix_text, poe_to_json_dict
+        from .poe_files import matrix_text, poe_json_text
 
-        text = matrix_text(res.actual) if args.poe_output.lower().endswith(".txt") else \
-            dumps(poe_to_json_dict(res.actual))
+        text = matrix_text(res.actual) if args.poe_output.lower().endswith(".txt") else poe_json_text(res.actual)
         write_output(args.poe_output, text, inputs=inputs, force=args.force)
     sys.stdout.write(res.to_json() if args.format == "json" else res.to_text())
     return 0

@@ -14,7 +14,7 @@ import numpy as np
 
 from . import _soa
 from .errors import ModelError
-from .joints import HELICAL, PRISMATIC, REVOLUTE, TYPES
+from .joints import HELICAL, PRISMATIC, REVOLUTE, TYPES, exact_scale
 from .poe import check_q
 
 __all__ = ["DHModel", "ModifiedDHModel", "fk", "to_modified", "to_standard", "dh_matrix", "jk"]
@@ -37,7 +37,8 @@ def _check_joint_meta(n, types, pitch, scale, names, label):
         if t not in TYPES:
             raise ModelError(f"{label}: joint {i + 1} has unknown type {t!r}")
     pitch = _arr(np.zeros(n) if pitch is None else pitch, (n,), "pitch")
-    scale = _arr(np.ones(n) if scale is None else scale, (n,), "scale")
+    # A scale written within rounding of 1 (by an older writer, or by hand from a computed value) is 1.
+    scale = exact_scale(_arr(np.ones(n) if scale is None else scale, (n,), "scale"))
     if np.any(scale <= 0):
         raise ModelError(f"{label}: joint {int(np.argmax(scale <= 0)) + 1} has a non-positive scale")
     for i, t in enumerate(types):

@@ -336,7 +336,7 @@ def latex_text(model: DHModel, convention: str = "standard", angle_unit: str = "
 def _no_scale(model: DHModel, fmt: str) -> None:
     for i in range(model.n):
         if model.scale[i] != 1.0:
-            raise InputError(f"joint {i + 1} ({model.names[i]!r}) has scale {model.scale[i]!r}; "
+            raise InputError(f"joint {i + 1} ({model.names[i]!r}) has scale {float(model.scale[i])!r}; "
                              f"{fmt} has no joint scale (the joint variable would read s*q)")
 
 

@@ -28,6 +28,7 @@ class Source:
     kind: str
     path: str
     chain: object = None  # URDFChain for URDF/xacro input (limits, the URDF text for Pinocchio)
+    dh: object = None  # the D-H table as read, for D-H table input (kinds 'dh-json', 'dh-csv', 'dh-yaml')
 
     @property
     def limits(self):
@@ -107,6 +108,7 @@ def load(path: str, types: str | None = None, unit: str | None = None, base: str
     if ext in (".yaml", ".yml") or (ext == ".csv" and _is_dh_csv(text)):
         return _load_table(text, path, ext, types, unit)
     if ext == ".json" or text.lstrip().startswith("{"):
+        table = None
         doc = parse_json(text, path)
         schema = doc.get("schema") if isinstance(doc, dict) else None
         from .poe_files import POE_SCHEMA, poe_from_json_dict
@@ -118,21 +120,23 @@ def load(path: str, types: str | None = None, unit: str | None = None, base: str
         elif schema == DH_SCHEMA:
             from .conversion import dh_to_poe
 
-            model = dh_to_poe(from_dict(doc, path))
+            table = from_dict(doc, path)
+            model = dh_to_poe(table)
             kind = "dh-json"
         else:
             raise InputError(f"{path}: unknown schema {schema!r} (expected {POE_SCHEMA!r} or {DH_SCHEMA!r})")
         if types:
             raise InputError("--types applies to POE matrix files only; JSON declares its joint types")
         if unit:
-            model = _with_unit(model, unit)
-        return Source(_checked(model, path), kind, path)
+            model, table = _with_unit(model, unit), None if table is None else _with_unit(table, unit)
+        return Source(_checked(model, path), kind, path, dh=table)
     if text.lstrip().startswith("<"):
         raise InputError(f"{path}: looks like XML; name it .urdf (or .xacro) to load it as a URDF")
-    from .poe_files import matrix_unit, model_from_matrix, parse_matrix
+    from .poe_files import matrix_form, matrix_unit, model_from_matrix, parse_matrix
 
     robot = os.path.splitext(os.path.basename(path))[0]
-    model = model_from_matrix(parse_matrix(text, path), types, path, unit=unit or matrix_unit(text), robot=robot)
+    model = model_from_matrix(parse_matrix(text, path), types, path, unit=unit or matrix_unit(text), robot=robot,
+                              form=matrix_form(text, path))
     return Source(_checked(model, path), "matrix", path)
 
 
@@ -167,10 +171,12 @@ def _load_table(text: str, path: str, ext: str, types, unit) -> Source:
 
     if types:
         raise InputError(f"--types applies to POE matrix files only; {path} declares its joint types")
+    table = None
     if ext == ".csv":
         from .readers import dh_from_csv
 
-        model, kind = dh_to_poe(dh_from_csv(text, path)), "dh-csv"
+        table = dh_from_csv(text, path)
+        model, kind = dh_to_poe(table), "dh-csv"
     else:
         from .poe_files import POE_SCHEMA, poe_from_json_dict
         from .readers import load_yaml
@@ -179,11 +185,30 @@ def _load_table(text: str, path: str, ext: str, types, unit) -> Source:
         doc = load_yaml(text, path)
         schema = doc.get("schema")
         if schema == DH_SCHEMA:
-            model, kind = dh_to_poe(from_dict(doc, path)), "dh-yaml"
+            table = from_dict(doc, path)
+            model, kind = dh_to_poe(table), "dh-yaml"
         elif schema == POE_SCHEMA:
             model, kind = poe_from_json_dict(doc, path), "poe-yaml"
         else:
             raise InputError(f"{path}: unknown schema {schema!r} (expected {DH_SCHEMA!r} or {POE_SCHEMA!r})")
     if unit:
-        model = _with_unit(model, unit)
-    return Source(_checked(model, path), kind, path)
+        model, table = _with_unit(model, unit), None if table is None else _with_unit(table, unit)
+    return Source(_checked(model, path), kind, path, dh=table)
+
+
+def conversion(src: Source, warn: bool = True):
+    """The D-H table of a source with its diagnostics: converted from the POE model, or the table as read.
+
+    A D-H table read from a file is kept as it is (re-deriving it through its
+    POE model would change its last digits, and a hand-written table need not
+    be the canonical one); it is still checked -- its POE model built and
+    normalised, and the conversion of that model run for the diagnostics and
+    the error bound, which then describe how far the table can be from its
+    POE model.
+    """
+    from dataclasses import replace
+
+    from .conversion import convert
+
+    conv = convert(src.model, warn=warn and src.dh is None)
+    return conv if src.dh is None else replace(conv, dh=src.dh)

@@ -26,6 +26,23 @@ TYPE_FROM_NAME = {v: k for k, v in TYPE_NAMES.items()}
 #: geometry a designer means.
 ROUNDING = 1024 * EPS
 
+#: A scale within this of 1 is exactly 1 (16 eps = 3.6e-15).  A URDF axis is
+#: a unit vector, but its norm after the chain's float64 rotations
+#: (|R_1 ... R_k a|) is 1 within a few eps: 0 to 2.5 eps measured over every
+#: chain of example-robot-data, composed through up to ~15 transforms.  No
+#: joint scale a model means (a gear ratio, a calibrated correction, known to
+#: 1e-6 at best) is that close to 1 without being 1.
+SCALE_SNAP = 16 * EPS
+
+
+def exact_scale(s):
+    """Scale(s) with values within SCALE_SNAP of 1 set to exactly 1.0 (float in, float out; arrays too)."""
+    if np.ndim(s) == 0:
+        s = float(s)
+        return 1.0 if abs(s - 1.0) <= SCALE_SNAP else s
+    s = np.asarray(s, dtype=float)
+    return np.where(np.abs(s - 1.0) <= SCALE_SNAP, 1.0, s)
+
 
 def parse_types(spec: str, n: int, where: str = "--types") -> tuple[str, ...]:
     """'RRPH...' (case-insensitive, commas/spaces ignored) -> tuple of n one-letter types."""
@@ -49,7 +66,7 @@ def infer_type(xi: np.ndarray, length_scale: float) -> str:
 
 
 def normalise(xi: np.ndarray, jtype: str, length_scale: float, label: str = "joint"):
-    """Twist (6,) of a declared type -> (xibar (6,), scale, pitch).
+    """Twist (6,) of a declared type -> (xibar (6,), scale, pitch); a scale within SCALE_SNAP of 1 is 1.0.
 
     A revolute twist whose pitch is within rounding has it projected out, so
     the D-H model (which has no pitch for R) is exact; a larger pitch is an
@@ -65,7 +82,7 @@ def normalise(xi: np.ndarray, jtype: str, length_scale: float, label: str = "joi
             raise ModelError(f"{label}: prismatic twist has zero translation (v = 0)")
         if nw * length_scale > ROUNDING * nv:
             raise ModelError(f"{label}: declared prismatic but its twist rotates (|w| = {nw:.3g})")
-        return np.concatenate([np.zeros(3), v / nv]), nv, 0.0
+        return np.concatenate([np.zeros(3), v / nv]), exact_scale(nv), 0.0
     if jtype not in (REVOLUTE, HELICAL):
         raise ModelError(f"{label}: unknown joint type {jtype!r} (expected R, P or H)")
     if nw == 0.0:
@@ -80,7 +97,7 @@ def normalise(xi: np.ndarray, jtype: str, length_scale: float, label: str = "joi
             )
         vb = vb - h * wb
         h = 0.0
-    return np.concatenate([wb, vb]), nw, h
+    return np.concatenate([wb, vb]), exact_scale(nw), h
 
 
 def unit_twist(jtype: str, pitch: float = 0.0) -> np.ndarray:

@@ -2,7 +2,11 @@
 
 Matrix: one column per twist, rows w (1-3) then v (4-6); columns 1..n the
 joint twists (unnormalised, base frame), column n+1 the tool twist log(M).
-Whitespace- or comma-separated; ``#`` starts a comment.
+Whitespace- or comma-separated; ``#`` starts a comment.  A bare matrix does
+not say whether its twists are in the base or the tool frame, nor its length
+unit, so every matrix poe2dh writes states both in header comments,
+``# form: base`` (or ``tool``) and ``# length_unit: mm``; a file without a
+``# form:`` line is base form.
 """
 
 from __future__ import annotations
@@ -22,13 +26,28 @@ POE_SCHEMA = "poe2dh/poe/v1"
 FORMS = ("base", "tool", "local")
 
 
-UNIT_COMMENT = re.compile(r"#\s*length_unit\s*[:=]\s*(\S+)")
+# One header line each; [ \t]* (not \s*) so an empty value never takes the next line's text.
+UNIT_COMMENT = re.compile(r"^[ \t]*#[ \t]*length_unit[ \t]*[:=][ \t]*(\S*)", re.MULTILINE)
+FORM_COMMENT = re.compile(r"^[ \t]*#[ \t]*form[ \t]*[:=][ \t]*(\S*)", re.MULTILINE)
+#: Forms a 6 x (n+1) matrix can hold (the local form needs a frame per joint).
+MATRIX_FORMS = ("base", "tool")
 
 
 def matrix_unit(text: str) -> str:
     """The length unit a matrix file declares in a '# length_unit: mm' comment, or ''."""
     m = UNIT_COMMENT.search(text)
     return m.group(1) if m else ""
+
+
+def matrix_form(text: str, where: str = "POE matrix") -> str:
+    """The form a matrix file declares in a '# form: base|tool' comment; 'base' without one."""
+    m = FORM_COMMENT.search(text)
+    if m is None:
+        return "base"
+    form = m.group(1).lower()
+    if form not in MATRIX_FORMS:
+        raise InputError(f"{where}: '# form: {m.group(1)}' (a POE matrix is base or tool form)")
+    return form
 
 
 def parse_matrix(text: str, where: str) -> np.ndarray:
@@ -65,30 +84,78 @@ def _is_float(tok: str) -> bool:
         return False
 
 
-def model_from_matrix(A: np.ndarray, types: str | None, where: str, unit: str = "", robot: str = "") -> POEModel:
-    """6 x (n+1) matrix -> base-form POEModel; types declared ('RRPH..') or inferred from the twists."""
+def model_from_matrix(A: np.ndarray, types: str | None, where: str, unit: str = "", robot: str = "",
+                      form: str = "base") -> POEModel:
+    """6 x (n+1) matrix of the given form (base, tool) -> base-form POEModel; types declared ('RRPH..') or inferred."""
+    if form not in MATRIX_FORMS:
+        raise InputError(f"{where}: unknown POE matrix form {form!r} (expected base or tool)")
     twists = A[:, :-1].T.copy()
     M = lie.exp(A[:, -1])
     n = twists.shape[0]
     for i in range(n):
         if not np.any(twists[i]):
             raise ModelError(f"{where}: joint {i + 1} has a zero twist")
+    base = twists if form == "base" else lie.adjoint_apply(M[None], twists)  # xi_i = Ad(M) B_i
     if types:
         ty = parse_types(types, n)
     else:
-        probe = POEModel(twists, M, ("R",) * n)  # R: only for the length scale
+        probe = POEModel(base, M, ("R",) * n)  # R: only for the length scale
         L = length_scale(probe)
-        ty = tuple(infer_type(x, L) for x in twists)
+        ty = tuple(infer_type(x, L) for x in base)
     try:
-        return POEModel(twists, M, ty, robot=robot, length_unit=unit)
+        if form == "tool":
+            model = from_tool(ToolPOE(twists, M, ty), robot=robot, length_unit=unit)
+        else:
+            model = POEModel(twists, M, ty, robot=robot, length_unit=unit)
     except ModelError as e:
         raise ModelError(f"{where}: {e}") from None
+    return _stash(model, ("matrix", form), np.array(A, dtype=float))
 
 
-def matrix_text(model: POEModel | ToolPOE) -> str:
-    """Base (or tool) form -> the seed's matrix, full precision, one row per line."""
-    A = np.column_stack([model.twists.T, lie.log(model.M)])
-    return "\n".join(" ".join(_num(x) for x in row) for row in A) + "\n"
+def as_read(model, key):
+    """What a reader stored of the file it built this model from (None for a model made otherwise).
+
+    A file stores what the model is computed from in its own form (log M,
+    Ad(M^-1) xi, local frames), and the model recomputes those in the last
+    digits (exp(log M) != M, Ad(M) Ad(M^-1) != I in float64, a random walk
+    that never settles), so a writer asked for the form it was read in writes
+    the numbers read.  The stash lives on the model instance only: a model
+    derived from it (dataclasses.replace, a new POEModel) has none.
+    """
+    stash = getattr(model, "_as_read", None)
+    return None if stash is None else stash.get(key)
+
+
+def _stash(model, key, value):
+    object.__setattr__(model, "_as_read", {key: value})
+    return model
+
+
+def matrix_text(model: POEModel, form: str = "base") -> str:
+    """Base-form model -> the seed's matrix in the given form (base, tool), full precision, one row per line.
+
+    Header comments state the form and the length unit (empty when the model has none); a model
+    read from a matrix of this form is written with the numbers read (a second read and write is
+    byte-identical).
+    """
+    return _matrix_text(model, form)
+
+
+def _matrix_text(model: POEModel, form: str) -> str:
+    if form not in MATRIX_FORMS:
+        raise InputError(f"a POE matrix holds base or tool form, not {form!r} (the local form needs a frame "
+                         "per joint)")
+    A = as_read(model, ("matrix", form))
+    if A is None:
+        m = model if form == "base" else to_tool(model)
+        A = np.column_stack([m.twists.T, lie.log(m.M)])
+    n = model.n
+    unit = " ".join(str(model.length_unit).split())  # one token: the header is one line
+    head = [f"# POE model, 6 x {n + 1}: columns 1..{n} the joint twists, column {n + 1} the tool twist log(M); "
+            "rows w (1-3) then v (4-6)",
+            f"# form: {form}",
+            f"# length_unit: {unit}" if unit else "# length_unit:"]
+    return "\n".join(head + [" ".join(_num(x) for x in row) for row in A]) + "\n"
 
 
 def _num(x: float) -> str:
@@ -103,6 +170,11 @@ def _vec(x: np.ndarray) -> list:
     return [float(v) + 0.0 for v in x]
 
 
+def poe_json_text(model: POEModel, form: str = "base") -> str:
+    """Base-form model -> POE JSON text in the given form (see :func:`poe_to_json_dict`)."""
+    return dumps(poe_to_json_dict(model, form))
+
+
 def poe_to_json_dict(model: POEModel, form: str = "base") -> dict:
     """Base-form model -> POE JSON document in the given form."""
     doc = {"schema": POE_SCHEMA, "robot": model.robot, "base_link": model.base_link,
@@ -112,12 +184,12 @@ def poe_to_json_dict(model: POEModel, form: str = "base") -> dict:
                          for n, t, x in zip(model.names, model.types, model.twists)]
         doc["tool"] = {"pose": _mat(model.M)}
     elif form == "tool":
-        tm = to_tool(model)
+        tm = as_read(model, ("json", "tool")) or to_tool(model)
         doc["joints"] = [{"name": n, "type": TYPE_NAMES[t], "twist": _vec(x)}
                          for n, t, x in zip(tm.names, tm.types, tm.twists)]
         doc["tool"] = {"pose": _mat(tm.M)}
     elif form == "local":
-        lm = to_local(model)
+        lm = as_read(model, ("json", "local")) or to_local(model)
         doc["joints"] = [{"name": n, "type": TYPE_NAMES[t], "origin": _mat(H), "twist": _vec(x)}
                          for n, t, H, x in zip(lm.names, lm.types, lm.H[:-1], lm.twists)]
         doc["tool"] = {"origin": _mat(lm.H[-1])}
@@ -200,7 +272,8 @@ def poe_from_json_dict(doc: dict, where: str) -> POEModel:
     try:
         if form == "local":
             origins.append(_numbers(_field(tool, "origin", f"{where}: tool"), (4, 4), f"{where}: tool.origin"))
-            return from_local(LocalPOE(np.array(origins), np.array(twists), tuple(types), tuple(names)), **meta)
+            lm = LocalPOE(np.array(origins), np.array(twists), tuple(types), tuple(names))
+            return _stash(from_local(lm, **meta), ("json", "local"), lm)
         if "pose" in tool:
             M = _numbers(tool["pose"], (4, 4), f"{where}: tool.pose")
         elif "twist" in tool:
@@ -208,7 +281,8 @@ def poe_from_json_dict(doc: dict, where: str) -> POEModel:
         else:
             raise InputError(f"{where}: tool needs 'pose' (4x4) or 'twist' (log of the pose)")
         if form == "tool":
-            return from_tool(ToolPOE(np.array(twists), M, tuple(types), tuple(names)), **meta)
+            tm = ToolPOE(np.array(twists), M, tuple(types), tuple(names))
+            return _stash(from_tool(tm, **meta), ("json", "tool"), tm)
         return POEModel(np.array(twists), M, tuple(types), tuple(names), **meta)
     except ModelError as e:
         raise ModelError(f"{where}: {e}") from None

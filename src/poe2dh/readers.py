@@ -24,7 +24,7 @@ import numpy as np
 from .dh import DHModel
 from .errors import InputError
 from .joints import HELICAL, PRISMATIC, REVOLUTE, TYPE_FROM_NAME
-from .tables import CONVENTIONS, DH_SCHEMA, FIELDS, build
+from .tables import CONVENTIONS, DH_SCHEMA, FIELDS, build, rad_from_deg
 
 __all__ = ["is_dh_csv", "dh_from_csv", "load_yaml"]
 
@@ -205,7 +205,7 @@ def dh_from_csv(text: str, where: str) -> DHModel:
             raise InputError(f"{lw}: joint {i} is {'revolute' if t == REVOLUTE else 'prismatic'} but has pitch {p}")
         sc = _number(cell["scale"], f"{lw}: scale", False) if cell.get("scale") else 1.0
         if au == "deg":
-            vals = [math.radians(v) if k in ("theta", "alpha") else v for k, v in zip(f["joint"], vals)]
+            vals = [rad_from_deg(v) if k in ("theta", "alpha") else v for k, v in zip(f["joint"], vals)]
         rows.append(vals)
         types.append(t)
         pitch.append(p)
@@ -218,7 +218,7 @@ def dh_from_csv(text: str, where: str) -> DHModel:
         raise InputError(f"{where}: duplicate joint name {dup!r}")
 
     def radians(vec, keys):
-        return [math.radians(v) if au == "deg" and k in ("theta", "alpha") else v for k, v in zip(keys, vec)]
+        return [rad_from_deg(v) if au == "deg" and k in ("theta", "alpha") else v for k, v in zip(keys, vec)]
 
     base = radians(base, f["base"]) if base is not None else [0.0] * len(f["base"])
     tool = radians(tool, f["tool"]) if tool is not None else [0.0] * len(f["tool"])

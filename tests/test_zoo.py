@@ -1,0 +1,256 @@
+"""Every serial chain of every example-robot-data URDF through convert, every export and its reader.
+
+Chains: from each URDF's root link to every leaf link that is not behind a
+mimic joint, skipping chains without a movable joint and keeping one chain per
+(movable-joint sequence, last moving link).  The oracle is Pinocchio's own
+parse of the original URDF (never poe2dh's reading of it).  Each export is
+read back by the format's own reader -- Pinocchio for urdf, poe2dh's readers
+for json/csv/yaml and the POE matrix in base and tool form -- and must be the
+same robot: FK equal to the source to 1e-12 x reach at random q within the
+joint limits, or within the conversion's documented error bound where
+near-parallel steps make that larger.  A second read and write of every
+machine format is byte-identical.  All in-process, FK batched.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+import zlib
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from conftest import erd_robots_dir
+from poe2dh import exporters
+from poe2dh.conversion import error_bound
+from poe2dh.dh import fk as dh_fk
+from poe2dh.errors import Poe2dhError
+from poe2dh.inputs import conversion, load
+from poe2dh.poe import fk as poe_fk, length_scale
+from poe2dh.poe_files import dumps, matrix_text, poe_json_text, poe_to_json_dict
+from poe2dh.verify import _quiet_stderr
+
+TOL = 1e-12
+SAMPLES = 50
+DRAKE = "{http://drake.mit.edu}joint"
+MOVABLE = ("revolute", "continuous", "prismatic", "screw")
+
+#: Chains failing for reasons being fixed in urdf.py / verify.py / compare.py (not here): file -> reason.
+KNOWN_FRONT_DOOR = {}
+
+
+def _chains(path: Path):
+    """[(tip link, movable joint names)] of one URDF, root to every leaf not behind a mimic joint, deduped."""
+    root = ET.parse(path).getroot()
+    joints = [el for el in root if el.tag in ("joint", DRAKE)]
+    links = [el.get("name") for el in root if el.tag == "link"]
+    parent_joint, children = {}, {}
+    for el in joints:
+        p, c = el.find("parent").get("link"), el.find("child").get("link")
+        parent_joint[c] = el
+        children.setdefault(p, []).append(c)
+    out, seen = [], set()
+    for leaf in links:
+        if leaf in children or leaf not in parent_joint:
+            continue
+        path_j, link = [], leaf
+        while link in parent_joint:
+            el = parent_joint[link]
+            path_j.append(el)
+            link = el.find("parent").get("link")
+        path_j.reverse()
+        if any(el.find("mimic") is not None for el in path_j):
+            continue
+        movable = [el for el in path_j if el.get("type") in MOVABLE]
+        if not movable:
+            continue
+        key = (tuple(el.get("name") for el in movable), movable[-1].find("child").get("link"))
+        if key in seen:
+            continue
+        seen.add(key)
+        out.append((leaf, tuple(el.get("name") for el in movable)))
+    return out
+
+
+def _all_chains():
+    erd = erd_robots_dir()
+    if erd is None:
+        return []
+    out = []
+    for p in sorted(erd.glob("**/*.urdf")):
+        rel = str(p.relative_to(erd))
+        for tip, names in _chains(p):
+            out.append((rel, tip, names))
+    return out
+
+
+CHAINS = _all_chains()
+
+
+class PinFK:
+    """Pinocchio's parse of a URDF text, FK of one link relative to another at q given by joint names."""
+
+    def __init__(self, text: str):
+        with _quiet_stderr():
+            self.pm = pin.buildModelFromXML(text)
+        self.data = self.pm.createData()
+
+    def __call__(self, base: str, tip: str, names, Q) -> np.ndarray:
+        pm, data = self.pm, self.data
+        fb, ft = pm.getFrameId(base), pm.getFrameId(tip)
+        slots = [(pm.joints[pm.getJointId(n)].idx_q, pm.joints[pm.getJointId(n)].nq) for n in names]
+        out = np.empty((len(Q), 4, 4))
+        for k, q in enumerate(Q):
+            qp = pin.neutral(pm)
+            for (iq, nq), x in zip(slots, q):
+                if nq == 2:
+                    qp[iq], qp[iq + 1] = math.cos(x), math.sin(x)
+                else:
+                    qp[iq] = x
+            pin.framesForwardKinematics(pm, data, qp)
+            out[k] = data.oMf[fb].actInv(data.oMf[ft]).homogeneous
+        return out
+
+
+def _err(T, T_ref):
+    """(max position error, max rotation error in rad) over the batch."""
+    ep = float(np.linalg.norm(T[:, :3, 3] - T_ref[:, :3, 3], axis=1).max())
+    D = np.einsum("nji,njk->nik", T_ref[:, :3, :3], T[:, :3, :3])
+    c = np.clip((np.trace(D, axis1=1, axis2=2) - 1) / 2, -1, 1)
+    s = np.linalg.norm(np.stack([D[:, 2, 1] - D[:, 1, 2], D[:, 0, 2] - D[:, 2, 0], D[:, 1, 0] - D[:, 0, 1]], 1),
+                       axis=1) / 2
+    return ep, float(np.arctan2(s, c).max())
+
+
+READ_BACK = ("json", "csv", "yaml")
+
+
+def run_chain(erd: Path, rel: str, tip: str, names, tmp: Path) -> dict:
+    """Load -> convert -> every export -> read back; {format: 'ok' | message} (load/convert errors raise)."""
+    path = erd / rel
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        src = load(str(path), tip=tip)
+        conv = conversion(src, warn=False)
+    chain = src.chain
+    assert chain.model.names == names
+    dh = conv.dh
+    reach = length_scale(chain.model)
+    tol_p = max(TOL * reach, error_bound(conv))
+    tol_r = max(TOL, error_bound(conv) / reach)
+    rng = np.random.default_rng(zlib.crc32(f"{rel}:{tip}".encode()))
+    Q = chain.lower + (chain.upper - chain.lower) * rng.random((SAMPLES, chain.model.n))
+    T_ref = PinFK(chain.urdf_text)(chain.base_link, tip, names, Q)
+    limits = exporters.urdf_limits(chain.urdf_text)
+
+    def same(T, what):
+        ep, er = _err(T, T_ref)
+        assert ep <= tol_p and er <= tol_r, (f"{what}: FK differs from Pinocchio's parse of the source by "
+                                             f"{ep / reach:.3g} x reach, {er:.3g} rad (bound {tol_p / reach:.3g})")
+
+    def attempt(key, f):
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                f()
+            res[key] = "ok"
+        except (Poe2dhError, AssertionError) as e:
+            res[key] = f"{type(e).__name__}: {e}"
+
+    res = {}
+    attempt("dh", lambda: same(dh_fk(dh, Q), "D-H table"))
+    files = {}
+
+    def export(fmt):
+        text = exporters.export(dh, fmt, limits=limits)
+        assert text.strip()
+        if fmt in READ_BACK:
+            f = tmp / f"t.{fmt}"
+            f.write_text(text)
+            back = load(str(f))
+            assert back.dh is not None and back.dh.names == names
+            assert (back.dh.base_link, back.dh.tip_link, back.model.length_unit) == (chain.base_link, tip, "m")
+            same(dh_fk(back.dh, Q), f"{fmt} table read back")
+            same(poe_fk(back.model, Q), f"{fmt} table's POE model")
+            again = exporters.export(conversion(back, warn=False).dh, fmt)  # as `convert` does
+            assert again == text, f"{fmt}: a second read and write is not byte-identical"
+            files[fmt] = back
+        elif fmt == "urdf":
+            same(PinFK(text)(dh.base_link, dh.tip_link, names, Q), "urdf export parsed by Pinocchio")
+
+    for fmt in exporters.FORMATS:
+        attempt(fmt, lambda: export(fmt))
+
+    def poe_file(kind, form):
+        table = files["json"]  # what dh2poe reads
+        if kind == "matrix":
+            text, f = matrix_text(table.model, form), tmp / "p.txt"
+        else:
+            text, f = poe_json_text(table.model, form), tmp / "p.json"
+        f.write_text(text)
+        back = load(str(f), types="".join(dh.types) if kind == "matrix" else None)
+        assert back.model.length_unit == "m"
+        same(poe_fk(back.model, Q), f"POE {kind} ({form}) read back")
+        again = matrix_text(back.model, form) if kind == "matrix" else dumps(poe_to_json_dict(back.model, form))
+        assert again == text, f"POE {kind} ({form}): a second read and write is not byte-identical"
+
+    for kind, forms in (("matrix", ("base", "tool")), ("poe-json", ("base", "tool", "local"))):
+        for form in forms:
+            if "json" in files:
+                attempt(f"{kind}-{form}", lambda: poe_file(kind, form))
+    return res
+
+
+def test_zoo_is_big_enough():
+    assert len(CHAINS) >= 60, len(CHAINS)
+
+
+@pytest.mark.parametrize("rel,tip,names", CHAINS, ids=[f"{r}:{t}" for r, t, _ in CHAINS])
+def test_zoo_chain(rel, tip, names, erd, tmp_path):
+    if rel in KNOWN_FRONT_DOOR:
+        pytest.xfail(KNOWN_FRONT_DOOR[rel])
+    res = run_chain(erd, rel, tip, names, tmp_path)
+    bad = {k: v for k, v in res.items() if v != "ok"}
+    assert not bad, bad
+
+
+@pytest.mark.skip(reason="TODO(issue 9): `poe2dh compare ORIG EXPORT --tip T` for each zoo chain, once compare "
+                         "takes --tip (being added on another branch)")
+def test_zoo_compare_original_and_export_todo():
+    raise AssertionError("not written yet")
+
+
+if __name__ == "__main__":  # survey: python tests/test_zoo.py
+    import collections
+    import sys
+    import time
+
+    import tempfile
+
+    erd = erd_robots_dir()
+    tmp = Path(tempfile.mkdtemp())
+    t0 = time.perf_counter()
+    counts = collections.Counter()
+    fails = collections.defaultdict(list)
+    for rel, tip, names in CHAINS:
+        counts["tried"] += 1
+        try:
+            res = run_chain(erd, rel, tip, names, tmp)
+        except Exception as e:  # noqa: BLE001
+            fails["load/convert"].append(f"{rel}:{tip}: {type(e).__name__}: {str(e)[:200]}")
+            continue
+        counts["converted"] += 1
+        for k, v in res.items():
+            if v == "ok":
+                counts[k] += 1
+            else:
+                fails[k].append(f"{rel}:{tip}: {v[:200]}")
+    print(dict(counts), f"{time.perf_counter() - t0:.1f} s")
+    for k, v in fails.items():
+        print(f"== {k}: {len(v)}")
+        for x in v[: int(sys.argv[1]) if len(sys.argv) > 1 else 5]:
+            print("   ", x)
