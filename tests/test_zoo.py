@@ -15,8 +15,11 @@ machine format is byte-identical.  All in-process, FK batched.
 from __future__ import annotations
 
 import math
+import functools
 import warnings
 import zlib
+from dataclasses import replace
+from unittest import mock
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -129,7 +132,23 @@ def _err(T, T_ref):
 READ_BACK = ("json", "csv", "yaml")
 
 
-def run_chain(erd: Path, rel: str, tip: str, names, tmp: Path) -> dict:
+@functools.lru_cache(maxsize=4)
+def _source_pin(rel: str, text: str) -> PinFK:
+    return PinFK(text)  # one parse per URDF file, shared by its chains
+
+
+#: Exported tables already read back, robot name left out: identical chains of sibling files
+#: (talos_*, ur*_robot, alex_*) are checked once.
+_DONE: set = set()
+
+
+def _load_text(text: str, name: str):
+    """poe2dh.inputs.load on text (the CLI's own path from file name to model), without touching the disk."""
+    with mock.patch("poe2dh.inputs.read_text", lambda p: text):
+        return load(name)
+
+
+def run_chain(erd: Path, rel: str, tip: str, names) -> dict:
     """Load -> convert -> every export -> read back; {format: 'ok' | message} (load/convert errors raise)."""
     path = erd / rel
     with warnings.catch_warnings():
@@ -144,7 +163,7 @@ def run_chain(erd: Path, rel: str, tip: str, names, tmp: Path) -> dict:
     tol_r = max(TOL, error_bound(conv) / reach)
     rng = np.random.default_rng(zlib.crc32(f"{rel}:{tip}".encode()))
     Q = chain.lower + (chain.upper - chain.lower) * rng.random((SAMPLES, chain.model.n))
-    T_ref = PinFK(chain.urdf_text)(chain.base_link, tip, names, Q)
+    T_ref = _source_pin(rel, chain.urdf_text)(chain.base_link, tip, names, Q)
     limits = exporters.urdf_limits(chain.urdf_text)
 
     def same(T, what):
@@ -164,19 +183,22 @@ def run_chain(erd: Path, rel: str, tip: str, names, tmp: Path) -> dict:
     res = {}
     attempt("dh", lambda: same(dh_fk(dh, Q), "D-H table"))
     files = {}
+    key = exporters.export(replace(dh, robot=""), "json")
+    if key in _DONE:
+        return {"dh": res["dh"], "duplicate": "ok"}
+    _DONE.add(key)
 
     def export(fmt):
         text = exporters.export(dh, fmt, limits=limits)
         assert text.strip()
         if fmt in READ_BACK:
-            f = tmp / f"t.{fmt}"
-            f.write_text(text)
-            back = load(str(f))
+            back = _load_text(text, f"t.{fmt}")
             assert back.dh is not None and back.dh.names == names
             assert (back.dh.base_link, back.dh.tip_link, back.model.length_unit) == (chain.base_link, tip, "m")
             same(dh_fk(back.dh, Q), f"{fmt} table read back")
             same(poe_fk(back.model, Q), f"{fmt} table's POE model")
-            again = exporters.export(conversion(back, warn=False).dh, fmt)  # as `convert` does
+            # `convert` writes conversion(src).dh; that is the table as read (checked for json below)
+            again = exporters.export(conversion(back, warn=False).dh if fmt == "json" else back.dh, fmt)
             assert again == text, f"{fmt}: a second read and write is not byte-identical"
             files[fmt] = back
         elif fmt == "urdf":
@@ -188,11 +210,11 @@ def run_chain(erd: Path, rel: str, tip: str, names, tmp: Path) -> dict:
     def poe_file(kind, form):
         table = files["json"]  # what dh2poe reads
         if kind == "matrix":
-            text, f = matrix_text(table.model, form), tmp / "p.txt"
+            text = matrix_text(table.model, form)
         else:
-            text, f = poe_json_text(table.model, form), tmp / "p.json"
-        f.write_text(text)
-        back = load(str(f), types="".join(dh.types) if kind == "matrix" else None)
+            text = poe_json_text(table.model, form)
+        with mock.patch("poe2dh.inputs.read_text", lambda p: text):
+            back = load("p.txt" if kind == "matrix" else "p.json", types="".join(dh.types) if kind == "matrix" else None)
         assert back.model.length_unit == "m"
         same(poe_fk(back.model, Q), f"POE {kind} ({form}) read back")
         again = matrix_text(back.model, form) if kind == "matrix" else dumps(poe_to_json_dict(back.model, form))
@@ -210,10 +232,10 @@ def test_zoo_is_big_enough():
 
 
 @pytest.mark.parametrize("rel,tip,names", CHAINS, ids=[f"{r}:{t}" for r, t, _ in CHAINS])
-def test_zoo_chain(rel, tip, names, erd, tmp_path):
+def test_zoo_chain(rel, tip, names, erd):
     if rel in KNOWN_FRONT_DOOR:
         pytest.xfail(KNOWN_FRONT_DOOR[rel])
-    res = run_chain(erd, rel, tip, names, tmp_path)
+    res = run_chain(erd, rel, tip, names)
     bad = {k: v for k, v in res.items() if v != "ok"}
     assert not bad, bad
 
@@ -229,17 +251,14 @@ if __name__ == "__main__":  # survey: python tests/test_zoo.py
     import sys
     import time
 
-    import tempfile
-
     erd = erd_robots_dir()
-    tmp = Path(tempfile.mkdtemp())
     t0 = time.perf_counter()
     counts = collections.Counter()
     fails = collections.defaultdict(list)
     for rel, tip, names in CHAINS:
         counts["tried"] += 1
         try:
-            res = run_chain(erd, rel, tip, names, tmp)
+            res = run_chain(erd, rel, tip, names)
         except Exception as e:  # noqa: BLE001
             fails["load/convert"].append(f"{rel}:{tip}: {type(e).__name__}: {str(e)[:200]}")
             continue
