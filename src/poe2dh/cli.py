@@ -231,8 +231,8 @@ def _load(args):
 
 
 def cmd_convert(args) -> int:
-    from .conversion import convert
     from .exporters import export, urdf_limits
+    from .inputs import conversion
 
     src = orig = _load(args)
     if args.max_pitch is not None and not args.as_revolute:
@@ -241,7 +241,7 @@ def cmd_convert(args) -> int:
         raise InputError("--max-pitch applies with --as-revolute only")
     if args.as_revolute or args.unit_scale:
         src = _nearest(src, args)
-    conv = convert(src.model)
+    conv = conversion(src)  # a D-H table read in is written out as it is, not re-derived
     if args.verify:
         from .verify import verify_source
 
@@ -282,14 +282,14 @@ def _nearest(src, args):
     Q = sample_configurations(old, args.samples, np.random.default_rng(args.seed), *src.limits)
     what = " and ".join(w for w, on in (("--as-revolute", args.as_revolute), ("--unit-scale", args.unit_scale)) if on)
     sys.stderr.write(f"{PROG}: note: {args.input}: {what} changes FK by {fk_change(old, new, Q).text()}\n")
-    return replace(src, model=new, chain=None, kind=src.kind + "+nearest") if src.chain is not None else \
-        replace(src, model=new)
+    return replace(src, model=new, dh=None, chain=None, kind=src.kind + "+nearest") if src.chain is not None else \
+        replace(src, model=new, dh=None)
 
 
 def cmd_dh2poe(args) -> int:
     from .errors import InputError
     from .inputs import load
-    from .poe_files import dumps, matrix_text, poe_to_json_dict
+    from .poe_files import matrix_text, poe_json_text
 
     src = load(args.input)
     if not src.kind.startswith("dh-"):
@@ -297,13 +297,11 @@ def cmd_dh2poe(args) -> int:
                          "use 'poe2dh show' for any model's POE forms")
     model = src.model
     if args.format == "json":
-        out = dumps(poe_to_json_dict(model, args.form))
+        out = poe_json_text(model, args.form)
     elif args.format == "txt":
-        from .poe import to_tool
-
         if args.form == "local":
             raise InputError("--format txt holds base or tool form only (the local form needs a frame per joint)")
-        out = matrix_text(model if args.form == "base" else to_tool(model))
+        out = matrix_text(model, args.form)
     else:
         from .report import poe_text
 
@@ -452,10 +450,9 @@ def cmd_calibrate(args) -> int:
         urdf_text = calibrated_urdf(src.chain, res.actual)
     write_output(args.output, dumps_table(res.dh, args.convention, args.angles), inputs=inputs, force=args.force)
     if args.poe_output:
-        from .poe_files import dumps, matrix_text, poe_to_json_dict
+        from .poe_files import matrix_text, poe_json_text
 
-        text = matrix_text(res.actual) if args.poe_output.lower().endswith(".txt") else \
-            dumps(poe_to_json_dict(res.actual))
+        text = matrix_text(res.actual) if args.poe_output.lower().endswith(".txt") else poe_json_text(res.actual)
         write_output(args.poe_output, text, inputs=inputs, force=args.force)
     if urdf_text is not None:
         write_output(args.urdf_output, urdf_text, inputs=inputs, force=args.force)
