@@ -213,11 +213,38 @@ def _parse_header(cells, where, n):
     return names, units[:1]
 
 
+#: How errors name measurements read from standard input (``--measurements -``).
+STDIN_NAME = "<stdin>"
+
+
 def read_measurements(path: str, n: int) -> Measurements:
-    """The measurements CSV at path for an n-joint model."""
+    """The measurements CSV at path for an n-joint model; ``-`` reads standard input (same size bound and checks)."""
     from .inputs import read_text
 
+    if path == "-":
+        return parse_measurements(_read_stdin(), STDIN_NAME, n)
     return parse_measurements(read_text(path), path, n)
+
+
+def _read_stdin() -> str:
+    import sys
+
+    from .inputs import MAX_BYTES, decode_text
+
+    stream = sys.stdin
+    if stream is None:
+        raise InputError(f"{STDIN_NAME}: no standard input")
+    try:
+        if stream.isatty():  # waiting for someone to type a CSV is never what was meant
+            raise InputError(f"{STDIN_NAME}: is a terminal; pipe the measurements in, or name a file")
+        # Read one byte past the bound, so an oversized stream is refused without reading all of it.
+        raw = getattr(stream, "buffer", None)
+        data = raw.read(MAX_BYTES + 1) if raw is not None else stream.read(MAX_BYTES + 1).encode("utf-8")
+    except (OSError, ValueError) as e:  # closed or unreadable stdin
+        raise InputError(f"{STDIN_NAME}: cannot read: {getattr(e, 'strerror', None) or e}") from None
+    except UnicodeDecodeError as e:  # a text-only stream that decodes itself
+        raise InputError(f"{STDIN_NAME}: not UTF-8 text (byte {e.start})") from None
+    return decode_text(data, STDIN_NAME)
 
 
 def perturb(model: POEModel, sigma: float, rng: np.random.Generator) -> POEModel:

@@ -1,4 +1,5 @@
-"""Command-line shell over the library: ``poe2dh convert | dh2poe | verify | compare | show | plot``.
+"""Command-line shell over the library: ``poe2dh convert | dh2poe | verify | compare | show | plot |
+identifiability | simulate | calibrate``.
 
 Exit status: 0 success, 1 verification failed or compared models differ, 2 bad input (one line on
 stderr, never a traceback, never a partial output file).  Warnings are one
@@ -16,6 +17,10 @@ import warnings
 PROG = "poe2dh"
 #: ``convert --format`` choices (poe2dh.exporters.FORMATS; listed here so the parser imports nothing).
 CONVERT_FORMATS = ["text", "json", "csv", "yaml", "markdown", "latex", "matlab", "rtb", "urdf"]
+
+
+#: Largest --samples accepted: a million configurations verify in minutes and fit in memory.
+MAX_SAMPLES = 1_000_000
 
 
 class _Parser(argparse.ArgumentParser):
@@ -187,13 +192,15 @@ def build_parser() -> argparse.ArgumentParser:
 
     cb = sub.add_parser("calibrate", help="identify the actual POE model from measured poses; write its D-H table")
     _add_input(cb)
-    cb.add_argument("--measurements", required=True, help="CSV: q1..qn, x, y, z[, qw, qx, qy, qz] (docs/calibration.md)")
+    cb.add_argument("--measurements", required=True,
+                    help="CSV: q1..qn, x, y, z[, qw, qx, qy, qz]; - reads standard input")
     cb.add_argument("--position-only", action="store_true", help="fit positions only (ignore quaternion columns)")
     cb.add_argument("--helical", action="store_true",
                     help="identify a pitch for every revolute joint (treat it as helical: the general POE model)")
     cb.add_argument("--rotation-weight", type=float, default=None, metavar="LENGTH_PER_RAD",
                     help="weight of rotation residuals (default: the model's length scale)")
-    cb.add_argument("-o", "--output", required=True, help="actual robot as a D-H JSON table; written atomically")
+    cb.add_argument("-o", "--output", required=True,
+                    help="actual robot as a D-H JSON table; written atomically (-: stdout, the report to stderr)")
     cb.add_argument("--poe-output", help="also write the actual POE model (.json: poe2dh/poe/v1; .txt: 6 x (n+1) matrix)")
     cb.add_argument("--convention", choices=["standard", "modified"], default="standard")
     cb.add_argument("--angles", choices=["rad", "deg"], default="rad")
@@ -277,6 +284,9 @@ def _check_options(args) -> None:
         val = getattr(args, opt, None)
         if val is not None and val < 1:
             raise InputError(f"--{opt} must be a positive integer, got {val}")
+    samples = getattr(args, "samples", None)
+    if samples is not None and samples > MAX_SAMPLES:  # numpy cannot even shape 1e20 rows; 1e7 would swap
+        raise InputError(f"--samples must be at most {MAX_SAMPLES}, got {samples}")
     seed = getattr(args, "seed", None)
     if seed is not None and seed < 0:
         raise InputError(f"--seed must be a non-negative integer, got {seed}")
@@ -340,12 +350,21 @@ def cmd_identifiability(args) -> int:
     return 0
 
 
+def _stdout(path) -> bool:
+    return path is None or path == "-"
+
+
 def cmd_simulate(args) -> int:
+    """The CSV goes to -o FILE or stdout; the one-line report always goes to stderr, so stdout pipes cleanly."""
     import numpy as np
 
     from .calibration import measurements_csv, perturb, simulate
+    from .errors import InputError
     from .identification import sample_configurations
+    from .poe import fk
 
+    if args.truth is not None and _stdout(args.truth):
+        raise InputError("--truth needs a file name (stdout carries the measurements)")
     src = _load(args)
     rng = np.random.default_rng(args.seed)
     truth = perturb(src.model, args.perturb, rng)
@@ -359,20 +378,32 @@ def cmd_simulate(args) -> int:
 
         outputs.append((args.truth, dumps_table(poe_to_dh(truth))))
     for path, _ in outputs:
-        check_output(path, (args.input,), args.force)
+        if not _stdout(path):
+            check_output(path, (args.input,), args.force)
     for path, text in outputs:
         write_output(path, text, inputs=(args.input,), force=args.force)
+    moved = np.linalg.norm(fk(truth, q)[:, :3, 3] - fk(src.model, q)[:, :3, 3], axis=-1).max()
+    unit = f" {src.model.length_unit}" if src.model.length_unit else ""
+    sys.stderr.write(f"{PROG}: simulated {len(q)} poses of the perturbed {src.model.robot or 'robot'} "
+                     f"(its tool is up to {moved:.3g}{unit} from the nominal's at these poses) -> "
+                     f"{'stdout' if _stdout(args.output) else args.output}\n")
     return 0
 
 
 def cmd_calibrate(args) -> int:
+    """Tables to -o (and --poe-output); the report to stdout, or to stderr when a table goes to stdout (-o -)."""
     from .calibration import calibrate, read_measurements
+    from .errors import InputError
     from .tables import dumps_table
 
+    if args.output == "-" and args.poe_output == "-":
+        raise InputError("-o - and --poe-output - cannot both go to stdout")
     src = _load(args)
-    inputs = (args.input, args.measurements)
+    # "-" is standard input (a pipe from 'poe2dh simulate'), not a file an output could overwrite.
+    inputs = (args.input,) if args.measurements == "-" else (args.input, args.measurements)
     for path in filter(None, (args.output, args.poe_output)):  # refuse before minutes of fitting, not after
-        check_output(path, inputs, args.force)
+        if not _stdout(path):
+            check_output(path, inputs, args.force)
     meas = read_measurements(args.measurements, src.model.n)
     res = calibrate(src.model, meas, position_only=args.position_only, rotation_weight=args.rotation_weight,
                     helical=args.helical)
@@ -386,13 +417,23 @@ def cmd_calibrate(args) -> int:
         text = matrix_text(res.actual) if args.poe_output.lower().endswith(".txt") else \
             dumps(poe_to_json_dict(res.actual))
         write_output(args.poe_output, text, inputs=inputs, force=args.force)
-    sys.stdout.write(res.to_json() if args.format == "json" else res.to_text())
+    report = sys.stderr if "-" in (args.output, args.poe_output) else sys.stdout
+    report.write(res.to_json() if args.format == "json" else res.to_text())
     return 0
 
 
 COMMANDS = {"convert": cmd_convert, "dh2poe": cmd_dh2poe, "verify": cmd_verify, "compare": cmd_compare,
             "show": cmd_show, "plot": cmd_plot, "identifiability": cmd_identifiability,
             "simulate": cmd_simulate, "calibrate": cmd_calibrate}
+
+
+def _silence_stdout() -> None:
+    """After EPIPE, point stdout at devnull so the interpreter's final flush does not fail again."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):  # stdout is not a real file (captured in tests)
+        pass
 
 
 def main(argv=None) -> int:
@@ -416,6 +457,9 @@ def main(argv=None) -> int:
     except (MemoryError, RecursionError) as e:
         sys.stderr.write(f"{PROG}: error: input too large or too deeply nested ({type(e).__name__})\n")
         return 2
+    except BrokenPipeError:  # the reader of stdout went away (| head): not an error of ours
+        _silence_stdout()
+        return 0
     except Exception as e:  # a bug: one line, not a traceback, unless asked for
         if os.environ.get("POE2DH_DEBUG"):
             raise
@@ -425,8 +469,6 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         sys.stderr.write(f"{PROG}: interrupted\n")
         return 130
-    except BrokenPipeError:
-        return 0
 
 
 if __name__ == "__main__":

@@ -54,14 +54,21 @@ def read_text(path: str) -> str:
             raise InputError(f"{path}: file is over the {MAX_BYTES} byte limit")
     except OSError as e:
         raise InputError(f"{path}: cannot read: {e.strerror}") from None
+    return decode_text(data, path)
+
+
+def decode_text(data: bytes, where: str) -> str:
+    """At most MAX_BYTES of UTF-8 text, not empty, no NUL bytes; InputError naming where otherwise."""
+    if len(data) > MAX_BYTES:
+        raise InputError(f"{where}: input is over the {MAX_BYTES} byte limit")
     if not data.strip():
-        raise InputError(f"{path}: file is empty")
+        raise InputError(f"{where}: file is empty")
     if b"\0" in data:
-        raise InputError(f"{path}: binary data, expected a text file")
+        raise InputError(f"{where}: binary data, expected a text file")
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as e:
-        raise InputError(f"{path}: not UTF-8 text (byte {e.start})") from None
+        raise InputError(f"{where}: not UTF-8 text (byte {e.start})") from None
 
 
 def _no_constant(name):
