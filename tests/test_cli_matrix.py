@@ -104,11 +104,19 @@ SAMPLE_VALUES = {
     "--output": lambda k, c: c.path("--output"),
     "--truth": lambda k, c: c.path("--truth"),
     "--poe-output": lambda k, c: c.path("--poe-output"),
+    "--urdf-output": lambda k, c: c.path("--urdf-output"),
+    "--holdout": "0.2",
+    "--max-pitch": "1e-3",
+    "--like": str(ROBOTS.parent / "tests" / "data" / "vendor" / "ur5e_dh.csv"),
 }
 
 #: Options that are expensive at their defaults get the sample value in every case of the
 #: matrix (verify's 1000 Pinocchio configurations, simulate's 100 poses), not only their own.
 ALWAYS = ("--samples",)
+
+#: Options that only work together with others (each the one place that says so): a calibrated
+#: URDF needs fixed joint scales, since a URDF joint reads q, not s * q.
+REQUIRES = {"--urdf-output": ("--fix-scale",)}
 
 
 def subcommands() -> dict[str, argparse.ArgumentParser]:
@@ -244,7 +252,7 @@ def cases(command: str, parser: argparse.ArgumentParser, kind: Kind, root: Path)
         if o in ALWAYS:
             continue  # in every case already
         case = Case(root, command)
-        argv = base(case)
+        argv = base(case) + list(REQUIRES.get(o, ()))
         if takes_value(a):
             argv += sample(o, kind, case)
         else:

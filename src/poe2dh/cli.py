@@ -128,7 +128,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the nearest model without helical joints: each helical joint's pitch dropped (its axis "
                         "and scale kept); the FK change is reported on stderr")
     c.add_argument("--max-pitch", type=float, default=None, metavar="P",
-                   help="with --as-revolute: refuse (exit 2) when some |pitch| exceeds P (length unit per rad)")
+                   help="implies --as-revolute: refuse (exit 2) when some |pitch| exceeds P (length unit per rad)")
     c.add_argument("--unit-scale", action="store_true",
                    help="set every joint scale to 1 (axes and pitches kept); the FK change is reported on stderr")
     c.add_argument("--like", metavar="TABLE",
@@ -242,10 +242,8 @@ def cmd_convert(args) -> int:
     from .inputs import conversion
 
     src = orig = _load(args)
-    if args.max_pitch is not None and not args.as_revolute:
-        from .errors import InputError
-
-        raise InputError("--max-pitch applies with --as-revolute only")
+    if args.max_pitch is not None:  # a pitch bound only means something for the nearest R/P model
+        args.as_revolute = True
     if args.as_revolute or args.unit_scale:
         src = _nearest(src, args)
     conv = conversion(src)  # a D-H table read in is written out as it is, not re-derived
