@@ -25,7 +25,8 @@ import pytest
 
 import poe2dh
 from poe2dh import dh as dhmod
-from poe2dh import poe
+from poe2dh import lie, poe
+from poe2dh.conversion import rotation_bound
 
 ANGLES = [1e-3, 1e-5, 1e-7, 1e-9, 1e-11]
 SEEDS = range(4)
@@ -89,6 +90,14 @@ def fk_error(model, conv, scales, seed: int = 0) -> float:
     return float(np.abs(p_dh - p_poe).max())
 
 
+def rotation_error(model, conv, scales, seed: int = 0) -> float:
+    """max rotation angle between FK of the table and of the model over the same q as fk_error."""
+    g = np.random.default_rng(seed)
+    q = g.uniform(-math.pi, math.pi, (N_Q, model.n)) / scales
+    R = np.einsum("nji,njk->nik", poe.fk(model, q)[:, :3, :3], dhmod.fk(conv.dh, q)[:, :3, :3])
+    return float(np.linalg.norm(lie.log3(R), axis=1).max())
+
+
 def test_geometry_is_what_it_claims():
     """The fixture: axes 2 and 3 at angle eps, the robot off the origin and not axis-aligned."""
     for eps in ANGLES:
@@ -110,6 +119,9 @@ def test_fk_error_within_documented_bound(eps, seed, tilt):
     err = fk_error(model, conv, scales)
     bound = poe2dh.error_bound(conv)
     assert err <= bound, f"eps={eps:g}: FK error {err:.3g} exceeds documented bound {bound:.3g}"
+    rot = rotation_error(model, conv, scales)
+    rbound = rotation_bound(conv)
+    assert rot <= rbound, f"eps={eps:g}: rotation error {rot:.3g} exceeds documented bound {rbound:.3g}"
 
 
 @pytest.mark.parametrize("tilt", TILTS)

@@ -30,7 +30,7 @@ from .joints import EPS, PRISMATIC, unit_twist
 from .poe import POEModel, length_scale, normalised
 
 __all__ = ["Step", "Conversion", "convert", "poe_to_dh", "dh_to_poe", "joint_frames", "error_bound",
-           "DEFAULT_TARGET"]
+           "rotation_bound", "limiting_steps", "DEFAULT_TARGET"]
 
 #: The accuracy target, relative to the model's length scale: a pair whose
 #: conditioning is estimated to cost more FK error than this warns.  FK of a
@@ -297,3 +297,38 @@ def error_bound(conv: Conversion) -> float:
         total += 2 * ANGLE_SNAP * (L + R) + 2 * LENGTH_SNAP * L
         total += 4 * s.sine * (L + R) if s.snapped else 2 * s.cost
     return total
+
+
+def rotation_bound(conv: Conversion) -> float:
+    """Documented bound on the max rotation angle (rad) between FK of the D-H table and of the POE model.
+
+    The chain's rounding, 64 (n + 2) eps; plus, per step, its exact-zero
+    snaps 2 ANGLE_SNAP; plus, per snapped step, 2 delta (the table's axis is
+    tilted by delta, and a rotation about it differs from one about the true
+    axis by at most twice that).  Kept steps cost position only.
+    """
+    total = 64 * (conv.dh.n + 2) * EPS
+    for s in conv.steps:
+        total += 2 * ANGLE_SNAP + (2 * s.sine if s.snapped else 0.0)
+    return total
+
+
+def limiting_steps(conv: Conversion, tolerance: float) -> list[str]:
+    """Why the bound exceeds tolerance: one line per near-parallel step whose best D-H cost is above it.
+
+    A near-parallel pair leaves a standard D-H table two choices: keep the tiny
+    alpha (|d| ~ offset / delta, FK loses ~KEEP_COST eps |d|) or snap to
+    parallel (the axis moves by ~delta (L + origin), and tilts by delta rad);
+    the better of the two is what any such table can do.
+    """
+    out = []
+    L = conv.length_scale
+    for s in conv.steps:
+        keep = KEEP_COST * EPS * s.d_unsnapped
+        best = min(s.sine * (L + s.origin_distance), keep) / L
+        rot = s.sine if s.snapped else 0.0
+        if best > tolerance or rot > tolerance:
+            out.append(f"near-parallel {_step_label(conv.dh, s.index)} (angle {s.sine:.3g} rad): no standard "
+                       f"D-H table does better than {best:.3g} x reach"
+                       + (f" (this one, snapped, tilts the axis by {rot:.3g} rad)" if s.snapped else ""))
+    return out

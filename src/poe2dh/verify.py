@@ -63,11 +63,25 @@ class Report:
     poe: FKErrors
     error_bound_relative: float
     warnings: list = field(default_factory=list)
+    rotation_bound: float = 0.0
+    limits: list = field(default_factory=list)  # what keeps the bound above the tolerance
 
     @property
     def ok(self) -> bool:
+        """POE within tolerance of the oracle; the D-H table within tolerance or its documented bound."""
         tol = self.tolerance
-        return all(e.max_position_relative <= tol and e.max_rotation <= tol for e in (self.dh, self.poe))
+        poe_ok = self.poe.max_position_relative <= tol and self.poe.max_rotation <= tol
+        # A near-parallel pair may make the best possible table miss the tolerance: the
+        # documented bound (rounding + snaps) is then what the table is held to.
+        dh_ok = (self.dh.max_position_relative <= max(tol, self.error_bound_relative)
+                 and self.dh.max_rotation <= max(tol, self.rotation_bound))
+        return poe_ok and dh_ok
+
+    @property
+    def within_bound_only(self) -> bool:
+        """OK, but the D-H table exceeds the tolerance (it is within its documented bound)."""
+        tol = self.tolerance
+        return self.ok and (self.dh.max_position_relative > tol or self.dh.max_rotation > tol)
 
     def summary(self) -> str:
         return (f"D-H max position error {self.dh.max_position_relative:.3g} x reach, rotation "
@@ -91,10 +105,16 @@ class Report:
         for name, e in (("D-H table", self.dh), ("POE model", self.poe)):
             lines.append(f"{name:<10}{e.max_position:>13.3g} {u:<2}{e.rms_position:>13.3g} {u:<2}"
                          f"{e.max_position_relative:>18.3g}{e.max_rotation:>12.3g} rad")
-        lines.append(f"documented conversion error bound: {self.error_bound_relative:.3g} x reach")
+        lines.append(f"documented conversion error bound: {self.error_bound_relative:.3g} x reach, "
+                     f"{self.rotation_bound:.3g} rad")
         for w in self.warnings:
             lines.append(f"warning: {w}")
-        lines.append(f"tolerance {self.tolerance:g} x reach (and rad): {'OK' if self.ok else 'FAILED'}")
+        verdict = "OK" if self.ok else "FAILED"
+        if self.within_bound_only:
+            verdict = "OK within the documented bound (the tolerance is out of reach of any standard D-H table)"
+        lines.append(f"tolerance {self.tolerance:g} x reach (and rad): {verdict}")
+        if self.within_bound_only or not self.ok:
+            lines += [f"limit: {x}" for x in self.limits]
         return "\n".join(lines) + "\n"
 
 
@@ -208,7 +228,7 @@ def _oracle_urdf(chain, Q: np.ndarray) -> np.ndarray:
 
 def verify_source(src, conv, samples: int = 1000, seed: int = 0, tolerance: float | None = None) -> Report:
     """FK of conv.dh and of src.model vs the most independent Pinocchio oracle available."""
-    from .conversion import error_bound
+    from .conversion import error_bound, limiting_steps, rotation_bound
 
     if samples < 1:
         raise InputError(f"--samples must be a positive integer, got {samples}")
@@ -230,4 +250,4 @@ def verify_source(src, conv, samples: int = 1000, seed: int = 0, tolerance: floa
     e_poe = fk_errors(poe_mod.fk(model, Q), T_ref, reach)
     return Report(src.path, oracle, model.robot, model.base_link, model.tip_link, "".join(model.types),
                   samples, seed, reach, model.length_unit, tol, e_dh, e_poe,
-                  error_bound(conv) / reach, conv.warnings())
+                  error_bound(conv) / reach, conv.warnings(), rotation_bound(conv), limiting_steps(conv, tol))
