@@ -324,6 +324,8 @@ def limiting_steps(conv: Conversion, tolerance: float) -> list[str]:
     out = []
     L = conv.length_scale
     for s in conv.steps:
+        if not ANGLE_SNAP < s.sine < 0.5:  # exactly parallel, or not near-parallel: rounding only
+            continue
         keep = KEEP_COST * EPS * s.d_unsnapped
         best = min(s.sine * (L + s.origin_distance), keep) / L
         rot = s.sine if s.snapped else 0.0

@@ -73,8 +73,9 @@ class Report:
         poe_ok = self.poe.max_position_relative <= tol and self.poe.max_rotation <= tol
         # A near-parallel pair may make the best possible table miss the tolerance: the
         # documented bound (rounding + snaps) is then what the table is held to.
-        dh_ok = (self.dh.max_position_relative <= max(tol, self.error_bound_relative)
-                 and self.dh.max_rotation <= max(tol, self.rotation_bound))
+        pos_tol, rot_tol = (max(tol, self.error_bound_relative), max(tol, self.rotation_bound)) \
+            if self.limits else (tol, tol)
+        dh_ok = self.dh.max_position_relative <= pos_tol and self.dh.max_rotation <= rot_tol
         return poe_ok and dh_ok
 
     @property
@@ -112,9 +113,8 @@ class Report:
         verdict = "OK" if self.ok else "FAILED"
         if self.within_bound_only:
             verdict = "OK within the documented bound (the tolerance is out of reach of any standard D-H table)"
+        lines += [f"limit: {x}" for x in self.limits]
         lines.append(f"tolerance {self.tolerance:g} x reach (and rad): {verdict}")
-        if self.within_bound_only or not self.ok:
-            lines += [f"limit: {x}" for x in self.limits]
         return "\n".join(lines) + "\n"
 
 
