@@ -82,9 +82,10 @@ def test_tip_in_a_sibling_branch(erd):
 
 
 def test_ambiguous_default_tip(erd):
-    # example-robot-data's panda: two prismatic fingers below the hand, 8 movable joints each
-    line = assert_input_error(run("convert", erd / "panda_description/urdf/panda.urdf"), "--tip")
-    assert "panda_leftfinger" in line and "panda_rightfinger" in line
+    # example-robot-data's centauro: two 7-joint arms (panda's second finger is a mimic joint,
+    # so its unique longest chain ends at panda_leftfinger)
+    line = assert_input_error(run("convert", erd / "centauro_description/urdf/centauro.urdf"), "--tip")
+    assert "arm1_6" in line and "arm2_6" in line
 
 
 def test_several_roots_without_base(tmp_path):

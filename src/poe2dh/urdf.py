@@ -274,7 +274,10 @@ def _structure(text: str, where: str):
 
 
 def _default_tip(base, joints, children, where):
-    """End of the unique longest chain of movable joints below base: the child of its last movable joint."""
+    """End of the unique longest chain of movable joints below base: the child of its last movable joint.
+
+    Chains stop before a mimic joint (it has no variable of its own, so no chain through it converts).
+    """
     best, ends = -1, []
     stack = [(base, 0, None)]
     while stack:
@@ -287,6 +290,8 @@ def _default_tip(base, joints, children, where):
                 ends.append(last_end)
         for jn in kids:
             j = joints[jn]
+            if j["type"] in MOVABLE and j["mimic"]:
+                continue
             if j["type"] in MOVABLE:
                 stack.append((j["child"], count + 1, j["child"]))
             else:
@@ -300,6 +305,11 @@ def _default_tip(base, joints, children, where):
     end = ends[0]
     while len(children.get(end, [])) == 1 and joints[children[end][0]]["type"] == "fixed":
         end = joints[children[end][0]]["child"]
+    fixed_kids = [joints[jn]["child"] for jn in children.get(end, []) if joints[jn]["type"] == "fixed"]
+    if len(fixed_kids) > 1:
+        warnings.warn(f"{where}: tip {end!r} (the default) has several fixed children "
+                      f"({', '.join(sorted(fixed_kids))}); pass --tip LINK to end the chain at one of them",
+                      InputNote, stacklevel=3)
     return end
 
 
@@ -333,8 +343,9 @@ def load_chain(path: str, base: str | None = None, tip: str | None = None,
             raise InputError(f"{path}: joint {jn!r} on the chain {base} -> {tip} is {j['type']}; "
                              "only revolute, continuous, prismatic, screw and fixed joints convert")
         if j["mimic"] and j["type"] in MOVABLE:
-            raise InputError(f"{path}: joint {jn!r} on the chain is a mimic joint; poe2dh gives every "
-                             "joint its own variable and does not support mimic joints")
+            raise InputError(f"{path}: joint {jn!r} on the chain {base} -> {tip} is a mimic joint; poe2dh gives "
+                             f"every joint its own variable and does not support mimic joints: pass --tip "
+                             f"{j['parent']} to end the chain before it")
     movable = [jn for jn in path_joints if joints[jn]["type"] in MOVABLE]
     if not movable:
         raise InputError(f"{path}: no movable joint on the chain {base} -> {tip}")
