@@ -66,3 +66,50 @@ def test_every_suggested_tip_of_example_robot_data_loads(erd):
                 load_chain(str(path), tip=tip)
             tried += 1
     assert tried >= 20
+
+
+def _cli(capsys, *args):
+    from poe2dh.cli import main
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        rc = main([str(a) for a in args])
+    out = capsys.readouterr()
+    return rc, out.out, out.err
+
+
+def test_compare_selects_the_chain_of_both_inputs(tmp_path, capsys):
+    src = DATA / "two_tool_frames.urdf"
+    export = tmp_path / "dh.urdf"
+    assert _cli(capsys, "convert", src, "--tip", "tool0", "--format", "urdf", "-o", export)[0] == 0
+    assert 'link name="tool0"' in export.read_text() and 'link name="base"' in export.read_text()
+    rc, out, _ = _cli(capsys, "compare", src, export, "--tip", "tool0")
+    assert rc == 0, out
+    assert "chains: A base -> tool0; B base -> tool0" in out
+    # The default tips differ (A stops at wrist_3_link, the export ends at tool0): say so, naming both.
+    rc, out, _ = _cli(capsys, "compare", src, export)
+    assert rc == 1 and "A base -> wrist_3_link; B base -> tool0" in out and "tip links differ" in out
+
+
+def test_compare_tip_b_for_the_second_input(capsys):
+    src = DATA / "two_tool_frames.urdf"
+    rc, out, _ = _cli(capsys, "compare", src, src, "--tip", "ee_link", "--tip-b", "tool0", "--free-tool",
+                          "--samples", "100")
+    assert rc == 0, out
+    assert "A base -> ee_link; B base -> tool0" in out
+    rc, _, err = _cli(capsys, "compare", src, src, "--tip", "nowhere")
+    assert rc == 2 and "--tip 'nowhere' is not a link" in err
+
+
+def test_compare_chain_options_need_a_urdf(tmp_path, capsys):
+    table = tmp_path / "t.json"
+    assert _cli(capsys, "convert", DATA / "two_tool_frames.urdf", "--format", "json", "-o", table)[0] == 0
+    rc, _, err = _cli(capsys, "compare", table, table, "--tip", "tool0")
+    assert rc == 2 and "URDF" in err
+    rc, _, err = _cli(capsys, "compare", DATA / "two_tool_frames.urdf", table, "--tip-b", "tool0")
+    assert rc == 2 and "--tip-b" in err
+    # A URDF against its own D-H table: --tip applies to the URDF only.
+    rc, out, _ = _cli(capsys, "convert", DATA / "two_tool_frames.urdf", "--tip", "tool0", "--format", "json",
+                      "-o", table, "--force")
+    rc, out, _ = _cli(capsys, "compare", DATA / "two_tool_frames.urdf", table, "--tip", "tool0")
+    assert rc == 0, out

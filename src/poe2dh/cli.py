@@ -142,6 +142,12 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("b", help="model B, the same kinds; joints are matched in chain order")
     m.add_argument("--free-base", action="store_true", help="factor out a constant base transform (reported)")
     m.add_argument("--free-tool", action="store_true", help="factor out a constant tool transform (reported)")
+    m.add_argument("--base", help="URDF: base link of the chain, for both inputs (default: the root link)")
+    m.add_argument("--tip", help="URDF: tip link, for both inputs (default: end of the longest chain of movable joints)")
+    m.add_argument("--base-b", help="URDF: base link of B's chain where it differs from --base")
+    m.add_argument("--tip-b", help="URDF: tip link of B's chain where it differs from --tip")
+    m.add_argument("--package", action="append", metavar="NAME=DIR",
+                   help="xacro/URDF: resolve package://NAME to DIR (repeatable)")
     m.add_argument("--unit-a", help="length unit of A when its file does not say (e.g. mm)")
     m.add_argument("--unit-b", help="length unit of B when its file does not say")
     m.add_argument("--samples", type=int, default=1000)
@@ -297,7 +303,19 @@ def cmd_compare(args) -> int:
     from .compare import compare_sources
     from .inputs import load
 
-    sa, sb = load(args.a, unit=args.unit_a), load(args.b, unit=args.unit_b)
+    from .errors import InputError
+
+    packages = _packages(args.package)
+    urdf = [os.path.splitext(p)[1].lower() in (".urdf", ".xacro") for p in (args.a, args.b)]
+    if (args.base or args.tip) and not any(urdf):
+        raise InputError("--base/--tip apply to URDF input only, and neither A nor B is a URDF")
+    if (args.base_b or args.tip_b) and not urdf[1]:
+        raise InputError(f"--base-b/--tip-b apply to a URDF B only; {args.b} is not one")
+    # The chain options go to whichever inputs are URDFs; a table or POE file carries its own chain.
+    chain_a = dict(base=args.base, tip=args.tip, packages=packages) if urdf[0] else {}
+    chain_b = dict(base=args.base_b or args.base, tip=args.tip_b or args.tip, packages=packages) if urdf[1] else {}
+    sa = load(args.a, unit=args.unit_a, **chain_a)
+    sb = load(args.b, unit=args.unit_b, **chain_b)
     res = compare_sources(sa, sb, free_base=args.free_base, free_tool=args.free_tool, samples=args.samples,
                           seed=args.seed, tolerance=args.tolerance)
     if args.format == "json":

@@ -55,6 +55,8 @@ class Comparison:
     tool: list | None = None   # Y, 4x4
     joints: list = field(default_factory=list)  # per joint: axis angle, axis distance, pitch and scale differences
     names_differ: bool = False
+    chain_a: list = field(default_factory=lambda: ["", ""])  # [base link, tip link] each side used
+    chain_b: list = field(default_factory=lambda: ["", ""])
 
     @property
     def max_position_relative(self) -> float:
@@ -78,7 +80,10 @@ class Comparison:
 
     def to_text(self) -> str:
         u = self.length_unit or "length"
-        lines = [self.verdict()]
+        lines = [self.verdict(), f"chains: A {self._chain(self.chain_a)}; B {self._chain(self.chain_b)}"]
+        if not self.same and self.chain_a[1] != self.chain_b[1] and all(self.chain_a + self.chain_b):
+            lines.append(f"note: the tip links differ (A {self.chain_a[1]!r}, B {self.chain_b[1]!r}); "
+                         "pass --tip (and --tip-b) to compare the same chain")
         if self.n_a != self.n_b:
             return "\n".join(lines) + "\n"
         lines.append(f"A: {self.a} ({self.types_a}); B: {self.b} ({self.types_b}); "
@@ -99,6 +104,10 @@ class Comparison:
                 lines.append(f"  {j['joint']:<6}{j['angle']:>18.3g}{j['distance']:>16.3g}{j['pitch']:>14.3g}"
                              f"{j['scale']:>14.3g}")
         return "\n".join(lines) + "\n"
+
+    @staticmethod
+    def _chain(c) -> str:
+        return f"{c[0] or '(base)'} -> {c[1] or '(tip)'}"
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -261,7 +270,8 @@ def compare_models(A: POEModel, B: POEModel, lower=None, upper=None, free_base: 
     L = length_scale(A)
     res = Comparison(labels[0], labels[1], A.n, B.n, "".join(A.types), "".join(B.types),
                      A.length_unit or B.length_unit, note, samples, seed, L, tol, free_base, free_tool,
-                     names_differ=tuple(A.names) != tuple(B.names))
+                     names_differ=tuple(A.names) != tuple(B.names),
+                     chain_a=[A.base_link or "", A.tip_link or ""], chain_b=[B.base_link or "", B.tip_link or ""])
     if A.n != B.n:
         return res
     if lower is None or upper is None:
