@@ -56,8 +56,11 @@ def read_text(path: str) -> str:
         raise InputError(f"{path}: cannot read: {e.strerror}") from None
     if not data.strip():
         raise InputError(f"{path}: file is empty")
+    # Trailing NULs are a C string's terminator some writers leave in (urdfdom reads such files);
+    # a NUL anywhere else is binary data.
+    data = data.rstrip(b"\0")
     if b"\0" in data:
-        raise InputError(f"{path}: binary data, expected a text file")
+        raise InputError(f"{path}: binary data (a NUL byte), expected a text file")
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as e:

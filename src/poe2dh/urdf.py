@@ -179,6 +179,49 @@ def rpy_of(R: np.ndarray) -> tuple[float, float, float]:
     return math.atan2(R[2, 1], R[2, 2]), pitch, math.atan2(R[1, 0], R[0, 0])
 
 
+_XML_DECL = re.compile(r"^(\ufeff?\s*<\?xml\b[^>]*?\bversion\s*=\s*)([\"'])([^\"']*)\2")
+_ROBOT_TAG = re.compile(r"<robot\b")
+_NS_DECL = re.compile(r"\bxmlns:drake\s*=")
+_DRAKE_USE = re.compile(r"<\s*/?\s*drake:|\sdrake:[\w.-]+\s*=")
+
+
+def repair(text: str, where: str) -> str:
+    """The text with what other URDF parsers tolerate made well-formed, so lxml, yourdfpy and Pinocchio agree.
+
+    Pinocchio (urdfdom), yourdfpy and Drake read these files; none of the
+    repairs can add content: trailing NUL bytes (a C string's terminator)
+    are dropped; any XML declaration version (urdfdom ignores it) is read as
+    1.0; a ``drake:`` prefix used without its namespace declaration gets
+    Drake's; a joint whose parent is ``world`` with no such link (Drake's
+    implicit world body) gets ``<link name="world"/>``.
+    """
+    text = text.rstrip("\0")
+    if "\0" in text:
+        raise InputError(f"{where}: binary data (a NUL byte before the end), expected a text file")
+    m = _XML_DECL.match(text)
+    if m and m.group(3) != "1.0":
+        text = text[:m.start(3)] + "1.0" + text[m.end(3):]
+    root = _ROBOT_TAG.search(text)
+    if root is None:
+        return text
+    extra = ""
+    if _DRAKE_USE.search(text) and not _NS_DECL.search(text):
+        extra = f' xmlns:drake="{DRAKE_NS}"'
+    text = text[:root.end()] + extra + text[root.end():]
+    if (re.search(r"<parent\s+link\s*=\s*[\"']world[\"']", text)
+            and not re.search(r"<link\s+name\s*=\s*[\"']world[\"']", text)):
+        close = text.find(">", root.end())
+        if close > 0:
+            selfclosing = text[close - 1] == "/"
+            if not selfclosing:
+                text = text[:close + 1] + '\n  <link name="world"/>' + text[close + 1:]
+    return text
+
+
+#: Joint types urdfdom (Pinocchio's parser) and yourdfpy read; any other is only allowed off the chain.
+URDFDOM = {"revolute", "continuous", "prismatic", "fixed", "floating", "planar"}
+
+
 def _structure(text: str, where: str):
     """Raw XML pass: {joint: info} and link names, with every structural error named."""
     from lxml import etree
@@ -211,8 +254,8 @@ def _structure(text: str, where: str):
         if name in joints:
             raise InputError(f"{where}: duplicate joint name {name!r}")
         jtype = el.get("type")
-        if jtype not in KNOWN:
-            raise InputError(f"{jw}: unknown joint type {jtype!r}")
+        if not jtype:
+            raise InputError(f"{jw}: unknown joint type {jtype!r} (no type attribute)")
         parent, child = el.find("parent"), el.find("child")
         if parent is None or not parent.get("link") or child is None or not child.get("link"):
             raise InputError(f"{jw}: needs <parent link=...> and <child link=...>")
@@ -246,7 +289,7 @@ def _structure(text: str, where: str):
             up = lim.get("upper")
             lower = float(_floats(lo, 1, f"{jw}: limit lower")[0]) if lo is not None else None
             upper = float(_floats(up, 1, f"{jw}: limit upper")[0]) if up is not None else None
-        joints[name] = dict(type=jtype, parent=parent.get("link"), child=child.get("link"),
+        joints[name] = dict(type=jtype, parent=parent.get("link"), child=child.get("link"), element=el,
                             mimic=el.find("mimic") is not None, pitch=pitch, lower=lower, upper=upper,
                             origin=_origin(xyz, rpy), axis=a)
     parent_of = {}
@@ -256,6 +299,8 @@ def _structure(text: str, where: str):
                              f"(joints {parent_of[j['child']]!r} and {name!r})")
         parent_of[j["child"]] = name
     roots = [ln for ln in links if ln not in parent_of]
+    if not links:
+        raise InputError(f"{where}: no <link> elements (an empty <robot>)")
     if not roots:
         raise InputError(f"{where}: the joints form a cycle (no root link)")
     # A cycle not through the root: some link never reached from the roots.
@@ -270,7 +315,7 @@ def _structure(text: str, where: str):
     cyc = [ln for ln in links if ln not in seen]
     if cyc:
         raise InputError(f"{where}: the joints form a cycle through link {cyc[0]!r}")
-    return root.get("name") or "", links, joints, parent_of, children, roots
+    return root.get("name") or "", links, joints, parent_of, children, roots, root
 
 
 def _default_tip(base, joints, children, where):
@@ -278,7 +323,7 @@ def _default_tip(base, joints, children, where):
 
     Chains stop before a mimic joint (it has no variable of its own, so no chain through it converts).
     """
-    best, ends = -1, []
+    best, ends, mimics = -1, [], []
     stack = [(base, 0, None)]
     while stack:
         link, count, last_end = stack.pop()
@@ -291,13 +336,18 @@ def _default_tip(base, joints, children, where):
         for jn in kids:
             j = joints[jn]
             if j["type"] in MOVABLE and j["mimic"]:
+                mimics.append(jn)
+                continue
+            if j["type"] not in KNOWN:  # ball, universal: no chain through it converts
                 continue
             if j["type"] in MOVABLE:
                 stack.append((j["child"], count + 1, j["child"]))
             else:
                 stack.append((j["child"], count, last_end))
     if best <= 0:
-        raise InputError(f"{where}: no movable joint below link {base!r}")
+        hint = (f" (only behind mimic joints, e.g. {sorted(mimics)[0]!r}; poe2dh gives every joint its own "
+                "variable and does not support mimic joints)") if mimics else ""
+        raise InputError(f"{where}: no movable joint below link {base!r}{hint}")
     if len(ends) > 1:
         raise InputError(f"{where}: several chains of {best} movable joints below {base!r}, ending at "
                          f"{', '.join(sorted(ends))}; pass --tip LINK")
@@ -305,6 +355,14 @@ def _default_tip(base, joints, children, where):
     end = ends[0]
     while len(children.get(end, [])) == 1 and joints[children[end][0]]["type"] == "fixed":
         end = joints[children[end][0]]["child"]
+    unknown = [jn for jn in children.get(end, []) if joints[jn]["type"] not in KNOWN]
+    if unknown:
+        # The longest convertible chain stops right where a joint of unknown type goes on: that
+        # joint is most likely the arm's, so stopping silently would convert a different robot.
+        jn = sorted(unknown)[0]
+        raise InputError(f"{where}: joint {jn!r} below {end!r} has unknown joint type {joints[jn]['type']!r} "
+                         "(poe2dh converts revolute, continuous, prismatic, fixed and Drake's screw); "
+                         f"pass --tip {end} to convert the chain up to it")
     fixed_kids = [joints[jn]["child"] for jn in children.get(end, []) if joints[jn]["type"] == "fixed"]
     if len(fixed_kids) > 1:
         warnings.warn(f"{where}: tip {end!r} (the default) has several fixed children "
@@ -316,8 +374,8 @@ def _default_tip(base, joints, children, where):
 def load_chain(path: str, base: str | None = None, tip: str | None = None,
                packages: dict | None = None) -> URDFChain:
     """Read the serial chain base -> tip of a URDF (or xacro) file."""
-    text = read_urdf_text(path, packages)
-    robot_name, links, joints, parent_of, children, roots = _structure(text, path)
+    text = repair(read_urdf_text(path, packages), path)
+    robot_name, links, joints, parent_of, children, roots, root = _structure(text, path)
     if base is None:
         if len(roots) > 1:
             raise InputError(f"{path}: several root links ({', '.join(roots)}); pass --base LINK")
@@ -339,6 +397,10 @@ def load_chain(path: str, base: str | None = None, tip: str | None = None,
     path_joints.reverse()
     for jn in path_joints:
         j = joints[jn]
+        if j["type"] not in KNOWN:
+            raise InputError(f"{path}: joint {jn!r} on the chain {base} -> {tip} has unknown joint type "
+                             f"{j['type']!r} (poe2dh converts revolute, continuous, prismatic, fixed and Drake's "
+                             f"screw): pass --tip {j['parent']} to end the chain before it")
         if j["type"] in ("floating", "planar"):
             raise InputError(f"{path}: joint {jn!r} on the chain {base} -> {tip} is {j['type']}; "
                              "only revolute, continuous, prismatic, screw and fixed joints convert")
@@ -350,6 +412,7 @@ def load_chain(path: str, base: str | None = None, tip: str | None = None,
     if not movable:
         raise InputError(f"{path}: no movable joint on the chain {base} -> {tip}")
 
+    text = _fix_off_chain(text, root, joints, set(path_joints))
     urdf = _yourdfpy(text, path)
     yj = {j.name: j for j in urdf.robot.joints}
     H, eta, types, lower, upper, cont = [], [], [], [], [], []
@@ -393,6 +456,33 @@ def load_chain(path: str, base: str | None = None, tip: str | None = None,
     model = from_local(local, robot=robot_name, base_link=base, tip_link=tip, length_unit="m")
     return URDFChain(path, robot_name, base, tip, local, model, np.array(lower), np.array(upper),
                      tuple(cont), text)
+
+
+def _fix_off_chain(text: str, root, joints: dict, on_chain: set) -> str:
+    """The text with every off-chain joint urdfdom cannot read (ball, universal, drake:joint) made fixed.
+
+    Off the chain such a joint changes nothing we compute, but urdfdom refuses
+    an unknown type, and skips a drake:joint (leaving its child a second root):
+    Pinocchio, which must parse the file to check us, would then refuse it.
+    """
+    from lxml import etree
+
+    changed = False
+    for name, j in joints.items():
+        el = j["element"]
+        if name in on_chain or (j["type"] in URDFDOM and el.tag == "joint"):
+            continue
+        new = etree.Element("joint", name=name, type="fixed")
+        for tag in ("origin", "parent", "child"):
+            sub = el.find(tag)
+            if sub is not None:
+                new.append(etree.fromstring(etree.tostring(sub)))
+        new.tail = el.tail
+        el.getparent().replace(el, new)
+        changed = True
+    if not changed:
+        return text
+    return etree.tostring(root, encoding="unicode")
 
 
 def _yourdfpy(text: str, path: str):

@@ -9,6 +9,7 @@
     <origin xyz="0 0 0.1" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-3.14" upper="3.14" effort="10" velocity="1"/>
+    <mimic joint="joint2" multiplier="1"/>
   </joint>
   <joint name="joint2" type="revolute">
     <parent link="link1"/>
@@ -16,6 +17,5 @@
     <origin xyz="0.3 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-3.14" upper="3.14" effort="10" velocity="1"/>
-    <mimic joint="joint1" multiplier="1"/>
   </joint>
 </robot>
