@@ -64,8 +64,11 @@ def decode_text(data: bytes, where: str) -> str:
         raise InputError(f"{where}: input is over the {MAX_BYTES} byte limit")
     if not data.strip():
         raise InputError(f"{where}: file is empty")
+    # Trailing NULs are a C string's terminator some writers leave in (urdfdom reads such files);
+    # a NUL anywhere else is binary data.
+    data = data.rstrip(b"\0")
     if b"\0" in data:
-        raise InputError(f"{where}: binary data, expected a text file")
+        raise InputError(f"{where}: binary data (a NUL byte), expected a text file")
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as e:
