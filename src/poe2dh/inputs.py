@@ -62,11 +62,11 @@ def decode_text(data: bytes, where: str) -> str:
     """At most MAX_BYTES of UTF-8 text, not empty, no NUL bytes; InputError naming where otherwise."""
     if len(data) > MAX_BYTES:
         raise InputError(f"{where}: input is over the {MAX_BYTES} byte limit")
-    if not data.strip():
-        raise InputError(f"{where}: file is empty")
     # Trailing NULs are a C string's terminator some writers leave in (urdfdom reads such files);
     # a NUL anywhere else is binary data.
     data = data.rstrip(b"\0")
+    if not data.strip():
+        raise InputError(f"{where}: file is empty")
     if b"\0" in data:
         raise InputError(f"{where}: binary data (a NUL byte), expected a text file")
     try:
