@@ -100,6 +100,22 @@ def _add_input(p, urdf=True):
         p.add_argument("--tip", help="URDF: tip link (default: end of the longest chain of movable joints)")
         p.add_argument("--package", action="append", metavar="NAME=DIR",
                        help="xacro/URDF: resolve package://NAME to DIR (repeatable)")
+        _add_trust(p)
+
+
+def _add_trust(p):
+    p.add_argument("--trust-xacro", action="store_true",
+                   help="xacro: evaluate expressions as Python, with $(env) and files anywhere (only for "
+                        "files you trust; by default arithmetic, math and properties only)")
+
+
+def _trust(args, *paths) -> bool:
+    """--trust-xacro given: say so once on stderr when a xacro input is about to be evaluated."""
+    if getattr(args, "trust_xacro", False) and any(p and p.lower().endswith(".xacro") for p in paths):
+        sys.stderr.write(f"{PROG}: warning: --trust-xacro: xacro expressions run as Python with full "
+                         "access to files and the environment\n")
+        return True
+    return False
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -149,6 +165,7 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--tolerance", type=float, default=None,
                    help="max position difference relative to A's reach, and rotation in rad (default 1e-9)")
     m.add_argument("--format", choices=["text", "json"], default="text")
+    _add_trust(m)
 
     s = sub.add_parser("show", help="the three POE forms and the D-H table, side by side per joint")
     _add_input(s)
@@ -206,7 +223,8 @@ def _load(args):
     from .inputs import load
 
     return load(args.input, types=args.types, unit=args.unit, base=getattr(args, "base", None),
-                tip=getattr(args, "tip", None), packages=_packages(getattr(args, "package", None)))
+                tip=getattr(args, "tip", None), packages=_packages(getattr(args, "package", None)),
+                trust_xacro=_trust(args, args.input))
 
 
 def cmd_convert(args) -> int:
@@ -297,7 +315,8 @@ def cmd_compare(args) -> int:
     from .compare import compare_sources
     from .inputs import load
 
-    sa, sb = load(args.a, unit=args.unit_a), load(args.b, unit=args.unit_b)
+    trust = _trust(args, args.a, args.b)
+    sa, sb = load(args.a, unit=args.unit_a, trust_xacro=trust), load(args.b, unit=args.unit_b, trust_xacro=trust)
     res = compare_sources(sa, sb, free_base=args.free_base, free_tool=args.free_tool, samples=args.samples,
                           seed=args.seed, tolerance=args.tolerance)
     if args.format == "json":

@@ -91,15 +91,15 @@ def parse_json(text: str, path: str):
 
 
 def load(path: str, types: str | None = None, unit: str | None = None, base: str | None = None,
-         tip: str | None = None, packages: dict | None = None) -> Source:
-    """Read a model file -> Source with a base-form POEModel."""
+         tip: str | None = None, packages: dict | None = None, trust_xacro: bool = False) -> Source:
+    """Read a model file -> Source with a base-form POEModel (trust_xacro: let xacro run its Python)."""
     ext = os.path.splitext(path)[1].lower()
     if ext in (".urdf", ".xacro"):
         if types:
             raise InputError("--types applies to POE matrix files only; a URDF declares its joint types")
         from .urdf import load_chain
 
-        chain = load_chain(path, base=base, tip=tip, packages=packages)
+        chain = load_chain(path, base=base, tip=tip, packages=packages, trust_xacro=trust_xacro)
         return Source(_checked(chain.model, path), "xacro" if ext == ".xacro" else "urdf", path, chain)
     if base or tip:
         raise InputError("--base/--tip apply to URDF input only")

@@ -97,8 +97,12 @@ def _guard_includes(path: str, text: str, packages: dict | None, seen: set) -> N
         _guard_includes(full, sub, packages, seen)
 
 
-def read_urdf_text(path: str, packages: dict | None = None) -> str:
-    """URDF text of a .urdf file, or of a .xacro compiled with xacrodoc (extra 'xacro')."""
+def read_urdf_text(path: str, packages: dict | None = None, trust_xacro: bool = False) -> str:
+    """URDF text of a .urdf file, or of a .xacro compiled with xacrodoc (extra 'xacro').
+
+    xacro expressions go through poe2dh.xacro_safe (no Python, no environment, files only from the
+    model's folders) unless trust_xacro.
+    """
     from .inputs import read_text
 
     text = read_text(path)
@@ -106,6 +110,8 @@ def read_urdf_text(path: str, packages: dict | None = None) -> str:
     if path.lower().endswith(".xacro"):
         try:
             from xacrodoc import XacroDoc, packages as xpackages
+
+            from . import xacro_safe
         except ImportError:
             raise InputError(f"{path}: .xacro input needs xacrodoc: pip install 'poe2dh[xacro]'") from None
         try:
@@ -117,14 +123,17 @@ def read_urdf_text(path: str, packages: dict | None = None) -> str:
                 xpackages.update_package_cache(packages)
             # Includes resolve relative to the including file, as xacro does; meshes never
             # matter for kinematics, so package:// paths are left unresolved.
-            folder = os.path.dirname(os.path.abspath(path))
+            full = os.path.abspath(path)  # before the chdir: path may be relative to the caller's folder
             cwd = os.getcwd()
-            os.chdir(folder)
+            os.chdir(os.path.dirname(full))
             try:
-                text = XacroDoc.from_file(os.path.abspath(path), walk_up=True,
-                                          resolve_packages=False).to_urdf_string()
+                with xacro_safe.guard(full, packages, trusted=trust_xacro, label=path):
+                    text = XacroDoc.from_file(full, walk_up=True,
+                                              resolve_packages=False).to_urdf_string()
             finally:
                 os.chdir(cwd)
+        except InputError:
+            raise
         except Exception as e:  # xacro raises many types; all mean a bad file for us
             msg = str(e).splitlines()[0] if str(e) else type(e).__name__
             if msg.startswith("<class"):  # xacrodoc: "<class ...>: M M" repeats its message
@@ -304,9 +313,9 @@ def _default_tip(base, joints, children, where):
 
 
 def load_chain(path: str, base: str | None = None, tip: str | None = None,
-               packages: dict | None = None) -> URDFChain:
+               packages: dict | None = None, trust_xacro: bool = False) -> URDFChain:
     """Read the serial chain base -> tip of a URDF (or xacro) file."""
-    text = read_urdf_text(path, packages)
+    text = read_urdf_text(path, packages, trust_xacro)
     robot_name, links, joints, parent_of, children, roots = _structure(text, path)
     if base is None:
         if len(roots) > 1:

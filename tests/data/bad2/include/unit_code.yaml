@@ -1,0 +1,1 @@
+a: !degrees "[c for c in (1,)][0]"
