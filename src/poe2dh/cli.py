@@ -36,14 +36,24 @@ def _packages(items):
     return out
 
 
-def check_output(path: str, inputs: tuple = (), force: bool = False) -> tuple[str, str]:
-    """(absolute target, its folder) if path may be written; InputError otherwise.
+def _stdout(text: str) -> None:
+    """Text to stdout with non-printable characters escaped (names from a file must not drive the terminal)."""
+    from .escape import terminal
 
-    Commands writing several files check them all first, so a refusal leaves no file half the set.
+    sys.stdout.write(terminal(text))
+
+
+def check_output(path: str, inputs: tuple = (), force: bool = False) -> tuple[str, str]:
+    """(target, its folder) if path may be written; InputError otherwise.
+
+    A symlink's target is what gets written (the link stays).  Commands writing several files
+    check them all first (and check_distinct), so a refusal leaves no file half the set.
     """
     from .errors import InputError
 
     target = os.path.abspath(path)
+    if not _is_special(target):
+        target = os.path.realpath(target)
     for src in inputs:
         if src and os.path.exists(src) and os.path.exists(target) and os.path.samefile(src, target):
             raise InputError(f"{path}: refusing to overwrite the input file")
@@ -52,9 +62,38 @@ def check_output(path: str, inputs: tuple = (), force: bool = False) -> tuple[st
         raise InputError(f"{path}: folder {folder} does not exist")
     if os.path.isdir(target):
         raise InputError(f"{path}: is a directory")
+    if _is_special(target):
+        return target, folder
     if os.path.exists(target) and not force:
         raise InputError(f"{path}: exists; pass --force to replace it")
     return target, folder
+
+
+def _is_special(target: str) -> bool:
+    """A device, FIFO or socket (/dev/null, /dev/stdout, a pipe), or anything under /dev or /proc (a shell's
+    redirection behind /dev/stdout): written into, never replaced by a file."""
+    import stat
+
+    if target.startswith(("/dev/", "/proc/")) and os.path.exists(target):
+        return True
+    try:
+        mode = os.stat(target).st_mode
+    except OSError:
+        return False
+    return not stat.S_ISREG(mode) and not stat.S_ISDIR(mode)
+
+
+def check_distinct(paths) -> None:
+    """InputError if two of the output paths name the same file (after links and '..'): the second
+    would silently replace the first."""
+    from .errors import InputError
+
+    seen = {}
+    for p in filter(None, paths):
+        key = os.path.realpath(p)
+        if key in seen:
+            raise InputError(f"{p}: the same file as {seen[key]}; give each output its own path")
+        seen[key] = p
 
 
 def write_output(path: str | None, text: str, inputs: tuple = (), force: bool = False) -> None:
@@ -67,9 +106,17 @@ def write_output(path: str | None, text: str, inputs: tuple = (), force: bool = 
     if path is None or path == "-":
         if isinstance(text, bytes):
             raise InputError("binary output (an image) needs -o FILE")
-        sys.stdout.write(text)
+        _stdout(text)
         return
     target, folder = check_output(path, inputs, force)
+    if _is_special(target):
+        try:
+            with open(target, "wb" if isinstance(text, bytes) else "w",
+                      **({} if isinstance(text, bytes) else {"encoding": "utf-8"})) as fh:
+                fh.write(text)
+        except OSError as e:
+            raise InputError(f"{path}: cannot write: {e.strerror or e}") from None
+        return
     try:
         fd, tmp = tempfile.mkstemp(prefix=".poe2dh-", dir=folder)
     except OSError as e:
@@ -281,7 +328,7 @@ def cmd_verify(args) -> int:
     src = _load(args)
     conv = convert(src.model)
     report = verify_source(src, conv, samples=args.samples, seed=args.seed, tolerance=args.tolerance)
-    sys.stdout.write(report.to_json() if args.format == "json" else report.to_text())
+    _stdout(report.to_json() if args.format == "json" else report.to_text())
     return 0 if report.ok else 1
 
 
@@ -322,9 +369,9 @@ def cmd_compare(args) -> int:
     if args.format == "json":
         import json
 
-        sys.stdout.write(json.dumps(res.to_dict(), indent=2) + "\n")
+        _stdout(json.dumps(res.to_dict(), indent=2) + "\n")
     else:
-        sys.stdout.write(res.to_text())
+        _stdout(res.to_text())
     return 0 if res.same else 1
 
 
@@ -332,7 +379,7 @@ def cmd_show(args) -> int:
     from .show import show_text
 
     src = _load(args)
-    sys.stdout.write(show_text(src, args.convention, args.angles, 6 if args.precision is None else args.precision))
+    _stdout(show_text(src, args.convention, args.angles, 6 if args.precision is None else args.precision))
     return 0
 
 
@@ -355,7 +402,7 @@ def cmd_identifiability(args) -> int:
     lower, upper = src.limits
     report = identifiability(src.model, samples=args.samples, seed=args.seed, lower=lower, upper=upper,
                              input_name=args.input)
-    sys.stdout.write(report.to_json() if args.format == "json" else report.to_text())
+    _stdout(report.to_json() if args.format == "json" else report.to_text())
     return 0
 
 
@@ -377,6 +424,7 @@ def cmd_simulate(args) -> int:
         from .tables import dumps_table
 
         outputs.append((args.truth, dumps_table(poe_to_dh(truth))))
+    check_distinct([path for path, _ in outputs])
     for path, _ in outputs:
         check_output(path, (args.input,), args.force)
     for path, text in outputs:
@@ -390,6 +438,7 @@ def cmd_calibrate(args) -> int:
 
     src = _load(args)
     inputs = (args.input, args.measurements)
+    check_distinct([args.output, args.poe_output])
     for path in filter(None, (args.output, args.poe_output)):  # refuse before minutes of fitting, not after
         check_output(path, inputs, args.force)
     meas = read_measurements(args.measurements, src.model.n)
@@ -405,7 +454,7 @@ def cmd_calibrate(args) -> int:
         text = matrix_text(res.actual) if args.poe_output.lower().endswith(".txt") else \
             dumps(poe_to_json_dict(res.actual))
         write_output(args.poe_output, text, inputs=inputs, force=args.force)
-    sys.stdout.write(res.to_json() if args.format == "json" else res.to_text())
+    _stdout(res.to_json() if args.format == "json" else res.to_text())
     return 0
 
 

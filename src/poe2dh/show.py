@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from .conversion import convert
+from .escape import visible
 from .joints import TYPE_NAMES
 from .poe import length_scale, to_local, to_tool
 from .tables import FIELDS, text_table, to_dict
@@ -52,7 +53,7 @@ def show_text(src, convention: str = "standard", angle_unit: str = "rad", digits
     unit = {"theta": angle_unit, "alpha": angle_unit, "d": lu, "a": lu}
     w = max(digits + 8, 12)
     L = length_scale(model)
-    lines = [f"# {model.robot or 'robot'}: {model.base_link} -> {model.tip_link}, {model.n} joints "
+    lines = [f"# {visible(model.robot or 'robot')}: {visible(model.base_link)} -> {visible(model.tip_link)}, {model.n} joints "
              f"({''.join(model.types)}), lengths in {lu}",
              "# twist = (w; v): w in rad per unit of q, v in length per unit of q; base and local at q = 0; "
              f"components within {ZERO:g} (x length scale for v) of zero shown as 0",
@@ -61,7 +62,7 @@ def show_text(src, convention: str = "standard", angle_unit: str = "rad", digits
              f"# D-H rows: {convention} convention", ""]
     head = f"{'':6}{'base xi':>{w}}{'tool B':>{w}}{'local eta':>{w}}   | D-H row"
     for i in range(model.n):
-        lines.append(f"joint {i + 1}  {model.names[i]}  ({TYPE_NAMES[model.types[i]]}, scale {_f(dh.scale[i], digits)}"
+        lines.append(f"joint {i + 1}  {visible(model.names[i])}  ({TYPE_NAMES[model.types[i]]}, scale {_f(dh.scale[i], digits)}"
                      + (f", pitch {_f(dh.pitch[i], digits)} {lu}/rad" if model.types[i] == "H" else "") + ")")
         lines.append(head)
         row = doc["joints"][i]
@@ -84,5 +85,5 @@ def show_text(src, convention: str = "standard", angle_unit: str = "rad", digits
     lines.append("")
     lines.append(text_table(dh, convention, angle_unit, digits).rstrip("\n"))
     for msg in conv.warnings():
-        lines.append(f"warning: {msg}")
+        lines.append(f"warning: {visible(msg)}")
     return "\n".join(lines) + "\n"

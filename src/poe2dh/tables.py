@@ -13,6 +13,7 @@ import numpy as np
 
 from .dh import DHModel, ModifiedDHModel, to_modified, to_standard
 from .errors import InputError, ModelError
+from .escape import visible
 from .joints import HELICAL, PRISMATIC, TYPE_FROM_NAME, TYPE_NAMES
 from .poe_files import _field, dumps, text_field
 
@@ -148,18 +149,18 @@ def text_table(model: DHModel, convention: str = "standard", angle_unit: str = "
         return {k: _fmt(_conv(v, k, angle_unit), digits) for k, v in zip(names, values)}
 
     b = vals(m.base, f["base"])
-    body.append(["base", model.base_link, "-", "-"] + [b.get(k, "-") for k in f["joint"]] + ["-", "-"])
+    body.append(["base", visible(model.base_link), "-", "-"] + [b.get(k, "-") for k in f["joint"]] + ["-", "-"])
     for i in range(m.n):
         t = m.types[i]
         var = {"R": "theta", "P": "d", "H": "theta, d"}[t]
         r = vals(m.joints[i], f["joint"])
-        body.append([str(i + 1), m.names[i], TYPE_NAMES[t], var] + [r[k] for k in f["joint"]] +
+        body.append([str(i + 1), visible(m.names[i]), TYPE_NAMES[t], var] + [r[k] for k in f["joint"]] +
                     [_fmt(m.pitch[i], digits) if t == HELICAL else "0" if t != PRISMATIC else "-",
                      _fmt(m.scale[i], digits)])
     tl = vals(m.tool, f["tool"])
-    body.append(["tool", model.tip_link, "-", "-"] + [tl.get(k, "-") for k in f["joint"]] + ["-", "-"])
+    body.append(["tool", visible(model.tip_link), "-", "-"] + [tl.get(k, "-") for k in f["joint"]] + ["-", "-"])
     widths = [max(len(r[c]) for r in [cols] + body) for c in range(len(cols))]
-    head = (f"# {model.robot or 'robot'}: {model.base_link} -> {model.tip_link}, {m.n} joints, "
+    head = (f"# {visible(model.robot or 'robot')}: {visible(model.base_link)} -> {visible(model.tip_link)}, {m.n} joints, "
             f"{convention} D-H ({'Rx(alpha) Tx(a) Rz(theta) Tz(d) per row' if convention == 'modified' else 'Rz(theta) Tz(d) Rx(alpha) Tx(a) per row'}), "
             f"lengths in {lu}, angles in {angle_unit}; the joint variable moves the 'variable' column of its own row")
     lines = [head, "  ".join(c.ljust(w) for c, w in zip(cols, widths)).rstrip()]
