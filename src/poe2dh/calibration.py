@@ -29,6 +29,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from . import lie
+from .escape import visible  # names from the file: one line each, no terminal controls
 from .dh import DHModel
 from .errors import InputError, Poe2dhError
 from .identification import (ANGLE, LENGTH, PITCH, SCALE, chart_point, dh_jacobian, null_combinations,
@@ -454,7 +455,7 @@ class Calibration:
             lines.append("D-H parameters these measurements do not determine: " + ", ".join(self.unidentified))
         for msg in self.conditioning:
             lines.append(f"conditioning: {msg}")
-        return "\n".join(lines) + "\n"
+        return "\n".join(map(visible, lines)) + "\n"
 
 
 def _forward_differences(f, z: np.ndarray) -> np.ndarray:

@@ -412,6 +412,9 @@ def cmd_simulate(args) -> int:
     from .calibration import measurements_csv, perturb, simulate
     from .identification import sample_configurations
 
+    check_distinct([args.output, args.truth])  # before anything is read or computed
+    for path in filter(None, (args.output, args.truth)):
+        check_output(path, (args.input,), args.force)
     src = _load(args)
     rng = np.random.default_rng(args.seed)
     truth = perturb(src.model, args.perturb, rng)
@@ -424,7 +427,6 @@ def cmd_simulate(args) -> int:
         from .tables import dumps_table
 
         outputs.append((args.truth, dumps_table(poe_to_dh(truth))))
-    check_distinct([path for path, _ in outputs])
     for path, _ in outputs:
         check_output(path, (args.input,), args.force)
     for path, text in outputs:
@@ -436,11 +438,11 @@ def cmd_calibrate(args) -> int:
     from .calibration import calibrate, read_measurements
     from .tables import dumps_table
 
-    src = _load(args)
     inputs = (args.input, args.measurements)
     check_distinct([args.output, args.poe_output])
     for path in filter(None, (args.output, args.poe_output)):  # refuse before minutes of fitting, not after
         check_output(path, inputs, args.force)
+    src = _load(args)
     meas = read_measurements(args.measurements, src.model.n)
     res = calibrate(src.model, meas, position_only=args.position_only, rotation_weight=args.rotation_weight,
                     helical=args.helical)

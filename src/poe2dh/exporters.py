@@ -521,7 +521,8 @@ def rtb_script(model: DHModel, convention: str = "standard", angle_unit: str = "
 
 # ---------------------------------------------------------------------------- URDF
 def _xattr(s: str, what: str) -> str:
-    return quoteattr(escape.xml_attr_text(s, what))
+    # Non-printables (U+0085, U+2028, bidi overrides) as character references: the same name to a parser.
+    return "".join(c if c.isprintable() else f"&#{ord(c)};" for c in quoteattr(escape.xml_attr_text(s, what)))
 
 
 

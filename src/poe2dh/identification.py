@@ -37,6 +37,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from . import lie
+from .escape import visible  # names from the file: one line each, no terminal controls
 from .dh import DHModel, dh_matrix, jk
 from .errors import InputError
 from .joints import EPS, HELICAL, PRISMATIC, REVOLUTE, unit_twist
@@ -494,7 +495,7 @@ class IdentifiabilityReport:
         lines.append(f"restricted base/tool: a full 6-parameter base and tool give {full.parameters} D-H parameters "
                      f"but rank {full.rank} (C3 = {c['formula_count']}): {full.redundant} redundant, so only 4 "
                      "base (Hb) and 2 tool (Ht) parameters are identifiable")
-        return "\n".join(lines) + "\n"
+        return "\n".join(map(visible, lines)) + "\n"
 
 
 RANK_THRESHOLD_TEXT = ("singular values of the unit-free Jacobian (v rows / L, length columns * L) "

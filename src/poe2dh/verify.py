@@ -29,6 +29,7 @@ import numpy as np
 from . import dh as dh_mod
 from . import lie
 from . import poe as poe_mod
+from .escape import visible  # names from the file: one line each, no terminal controls
 from .errors import InputError, VerificationError
 from .joints import HELICAL, PRISMATIC
 from .poe import POEModel, length_scale, normalised, sample_configurations
@@ -95,7 +96,7 @@ class Report:
         for w in self.warnings:
             lines.append(f"warning: {w}")
         lines.append(f"tolerance {self.tolerance:g} x reach (and rad): {'OK' if self.ok else 'FAILED'}")
-        return "\n".join(lines) + "\n"
+        return "\n".join(map(visible, lines)) + "\n"
 
 
 @contextlib.contextmanager

@@ -311,22 +311,23 @@ def _describe(node) -> str:
     return kinds.get(type(node).__name__, f"a {type(node).__name__} expression")
 
 
-def evaluate(expr: str, names: dict | None = None):
-    """Value of a Python-syntax expression over names and the math module, by the safe evaluator."""
+class _Namespace(dict):
+    """A read-only table of names reached with a dot (math.cos)."""
+
+
+_MATH = _Namespace({k: v for k, v in vars(math).items() if not k.startswith("_")})
+_BASE_NAMES = {"true": True, "True": True, "false": False, "False": False, "math": _MATH, **_MATH,
+               **{f.__name__: f for f in _BUILTINS}, "sum": sum}
+
+
+def evaluate(expr: str, names: dict | None = None, functions: dict | None = None):
+    """Value of a Python-syntax expression over names, the math module and the whitelisted built-ins."""
     names = names or {}
 
     def lookup(k):
-        if k in names:
-            return names[k]
-        if k in ("true", "True"):
-            return True
-        if k in ("false", "False"):
-            return False
-        if k in vars(math) and not k.startswith("_"):
-            return vars(math)[k]
-        raise KeyError(k)
+        return names[k] if k in names else _BASE_NAMES[k]
 
-    return Evaluator(lookup)(expr)
+    return Evaluator(lookup, functions, namespaces=(_Namespace,))(expr)
 
 
 def _inside(path: str, roots) -> bool:
@@ -447,18 +448,7 @@ def guard(path: str, packages: dict | None = None, trusted: bool = False, label:
         names = {k: sa.convert_value(v, "auto") for k, v in args.items()}
         names["arg"] = arg
         try:
-            def lookup(k):
-                if k in ("arg",):
-                    return arg
-                if k in ("true", "True"):
-                    return True
-                if k in ("false", "False"):
-                    return False
-                if k in vars(math) and not k.startswith("_"):
-                    return vars(math)[k]
-                return names[k]
-
-            return str(Evaluator(lookup, {arg: arg})(s))
+            return str(evaluate(s, names, {arg: arg}))
         except Refused as e:
             refuse(f"xacro substitution '$(eval {s})' uses {e}; refused unless --trust-xacro")
 

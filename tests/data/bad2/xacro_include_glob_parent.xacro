@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <robot name="r" xmlns:xacro="http://www.ros.org/wiki/xacro">
-  <xacro:include filename="../golden/*"/>
+  <xacro:include filename="/etc/host*"/>
   <link name="base_link"/>
   <link name="link1"/>
   <joint name="joint1" type="revolute">
