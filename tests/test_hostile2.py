@@ -21,8 +21,6 @@ import re
 import shutil
 import stat
 import subprocess
-import unicodedata
-import warnings
 import xml.etree.ElementTree as ET
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace

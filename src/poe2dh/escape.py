@@ -81,7 +81,8 @@ def markdown(s, code: bool = False) -> str:
     t = visible(s)
     if code:  # inside `...`: only the table's '|' matters, and a backtick would end the span
         return t.replace("|", "\\|").replace("`", "'")
-    t = re.sub(r"([\\`*_{}\[\]()#+\-.!|~])", r"\\\1", t)
+    # Not at a line start (the caption starts with '**'): emphasis, links, strikethrough and '|' matter.
+    t = re.sub(r"([\\`*\[\]|~])", r"\\\1", t)
     return t.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
 
 

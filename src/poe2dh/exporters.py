@@ -295,10 +295,6 @@ def markdown_text(model: DHModel, convention: str = "standard", angle_unit: str 
     return "\n".join(lines) + "\n"
 
 
-_TEX_SPECIAL = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "#": r"\#", "_": r"\_",
-                "{": r"\{", "}": r"\}", "~": r"\textasciitilde{}", "^": r"\textasciicircum{}"}
-
-
 def _tex(s: str) -> str:
     return escape.latex(s)
 
