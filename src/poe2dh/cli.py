@@ -41,14 +41,24 @@ def _packages(items):
     return out
 
 
-def check_output(path: str, inputs: tuple = (), force: bool = False) -> tuple[str, str]:
-    """(absolute target, its folder) if path may be written; InputError otherwise.
+def _stdout(text: str) -> None:
+    """Text to stdout with non-printable characters escaped (names from a file must not drive the terminal)."""
+    from .escape import terminal
 
-    Commands writing several files check them all first, so a refusal leaves no file half the set.
+    sys.stdout.write(terminal(text))
+
+
+def check_output(path: str, inputs: tuple = (), force: bool = False) -> tuple[str, str]:
+    """(target, its folder) if path may be written; InputError otherwise.
+
+    A symlink's target is what gets written (the link stays).  Commands writing several files
+    check them all first (and check_distinct), so a refusal leaves no file half the set.
     """
     from .errors import InputError
 
     target = os.path.abspath(path)
+    if not _is_special(target):
+        target = os.path.realpath(target)
     for src in inputs:
         if src and os.path.exists(src) and os.path.exists(target) and os.path.samefile(src, target):
             raise InputError(f"{path}: refusing to overwrite the input file")
@@ -57,9 +67,38 @@ def check_output(path: str, inputs: tuple = (), force: bool = False) -> tuple[st
         raise InputError(f"{path}: folder {folder} does not exist")
     if os.path.isdir(target):
         raise InputError(f"{path}: is a directory")
+    if _is_special(target):
+        return target, folder
     if os.path.exists(target) and not force:
         raise InputError(f"{path}: exists; pass --force to replace it")
     return target, folder
+
+
+def _is_special(target: str) -> bool:
+    """A device, FIFO or socket (/dev/null, /dev/stdout, a pipe), or anything under /dev or /proc (a shell's
+    redirection behind /dev/stdout): written into, never replaced by a file."""
+    import stat
+
+    if target.startswith(("/dev/", "/proc/")) and os.path.exists(target):
+        return True
+    try:
+        mode = os.stat(target).st_mode
+    except OSError:
+        return False
+    return not stat.S_ISREG(mode) and not stat.S_ISDIR(mode)
+
+
+def check_distinct(paths) -> None:
+    """InputError if two of the output paths name the same file (after links and '..'): the second
+    would silently replace the first."""
+    from .errors import InputError
+
+    seen = {}
+    for p in filter(None, paths):
+        key = os.path.realpath(p)
+        if key in seen:
+            raise InputError(f"{p}: the same file as {seen[key]}; give each output its own path")
+        seen[key] = p
 
 
 def write_output(path: str | None, text: str, inputs: tuple = (), force: bool = False) -> None:
@@ -72,9 +111,17 @@ def write_output(path: str | None, text: str, inputs: tuple = (), force: bool = 
     if path is None or path == "-":
         if isinstance(text, bytes):
             raise InputError("binary output (an image) needs -o FILE")
-        sys.stdout.write(text)
+        _stdout(text)
         return
     target, folder = check_output(path, inputs, force)
+    if _is_special(target):
+        try:
+            with open(target, "wb" if isinstance(text, bytes) else "w",
+                      **({} if isinstance(text, bytes) else {"encoding": "utf-8"})) as fh:
+                fh.write(text)
+        except OSError as e:
+            raise InputError(f"{path}: cannot write: {e.strerror or e}") from None
+        return
     try:
         fd, tmp = tempfile.mkstemp(prefix=".poe2dh-", dir=folder)
     except OSError as e:
@@ -105,6 +152,22 @@ def _add_input(p, urdf=True):
         p.add_argument("--tip", help="URDF: tip link (default: end of the longest chain of movable joints)")
         p.add_argument("--package", action="append", metavar="NAME=DIR",
                        help="xacro/URDF: resolve package://NAME to DIR (repeatable)")
+        _add_trust(p)
+
+
+def _add_trust(p):
+    p.add_argument("--trust-xacro", action="store_true",
+                   help="xacro: evaluate expressions as Python, with $(env) and files anywhere (only for "
+                        "files you trust; by default arithmetic, math and properties only)")
+
+
+def _trust(args, *paths) -> bool:
+    """--trust-xacro given: say so once on stderr when a xacro input is about to be evaluated."""
+    if getattr(args, "trust_xacro", False) and any(p and p.lower().endswith(".xacro") for p in paths):
+        sys.stderr.write(f"{PROG}: warning: --trust-xacro: xacro expressions run as Python with full "
+                         "access to files and the environment\n")
+        return True
+    return False
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -170,6 +233,7 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--tolerance", type=float, default=None,
                    help="max position difference relative to A's reach, and rotation in rad (default 1e-9)")
     m.add_argument("--format", choices=["text", "json"], default="text")
+    _add_trust(m)
 
     s = sub.add_parser("show", help="the three POE forms and the D-H table, side by side per joint")
     _add_input(s)
@@ -240,7 +304,8 @@ def _load(args):
     from .inputs import load
 
     return load(args.input, types=args.types, unit=args.unit, base=getattr(args, "base", None),
-                tip=getattr(args, "tip", None), packages=_packages(getattr(args, "package", None)))
+                tip=getattr(args, "tip", None), packages=_packages(getattr(args, "package", None)),
+                trust_xacro=_trust(args, args.input))
 
 
 def cmd_convert(args) -> int:
@@ -328,7 +393,7 @@ def cmd_verify(args) -> int:
     src = _load(args)
     conv = convert(src.model)
     report = verify_source(src, conv, samples=args.samples, seed=args.seed, tolerance=args.tolerance)
-    sys.stdout.write(report.to_json() if args.format == "json" else report.to_text())
+    _stdout(report.to_json() if args.format == "json" else report.to_text())
     return 0 if report.ok else 1
 
 
@@ -376,16 +441,17 @@ def cmd_compare(args) -> int:
     # The chain options go to whichever inputs are URDFs; a table or POE file carries its own chain.
     chain_a = dict(base=args.base, tip=args.tip, packages=packages) if urdf[0] else {}
     chain_b = dict(base=args.base_b or args.base, tip=args.tip_b or args.tip, packages=packages) if urdf[1] else {}
-    sa = load(args.a, unit=args.unit_a, **chain_a)
-    sb = load(args.b, unit=args.unit_b, **chain_b)
+    trust = _trust(args, args.a, args.b)
+    sa = load(args.a, unit=args.unit_a, trust_xacro=trust, **chain_a)
+    sb = load(args.b, unit=args.unit_b, trust_xacro=trust, **chain_b)
     res = compare_sources(sa, sb, free_base=args.free_base, free_tool=args.free_tool, samples=args.samples,
                           seed=args.seed, tolerance=args.tolerance)
     if args.format == "json":
         import json
 
-        sys.stdout.write(json.dumps(res.to_dict(), indent=2) + "\n")
+        _stdout(json.dumps(res.to_dict(), indent=2) + "\n")
     else:
-        sys.stdout.write(res.to_text())
+        _stdout(res.to_text())
     return 0 if res.same else 1
 
 
@@ -393,7 +459,7 @@ def cmd_show(args) -> int:
     from .show import show_text
 
     src = _load(args)
-    sys.stdout.write(show_text(src, args.convention, args.angles, 6 if args.precision is None else args.precision))
+    _stdout(show_text(src, args.convention, args.angles, 6 if args.precision is None else args.precision))
     return 0
 
 
@@ -416,11 +482,11 @@ def cmd_identifiability(args) -> int:
     lower, upper = src.limits
     report = identifiability(src.model, samples=args.samples, seed=args.seed, lower=lower, upper=upper,
                              input_name=args.input)
-    sys.stdout.write(report.to_json() if args.format == "json" else report.to_text())
+    _stdout(report.to_json() if args.format == "json" else report.to_text())
     return 0
 
 
-def _stdout(path) -> bool:
+def _to_stdout(path) -> bool:
     return path is None or path == "-"
 
 
@@ -433,8 +499,12 @@ def cmd_simulate(args) -> int:
     from .identification import sample_configurations
     from .poe import fk
 
-    if args.truth is not None and _stdout(args.truth):
+    if args.truth is not None and _to_stdout(args.truth):
         raise InputError("--truth needs a file name (stdout carries the measurements)")
+    check_distinct([None if _to_stdout(args.output) else args.output, args.truth])  # before anything is read
+    for path in filter(None, (args.output, args.truth)):
+        if not _to_stdout(path):
+            check_output(path, (args.input,), args.force)
     src = _load(args)
     rng = np.random.default_rng(args.seed)
     truth = perturb(src.model, args.perturb, rng)
@@ -453,7 +523,7 @@ def cmd_simulate(args) -> int:
             warnings.warn_explicit(f"{args.truth}: {wmsg.message}", wmsg.category, wmsg.filename, wmsg.lineno)
         outputs.append((args.truth, table))
     for path, _ in outputs:
-        if not _stdout(path):
+        if not _to_stdout(path):
             check_output(path, (args.input,), args.force)
     for path, text in outputs:
         write_output(path, text, inputs=(args.input,), force=args.force)
@@ -461,7 +531,7 @@ def cmd_simulate(args) -> int:
     unit = f" {src.model.length_unit}" if src.model.length_unit else ""
     sys.stderr.write(f"{PROG}: simulated {len(q)} poses of the perturbed {src.model.robot or 'robot'} "
                      f"(its tool is up to {moved:.3g}{unit} from the nominal's at these poses) -> "
-                     f"{'stdout' if _stdout(args.output) else args.output}\n")
+                     f"{'stdout' if _to_stdout(args.output) else args.output}\n")
     return 0
 
 
@@ -473,12 +543,13 @@ def cmd_calibrate(args) -> int:
 
     if args.output == "-" and args.poe_output == "-":
         raise InputError("-o - and --poe-output - cannot both go to stdout")
-    src = _load(args)
     # "-" is standard input (a pipe from 'poe2dh simulate'), not a file an output could overwrite.
     inputs = (args.input,) if args.measurements == "-" else (args.input, args.measurements)
-    for path in filter(None, (args.output, args.poe_output, args.urdf_output)):  # refuse before minutes of fitting
-        if not _stdout(path):
-            check_output(path, inputs, args.force)
+    outputs = [p for p in (args.output, args.poe_output, args.urdf_output) if p and not _to_stdout(p)]
+    check_distinct(outputs)
+    for path in outputs:  # refuse before minutes of fitting, not after
+        check_output(path, inputs, args.force)
+    src = _load(args)
     if args.urdf_output:
         from .urdf_calibrated import check_urdf_output
 
@@ -503,8 +574,10 @@ def cmd_calibrate(args) -> int:
         write_output(args.poe_output, text, inputs=inputs, force=args.force)
     if urdf_text is not None:
         write_output(args.urdf_output, urdf_text, inputs=inputs, force=args.force)
+    from .escape import terminal
+
     report = sys.stderr if "-" in (args.output, args.poe_output) else sys.stdout
-    report.write(res.to_json() if args.format == "json" else res.to_text(args.angles))
+    report.write(terminal(res.to_json() if args.format == "json" else res.to_text(args.angles)))
     return 0
 
 
