@@ -73,7 +73,7 @@ def _path(chain):
     """(joint names base -> tip, {name: info}) of the chain, from the URDF text's own structure pass."""
     from .urdf import _structure
 
-    _, _, joints, parent_of, _, _ = _structure(chain.urdf_text, chain.path)
+    _, _, joints, parent_of, _, _, _ = _structure(chain.urdf_text, chain.path)
     names, link = [], chain.tip_link
     while link != chain.base_link:
         jn = parent_of[link]
