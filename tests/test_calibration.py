@@ -17,15 +17,17 @@ import numpy as np
 import pytest
 
 from conftest import ROBOTS
-from poe2dh import cli, lie, poe
-from poe2dh import dh as dhmod
-from poe2dh.calibration import (Measurements, _residual, _residual_jacobian, calibrate, matrix_to_quaternion,
-                                measurements_csv, parse_measurements, perturb, quaternion_to_matrix,
-                                read_measurements, simulate)
+from poe2dh import cli
+from poe2dh.core import lie, poe
+from poe2dh.core import dh as dhmod
+from poe2dh.calibration.measurements import (Measurements, matrix_to_quaternion, measurements_csv,
+    parse_measurements, perturb, quaternion_to_matrix, read_measurements, simulate)
+from poe2dh.calibration.fit import _residual, _residual_jacobian, calibrate
 from poe2dh.errors import InputError
-from poe2dh.identification import chart_point, poe_chart, poe_fk_jacobian, sample_configurations
-from poe2dh.tables import from_dict
-from poe2dh.urdf import load_chain
+from poe2dh.calibration.jacobians import chart_point, poe_chart, poe_fk_jacobian
+from poe2dh.core.poe import sample_configurations
+from poe2dh.formats.dh_json import from_dict
+from poe2dh.formats.urdf.reader import load_chain
 
 from test_golden import DH_ACTUAL, PITCH_ACTUAL, POE_ACTUAL, POE_NOMINAL, SCALE_ACTUAL, split
 

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from poe2dh.errors import InputError
-from poe2dh.urdf import InputNote, load_chain
+from poe2dh.formats.urdf.reader import InputNote, load_chain
 
 DATA = Path(__file__).parent / "data"
 

@@ -17,13 +17,14 @@ import numpy as np
 import pytest
 
 import poe2dh
-import poe2dh.dh
-import poe2dh.inputs
-import poe2dh.poe
-from poe2dh import lie
-from poe2dh.poe import ToolPOE, from_tool, length_scale
-from poe2dh.poe_files import model_from_matrix, parse_matrix, poe_from_json_dict
-from poe2dh.tables import from_dict
+import poe2dh.core.dh
+import poe2dh.formats.registry
+import poe2dh.core.poe
+from poe2dh.core import lie
+from poe2dh.core.poe import ToolPOE, from_tool, length_scale
+from poe2dh.formats.poe_matrix import model_from_matrix, parse_matrix
+from poe2dh.formats.poe_json import poe_from_json_dict
+from poe2dh.formats.dh_json import from_dict
 from test_golden import POE_NOMINAL, matrix_text
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -77,7 +78,7 @@ def puma(tmp_path_factory):
 
 def _reference(path, **kw):
     """In-process: (source, conversion) of a model file."""
-    src = poe2dh.inputs.load(str(path), **kw)
+    src = poe2dh.formats.registry.load(str(path), **kw)
     return src, poe2dh.convert(src.model, warn=False)
 
 
@@ -218,16 +219,16 @@ def test_convention_and_angles_round_trip(convention, angles, which, puma, tmp_p
     back = from_dict(doc, str(out))
     Q = _q(conv.dh.n, rng)
     reach = length_scale(src.model)
-    T_ref = poe2dh.dh.fk(conv.dh, Q)
-    _fk_close(poe2dh.dh.fk(back, Q), T_ref, reach)
+    T_ref = poe2dh.core.dh.fk(conv.dh, Q)
+    _fk_close(poe2dh.core.dh.fk(back, Q), T_ref, reach)
     if angles == "rad" and convention == "standard":
         np.testing.assert_array_equal(back.joints, conv.dh.joints)
     # poe2dh dh2poe reads it too
     poe = json.loads(ok(run("dh2poe", out, "--format", "json")))
-    _fk_close(poe2dh.poe.fk(poe_from_json_dict(poe, "dh2poe"), Q), T_ref, reach)
+    _fk_close(poe2dh.core.poe.fk(poe_from_json_dict(poe, "dh2poe"), Q), T_ref, reach)
     # and the D-H JSON is a valid input to convert/verify again
     again = json.loads(ok(run("convert", out, "--format", "json")))
-    _fk_close(poe2dh.dh.fk(from_dict(again, "again"), Q), T_ref, reach)
+    _fk_close(poe2dh.core.dh.fk(from_dict(again, "again"), Q), T_ref, reach)
     assert ok(run("verify", out)).rstrip().endswith("OK")
 
 
@@ -340,7 +341,7 @@ def test_dh2poe_forms_and_formats(which, form, fmt, tables, rng):
         return
     out = ok(res)
     Q = _q(dh.n, rng)
-    T_ref = poe2dh.dh.fk(dh, Q)
+    T_ref = poe2dh.core.dh.fk(dh, Q)
     reach = length_scale(poe2dh.dh_to_poe(dh))
     types = "".join(dh.types)
     if fmt == "json":
@@ -350,7 +351,7 @@ def test_dh2poe_forms_and_formats(which, form, fmt, tables, rng):
         model = poe_from_json_dict(doc, "dh2poe")
         assert model.types == dh.types and model.names == dh.names
         assert (model.base_link, model.tip_link) == (dh.base_link, dh.tip_link)
-        _fk_close(poe2dh.poe.fk(model, Q), T_ref, reach)
+        _fk_close(poe2dh.core.poe.fk(model, Q), T_ref, reach)
     elif fmt == "txt":
         A = parse_matrix(out, "dh2poe")
         assert A.shape == (6, dh.n + 1)
@@ -360,7 +361,7 @@ def test_dh2poe_forms_and_formats(which, form, fmt, tables, rng):
         else:
             tool = ToolPOE(A[:, :-1].T, lie.exp(A[:, -1]), dh.types)
             model = from_tool(tool)
-        _fk_close(poe2dh.poe.fk(model, Q), T_ref, reach)
+        _fk_close(poe2dh.core.poe.fk(model, Q), T_ref, reach)
     else:
         head = {"base": "base (space) form", "tool": "tool (body) form", "local": "local form"}[form]
         assert out.startswith("#") and head in out.splitlines()[0]
@@ -385,7 +386,7 @@ def test_poe_txt_round_trip_through_convert(tables, tmp_path, rng):
     ok(run("dh2poe", path, "--format", "txt", "-o", m))
     doc = json.loads(ok(run("convert", m, "--format", "json", "--types", "RRPRRR")))
     Q = _q(dh.n, rng)
-    _fk_close(poe2dh.dh.fk(from_dict(doc, "x"), Q), poe2dh.dh.fk(dh, Q), length_scale(poe2dh.dh_to_poe(dh)))
+    _fk_close(poe2dh.core.dh.fk(from_dict(doc, "x"), Q), poe2dh.core.dh.fk(dh, Q), length_scale(poe2dh.dh_to_poe(dh)))
 
 
 def test_dh2poe_rejects_non_table(puma, tmp_path):

@@ -178,12 +178,12 @@ def memoized(fn, key_of=lambda *args, **kwargs: (args, sorted(kwargs.items()))):
 @pytest.fixture(scope="module")
 def fast():
     """calibration.calibrate and plot.render memoized for the module (cli imports them per call)."""
-    from poe2dh import calibration
+    from poe2dh import calibration  # FIXME split module
 
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(calibration, "calibrate", memoized(calibration.calibrate))
         try:
-            from poe2dh import plot
+            from poe2dh.views import plot
         except ImportError:
             plot = None
         if plot is not None:
@@ -399,7 +399,7 @@ def test_measurements_from_stdin_are_checked_and_named(monkeypatch, tmp_path):
         assert rc == 2 and err.startswith("poe2dh: error: <stdin>") and needle in err, err
         assert not (tmp_path / "x.json").exists()
     # The file bound holds for a stream too, without reading all of it.
-    from poe2dh.inputs import MAX_BYTES
+    from poe2dh.formats._io import MAX_BYTES
 
     monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(b"1" * (MAX_BYTES + 10))))
     rc, out, err = run(["calibrate", urdf, "--measurements", "-", "-o", tmp_path / "x.json"])

@@ -33,8 +33,8 @@ from hypothesis import strategies as st
 
 import poe2dh
 from poe2dh import ConditioningWarning
-from poe2dh import dh as dhmod
-from poe2dh import poe
+from poe2dh.core import dh as dhmod
+from poe2dh.core import poe
 
 PI = math.pi
 AXES = [np.array(v, dtype=float) for v in

@@ -16,17 +16,20 @@ import pinocchio as pin
 import pytest
 
 from conftest import ROBOTS
-from poe2dh import cli, lie, poe
-from poe2dh import dh as dhmod
-from poe2dh.calibration import calibrate, perturb, simulate
-from poe2dh.dh import DHModel
+from poe2dh import cli
+from poe2dh.core import lie, poe
+from poe2dh.core import dh as dhmod
+from poe2dh.calibration.fit import calibrate
+from poe2dh.calibration.measurements import perturb, simulate
+from poe2dh.core.dh import DHModel
 from poe2dh.errors import InputError
-from poe2dh.identification import sample_configurations
-from poe2dh.nearest import as_revolute, fk_change
-from poe2dh.signs import like, read_table
-from poe2dh.tables import from_dict
-from poe2dh.urdf import load_chain
-from poe2dh.urdf_calibrated import calibrated_urdf
+from poe2dh.core.poe import sample_configurations
+from poe2dh.conversion.nearest import as_revolute, fk_change
+from poe2dh.conversion.signs import like
+from poe2dh.formats.registry import read_table
+from poe2dh.formats.dh_json import from_dict
+from poe2dh.formats.urdf.reader import load_chain
+from poe2dh.formats.urdf.calibrated import calibrated_urdf
 
 VENDOR = ROBOTS.parent / "tests" / "data" / "vendor"
 H = math.pi / 2
@@ -197,7 +200,7 @@ def test_like_recovers_random_flips():
 def test_like_refuses_other_robots():
     with pytest.raises(InputError, match="reference has 6 joints, the model 7"):
         ref = read_table(str(VENDOR / "ur5e_dh.csv"))
-        from poe2dh.conversion import poe_to_dh
+        from poe2dh.conversion.standard import poe_to_dh
 
         like(poe_to_dh(load_chain(str(ROBOTS / "panda.urdf")).model), ref, 1.0)
 

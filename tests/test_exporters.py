@@ -31,12 +31,14 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from poe2dh import cli, exporters, lie
-from poe2dh.conversion import convert
+from poe2dh import cli
+from poe2dh import exporters  # FIXME split module
+from poe2dh.core import lie
+from poe2dh.conversion.standard import convert
 from poe2dh.errors import InputError
-from poe2dh.inputs import load
-from poe2dh.poe import length_scale
-from poe2dh.verify import _quiet_stderr as quiet_fd2, pinocchio_from_poe
+from poe2dh.formats.registry import load
+from poe2dh.core.poe import length_scale
+from poe2dh.checks.verify import _quiet_stderr as quiet_fd2, pinocchio_from_poe
 from test_golden import POE_ACTUAL as _ACTUAL, POE_NOMINAL as _NOMINAL, matrix_text
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -138,7 +140,7 @@ def test_machine_formats_read_back_reproduce_fk(fmt, convention, angles, puma_no
         Q = configurations(src)
         reach = length_scale(src.model)
         # Pinocchio's parse of the source vs FK of what we read back (through D-H -> POE).
-        from poe2dh.poe import fk
+        from poe2dh.core.poe import fk
 
         dp, rot = errors(fk(back.model, Q), oracle(src, Q), reach)
         # (the actual PUMA's near-parallel joints 2-3, |d| ~ 560 mm, cost only ~eps |d| / reach ~ 2e-16)
@@ -154,7 +156,7 @@ def test_precision_rounds_machine_formats(tmp_path):
     out = tmp_path / "ur5e.csv"
     out.write_text(text)
     Q = configurations(src, 50)
-    from poe2dh.poe import fk
+    from poe2dh.core.poe import fk
 
     dp, _ = errors(fk(load(str(out)).model, Q), oracle(src, Q), length_scale(src.model))
     assert dp < 1e-3  # 4 digits of pi/2 and the offsets: a millimetre-class error, not an exact table
@@ -165,7 +167,7 @@ def test_precision_rounds_machine_formats(tmp_path):
 def test_yaml_numbers_are_floats_for_pyyaml():
     import yaml
 
-    from poe2dh.dh import DHModel
+    from poe2dh.core.dh import DHModel
 
     # 1e-05 is a string in YAML 1.1 (PyYAML) unless written 1.0e-05.
     m = DHModel([1e-5, 2e20, 0, 0], [[1e-5, -3e-7, 1e-300, 5e-324]], [0, 0], ("R",))
@@ -251,7 +253,7 @@ def test_urdf_export_every_link_frame_is_a_dh_frame():
         pm = pin.buildModelFromXML(text)
     data = pm.createData()
     pin.framesForwardKinematics(pm, data, pin.neutral(pm))
-    from poe2dh.conversion import joint_frames
+    from poe2dh.conversion.standard import joint_frames
 
     # dh_frame_{i-1} has z on joint i's axis: compare with the joint axis of the source (base frame, q = 0)
     frames = joint_frames(src.model)
@@ -277,7 +279,7 @@ def test_urdf_export_mm_to_metres_and_helical(puma_nominal, tmp_path):
         assert 'type="screw"' in out.read_text()
         back = load(str(out))
         Q = configurations(src, 100)
-        from poe2dh.poe import fk
+        from poe2dh.core.poe import fk
 
         dp, rot = errors(fk(back.model, Q), pin_fk_poe(src.model, Q), length_scale(src.model))
         assert dp < 1e-12 and rot < 1e-12

@@ -11,11 +11,11 @@ from pathlib import Path
 
 import pytest
 
-from poe2dh.conversion import convert
+from poe2dh.conversion.standard import convert
 from poe2dh.errors import InputError
-from poe2dh.inputs import load
-from poe2dh.urdf import load_chain
-from poe2dh.verify import verify_source
+from poe2dh.formats.registry import load
+from poe2dh.formats.urdf.reader import load_chain
+from poe2dh.checks.verify import verify_source
 
 DATA = Path(__file__).parent / "data"
 ACCEPTED = ["front_door_undeclared_drake.urdf", "front_door_xml_version_0.urdf", "front_door_trailing_nul.urdf",

@@ -15,8 +15,8 @@ import pinocchio as pin
 import pytest
 
 import poe2dh
-from poe2dh import dh as dhmod
-from poe2dh import joints, lie, poe
+from poe2dh.core import dh as dhmod
+from poe2dh.core import joints, lie, poe
 
 PI = math.pi
 

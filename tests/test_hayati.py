@@ -22,7 +22,9 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import poe2dh
-from poe2dh import ConditioningWarning, hayati, poe
+from poe2dh import ConditioningWarning
+from poe2dh import hayati  # FIXME split module
+from poe2dh.core import poe
 from poe2dh.errors import ModelError
 from test_conversion_properties import (FAMILIES, UNITS, Geometry, angle_diff, geometries, quat_rotation,
                                         rotations, scales, seeds, sphere_dirs, unit_floats)
@@ -129,10 +131,10 @@ def test_fk_equals_poe_fk(fam, data):
     k = 5
     F = hayati.step_matrix(*t.step(0))
     for i in range(t.n):
-        j, kk = poe2dh.dh.jk(t.types[i], t.pitch[i])
+        j, kk = poe2dh.core.dh.jk(t.types[i], t.pitch[i])
         x = t.scale[i] * q[k, i]
-        F = F @ poe2dh.dh.dh_matrix(j * x, kk * x, 0.0, 0.0) @ hayati.step_matrix(*t.step(i + 1))
-    F = F @ poe2dh.dh.dh_matrix(t.tool[0], t.tool[1], 0.0, 0.0)
+        F = F @ poe2dh.core.dh.dh_matrix(j * x, kk * x, 0.0, 0.0) @ hayati.step_matrix(*t.step(i + 1))
+    F = F @ poe2dh.core.dh.dh_matrix(t.tool[0], t.tool[1], 0.0, 0.0)
     assert np.abs(F[:3, 3] - T_poe[k, :3, 3]).max() <= 1e-12 * L
 
 
@@ -363,7 +365,7 @@ def test_near_parallel_pair_table_is_small_where_standard_dh_is_huge():
     assert step_lengths(t).max() <= 2 * poe.length_scale(m)
     q = np.random.default_rng(1).uniform(-PI, PI, (200, 3))
     err = np.abs(hayati.fk(t, q)[:, :3, 3] - poe.fk(m, q)[:, :3, 3]).max()
-    err_dh = np.abs(poe2dh.dh.fk(dh, q)[:, :3, 3] - poe.fk(m, q)[:, :3, 3]).max()
+    err_dh = np.abs(poe2dh.core.dh.fk(dh, q)[:, :3, 3] - poe.fk(m, q)[:, :3, 3]).max()
     assert err <= 4e-15 * poe.length_scale(m) < err_dh
 
 

@@ -43,9 +43,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import poe2dh
-from poe2dh import cli, inputs
-from poe2dh import dh as dh_mod
-from poe2dh import poe as poe_mod
+from poe2dh import cli
+from poe2dh import inputs  # FIXME split module
+from poe2dh.core import dh as dh_mod
+from poe2dh.core import poe as poe_mod
 from poe2dh.errors import Poe2dhError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -276,7 +277,7 @@ def test_canary_never_in_stdout(name, extra):
 
 def test_entity_bomb_refused_quickly():
     """The billion-laughs file: refused in well under 2 s, in-process and through the CLI."""
-    from poe2dh.urdf import load_chain
+    from poe2dh.formats.urdf.reader import load_chain
 
     t0 = time.perf_counter()
     with pytest.raises(Poe2dhError, match="DOCTYPE"):
@@ -301,7 +302,7 @@ def test_guard_runs_before_yourdfpy_and_pinocchio(monkeypatch):
     monkeypatch.setattr(lxml.etree, "fromstring", boom)
     monkeypatch.setattr(pinocchio, "buildModelFromXML", boom)
     monkeypatch.setattr(pinocchio, "buildModelFromUrdf", boom)
-    from poe2dh.urdf import load_chain
+    from poe2dh.formats.urdf.reader import load_chain
 
     for name in ENTITY_FILES:
         if name.endswith(".urdf"):
@@ -857,7 +858,7 @@ def mutated_urdf(draw):
 
 
 def _load_mutated(tmp_path, data):
-    from poe2dh.urdf import load_chain
+    from poe2dh.formats.urdf.reader import load_chain
 
     path = tmp_path / "mutated.urdf"
     path.write_bytes(data)

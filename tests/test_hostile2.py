@@ -30,10 +30,12 @@ import numpy as np
 import pytest
 
 import poe2dh
-from poe2dh import exporters, inputs
+from poe2dh import exporters  # FIXME split module
+from poe2dh import inputs  # FIXME split module
 from poe2dh.errors import InputError
-from poe2dh.urdf import load_chain, read_urdf_text
-from poe2dh.xacro_safe import Refused, evaluate
+from poe2dh.formats.urdf.reader import load_chain
+from poe2dh.formats.xacro import read_urdf_text
+from poe2dh.formats.xacro_safe import Refused, evaluate
 
 from test_hostile import ROBOTS, SECRET, _limit_memory, control_chars, one_line_error_problems, report, run_cli
 
@@ -308,7 +310,7 @@ def _matlab_value(lit: str) -> str:
 
 
 def test_matlab_strings_hold_the_names_exactly():
-    from poe2dh.escape import matlab_str
+    from poe2dh.formats._escape import matlab_str
 
     for n in HOSTILE:
         assert _matlab_value(matlab_str(n)) == n
@@ -330,7 +332,7 @@ def test_machine_formats_read_back_with_the_same_names(s, tmp_path):
         assert tuple(back.names) == tuple(s[0]) and back.robot == s[1]
     # CSV: cells keep printable names exactly; a name with control characters comes back escaped,
     # never as a forged row or metadata line.
-    from poe2dh.escape import visible
+    from poe2dh.formats._escape import visible
 
     text = exporters.export(dh, "csv")
     path = tmp_path / "t.csv"
@@ -338,8 +340,8 @@ def test_machine_formats_read_back_with_the_same_names(s, tmp_path):
     back = inputs.load(str(path))
     assert tuple(back.model.names) == tuple(visible(n) for n in s[0])
     assert len(text.splitlines()) == 7 + 1 + 6
-    np.testing.assert_allclose(poe2dh.dh.fk(poe2dh.convert(back.model, warn=False).dh, np.zeros((1, 4))),
-                               poe2dh.dh.fk(dh, np.zeros((1, 4))), atol=1e-12)
+    np.testing.assert_allclose(poe2dh.core.dh.fk(poe2dh.convert(back.model, warn=False).dh, np.zeros((1, 4))),
+                               poe2dh.core.dh.fk(dh, np.zeros((1, 4))), atol=1e-12)
 
 
 @pytest.mark.parametrize("fmt", ["text", "markdown", "latex", "csv", "yaml", "matlab", "rtb", "urdf"])
@@ -375,7 +377,8 @@ def test_latex_compiles(tmp_path):
 def test_show_and_reports_escape_names(tmp_path):
     """show / verify on a POE JSON whose names hold ESC, CR and RTL: stdout has no raw control character and
     its lines are the benign run's."""
-    from poe2dh.poe_files import dumps, poe_to_json_dict
+    from poe2dh.formats._io import dumps
+    from poe2dh.formats.poe_json import poe_to_json_dict
 
     model = inputs.load(str(SCARA)).model
     evil = replace(model, names=("j\x1b[2J", "k\r\nforged", "l\u202e", "m\x85"), robot="r\x1b]0;t\x07")

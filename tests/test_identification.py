@@ -20,13 +20,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from conftest import ROBOTS
-from poe2dh import cli, lie, poe
-from poe2dh import dh as dhmod
-from poe2dh.conversion import dh_to_poe, poe_to_dh
-from poe2dh.identification import (chart_point, dh_jacobian, generic_neighbour, identifiability, numerical_rank,
-                                   poe_chart, poe_fk_jacobian, sample_configurations, scaled)
-from poe2dh.inputs import load
-from poe2dh.urdf import load_chain
+from poe2dh import cli
+from poe2dh.core import lie, poe
+from poe2dh.core import dh as dhmod
+from poe2dh.conversion.standard import dh_to_poe, poe_to_dh
+from poe2dh.calibration.jacobians import chart_point, dh_jacobian, poe_chart, poe_fk_jacobian, scaled
+from poe2dh.calibration.identifiability import generic_neighbour, identifiability, numerical_rank
+from poe2dh.core.poe import sample_configurations
+from poe2dh.formats.registry import load
+from poe2dh.formats.urdf.reader import load_chain
 
 from test_golden import POE_ACTUAL, POE_NOMINAL, TYPES_ACTUAL, split
 

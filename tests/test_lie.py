@@ -14,7 +14,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from poe2dh import lie
+from poe2dh.core import lie
 
 RNG_SEED = 20190201
 

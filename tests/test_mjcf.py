@@ -10,13 +10,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from poe2dh import dh as dh_mod
-from poe2dh import mjcf, poe, urdf
-from poe2dh.conversion import poe_to_dh
-from poe2dh.dh import DHModel
+from poe2dh.core import dh as dh_mod
+from poe2dh import mjcf  # FIXME split module
+from poe2dh.core import poe
+from poe2dh import urdf  # FIXME split module
+from poe2dh.conversion.standard import poe_to_dh
+from poe2dh.core.dh import DHModel
 from poe2dh.errors import InputError
-from poe2dh.exporters import urdf_limits
-from poe2dh.poe import length_scale
+from poe2dh.formats.urdf.writer import urdf_limits
+from poe2dh.core.poe import length_scale
 
 mujoco = pytest.importorskip("mujoco", reason="mujoco is a test dependency (pip install -e '.[test]')")
 

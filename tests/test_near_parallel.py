@@ -24,9 +24,9 @@ import numpy as np
 import pytest
 
 import poe2dh
-from poe2dh import dh as dhmod
-from poe2dh import lie, poe
-from poe2dh.conversion import rotation_bound
+from poe2dh.core import dh as dhmod
+from poe2dh.core import lie, poe
+from poe2dh.conversion.standard import rotation_bound
 
 ANGLES = [1e-3, 1e-5, 1e-7, 1e-9, 1e-11]
 SEEDS = range(4)

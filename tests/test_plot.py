@@ -18,9 +18,9 @@ import pinocchio as pin
 import pytest
 
 from poe2dh import cli
-from poe2dh.conversion import convert
+from poe2dh.conversion.standard import convert
 from poe2dh.errors import InputError
-from poe2dh.inputs import load
+from poe2dh.formats.registry import load
 
 pytest.importorskip("matplotlib")
 
@@ -46,7 +46,7 @@ def test_plot_writes_a_real_image_for_every_robot(path, tmp_path):
 
 
 def test_drawn_frames_are_the_robots(rng):
-    from poe2dh.plot import frames_at
+    from poe2dh.views.plot import frames_at
 
     for path in ROBOTS:
         if path.stem == "screw_chain":  # urdfdom cannot parse Drake's screw joint
@@ -90,7 +90,7 @@ def test_bad_q_format_and_missing_matplotlib(tmp_path, monkeypatch, capsys):
     err = capsys.readouterr().err.splitlines()
     assert len(err) == 3 and all(e.startswith("poe2dh: error: ") for e in err)
     assert not any(tmp_path.iterdir())  # nothing half-written
-    from poe2dh import plot
+    from poe2dh.views import plot
 
     monkeypatch.setitem(sys.modules, "matplotlib.figure", None)
     with pytest.raises(InputError, match=r"pip install 'poe2dh\[plot\]'"):

@@ -7,13 +7,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from poe2dh import cli, exporters
-from poe2dh.conversion import convert
-from poe2dh.dh import DHModel, fk as dh_fk
+from poe2dh import cli
+from poe2dh import exporters  # FIXME split module
+from poe2dh.conversion.standard import convert
+from poe2dh.core.dh import DHModel, fk as dh_fk
 from poe2dh.errors import InputError
-from poe2dh.inputs import conversion, load
-from poe2dh.poe import fk as poe_fk
-from poe2dh.poe_files import matrix_text, poe_json_text
+from poe2dh.formats.registry import conversion, load
+from poe2dh.core.poe import fk as poe_fk
+from poe2dh.formats.poe_matrix import matrix_text
+from poe2dh.formats.poe_json import poe_json_text
 
 DATA = Path(__file__).resolve().parent / "data"
 ROBOTS = Path(__file__).resolve().parents[1] / "robots"

@@ -1,7 +1,7 @@
 """URDF/xacro loader: FK of the converted D-H table against Pinocchio's own parse of the same file.
 
 Every bundled robot and a set of example-robot-data arms is loaded with
-``poe2dh.urdf.load_chain``, converted, and the D-H forward kinematics is
+``poe2dh.formats.urdf.reader.load_chain``, converted, and the D-H forward kinematics is
 compared with Pinocchio's ``buildModelFromUrdf`` of the file at 1000 random
 configurations within the joint limits: the tip link's placement relative to
 the base link.  Structural tests cover joint names, fixed-joint folding,
@@ -25,12 +25,12 @@ import pinocchio as pin
 import pytest
 
 import poe2dh
-import poe2dh.dh
-import poe2dh.inputs
-import poe2dh.poe
-import poe2dh.urdf
-import poe2dh.verify
-from poe2dh.urdf import InputNote
+import poe2dh.core.dh
+import poe2dh.formats.registry
+import poe2dh.core.poe
+import poe2dh.formats.urdf.reader
+import poe2dh.checks.verify
+from poe2dh.formats.urdf.reader import InputNote
 
 ROOT = Path(__file__).resolve().parents[1]
 ROBOTS = ROOT / "robots"
@@ -146,7 +146,7 @@ def _convert(model):
 
 
 def _check_against_pinocchio(label, path, base, tip, rng):
-    chain = poe2dh.urdf.load_chain(str(path), base=base, tip=tip)
+    chain = poe2dh.formats.urdf.reader.load_chain(str(path), base=base, tip=tip)
     if base is not None:
         assert chain.base_link == base
     if tip is not None:
@@ -167,9 +167,9 @@ def _check_against_pinocchio(label, path, base, tip, rng):
     np.testing.assert_array_equal(chain.lower[limited], lo[limited])
     np.testing.assert_array_equal(chain.upper[limited], up[limited])
 
-    reach = poe2dh.poe.length_scale(chain.model)
-    ep, er = _errors(poe2dh.dh.fk(dh, Q), T_ref)
-    ep_poe, er_poe = _errors(poe2dh.poe.fk(chain.model, Q), T_ref)
+    reach = poe2dh.core.poe.length_scale(chain.model)
+    ep, er = _errors(poe2dh.core.dh.fk(dh, Q), T_ref)
+    ep_poe, er_poe = _errors(poe2dh.core.poe.fk(chain.model, Q), T_ref)
     bound = poe2dh.error_bound(conv)
     print(f"\nFK {label}: {chain.base_link} -> {chain.tip_link} ({''.join(dh.types)}), reach {reach:.6g} m: "
           f"D-H max pos {ep / reach:.3g} x reach, rot {er:.3g} rad; POE {ep_poe / reach:.3g} x reach, "
@@ -192,10 +192,10 @@ def _check_against_pinocchio(label, path, base, tip, rng):
 
 
 def _check_verify_oracle(path, base, tip):
-    """The oracle the CLI uses (poe2dh.verify.verify_source, Pinocchio's parse of the URDF) agrees."""
-    src = poe2dh.inputs.load(str(path), base=base, tip=tip)
+    """The oracle the CLI uses (poe2dh.checks.verify.verify_source, Pinocchio's parse of the URDF) agrees."""
+    src = poe2dh.formats.registry.load(str(path), base=base, tip=tip)
     assert src.kind == "urdf"
-    report = poe2dh.verify.verify_source(src, poe2dh.convert(src.model, warn=False))
+    report = poe2dh.checks.verify.verify_source(src, poe2dh.convert(src.model, warn=False))
     assert report.oracle.startswith("pinocchio-urdf")
     assert report.samples == SAMPLES
     assert report.ok, report.summary()
@@ -274,7 +274,7 @@ def _T(xyz, rpy):
 
 
 def test_ur5e_names_links_and_default_tip():
-    chain = poe2dh.urdf.load_chain(str(ROBOTS / "ur5e.urdf"))
+    chain = poe2dh.formats.urdf.reader.load_chain(str(ROBOTS / "ur5e.urdf"))
     assert chain.robot == "ur5e"
     assert chain.base_link == "base_link"
     assert chain.tip_link == "tool0"  # wrist_3_link + a unique fixed joint to tool0
@@ -286,10 +286,10 @@ def test_ur5e_names_links_and_default_tip():
 
 def test_default_tip_stops_at_a_branch_of_fixed_joints(erd):
     # ur5_robot.urdf: wrist_3_link has two fixed children (ee_link, tool0): not a unique run
-    chain = poe2dh.urdf.load_chain(str(erd / "ur_description/urdf/ur5_robot.urdf"), base="base_link")
+    chain = poe2dh.formats.urdf.reader.load_chain(str(erd / "ur_description/urdf/ur5_robot.urdf"), base="base_link")
     assert chain.tip_link == "wrist_3_link"
     # default base: the single root link
-    assert poe2dh.urdf.load_chain(str(erd / "ur_description/urdf/ur5_robot.urdf")).base_link == "world"
+    assert poe2dh.formats.urdf.reader.load_chain(str(erd / "ur_description/urdf/ur5_robot.urdf")).base_link == "world"
 
 
 def test_default_tip_follows_a_chain_of_fixed_joints(tmp_path):
@@ -299,7 +299,7 @@ def test_default_tip_follows_a_chain_of_fixed_joints(tmp_path):
         _joint("x2", "fixed", "f1", "f2", xyz="0 0.1 0"),
         _joint("x3", "fixed", "f2", "f3", xyz="0.1 0 0"),
     ])))
-    chain = poe2dh.urdf.load_chain(p)
+    chain = poe2dh.formats.urdf.reader.load_chain(p)
     assert chain.tip_link == "f3"
     np.testing.assert_allclose(chain.model.M[:3, 3], [0.1, 0.1, 0.1], atol=1e-15)
 
@@ -322,7 +322,7 @@ def test_fixed_joints_are_folded(tmp_path, rng):
         _joint("t", "fixed", "E", "tip", *o["t"]),
     ])
     p = _write(tmp_path, _robot(body))
-    chain = poe2dh.urdf.load_chain(p, base="base", tip="tip")
+    chain = poe2dh.formats.urdf.reader.load_chain(p, base="base", tip="tip")
     T = {k: _T([float(x) for x in v[0].split()], [float(x) for x in v[1].split()]) for k, v in o.items()}
     assert chain.model.names == ("j1", "j2")
     assert chain.model.types == ("R", "P")
@@ -334,8 +334,8 @@ def test_fixed_joints_are_folded(tmp_path, rng):
     names = ["j1", "j2"]
     Q, T_ref, _ = _pinocchio_fk(p, "base", "tip", names, rng, samples=200)
     dh = poe2dh.convert(chain.model).dh
-    ep, er = _errors(poe2dh.dh.fk(dh, Q), T_ref)
-    reach = poe2dh.poe.length_scale(chain.model)
+    ep, er = _errors(poe2dh.core.dh.fk(dh, Q), T_ref)
+    reach = poe2dh.core.poe.length_scale(chain.model)
     assert ep <= TOL * reach and er <= TOL
 
 
@@ -347,9 +347,9 @@ def test_missing_origin_is_identity(tmp_path):
 <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0.3 0 0"/><axis xyz="0 1 0"/>
   <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>""")
 
-    missing = poe2dh.urdf.load_chain(_write(tmp_path, make(""), "a.urdf"))
-    explicit = poe2dh.urdf.load_chain(_write(tmp_path, make('<origin xyz="0 0 0" rpy="0 0 0"/>'), "b.urdf"))
-    empty = poe2dh.urdf.load_chain(_write(tmp_path, make("<origin/>"), "c.urdf"))
+    missing = poe2dh.formats.urdf.reader.load_chain(_write(tmp_path, make(""), "a.urdf"))
+    explicit = poe2dh.formats.urdf.reader.load_chain(_write(tmp_path, make('<origin xyz="0 0 0" rpy="0 0 0"/>'), "b.urdf"))
+    empty = poe2dh.formats.urdf.reader.load_chain(_write(tmp_path, make("<origin/>"), "c.urdf"))
     np.testing.assert_array_equal(missing.local.H[0], np.eye(4))
     for other in (explicit, empty):
         np.testing.assert_array_equal(missing.local.H, other.local.H)
@@ -361,7 +361,7 @@ def test_missing_origin_is_identity(tmp_path):
 
 def test_missing_axis_defaults_to_x(tmp_path):
     p = _write(tmp_path, _robot(_links("b", "l1") + "\n" + _joint("j1", "revolute", "b", "l1", axis=None)))
-    chain = poe2dh.urdf.load_chain(p)
+    chain = poe2dh.formats.urdf.reader.load_chain(p)
     np.testing.assert_array_equal(chain.local.twists[0], [1, 0, 0, 0, 0, 0])
 
 
@@ -373,7 +373,7 @@ def test_non_unit_axis_is_normalised_with_a_note(tmp_path):
         ]))
 
     with pytest.warns(InputNote) as rec:
-        scaled = poe2dh.urdf.load_chain(_write(tmp_path, make("0 0 2"), "a.urdf"))
+        scaled = poe2dh.formats.urdf.reader.load_chain(_write(tmp_path, make("0 0 2"), "a.urdf"))
     notes = [str(w.message) for w in rec if issubclass(w.category, InputNote)]
     assert len(notes) == 2 and "'j1'" in notes[0] and "'j2'" in notes[1]
     np.testing.assert_allclose(scaled.local.twists, [[0, 0, 1, 0, 0, 0], [0, 0, 0, 0, 0, 1]], atol=0)
@@ -382,7 +382,7 @@ def test_non_unit_axis_is_normalised_with_a_note(tmp_path):
     np.testing.assert_array_equal(dh.scale, [1.0, 1.0])
 
     with pytest.warns(InputNote):
-        oblique = poe2dh.urdf.load_chain(_write(tmp_path, make("1 1 0"), "c.urdf"))
+        oblique = poe2dh.formats.urdf.reader.load_chain(_write(tmp_path, make("1 1 0"), "c.urdf"))
     np.testing.assert_allclose(oblique.local.twists[0, :3], [math.sqrt(0.5), math.sqrt(0.5), 0], atol=1e-16)
 
 
@@ -390,7 +390,7 @@ def test_unit_axis_gives_no_note(tmp_path):
     p = _write(tmp_path, _robot(_links("b", "l1") + "\n" + _joint("j1", "revolute", "b", "l1", axis="0.6 0 0.8")))
     with warnings.catch_warnings():
         warnings.simplefilter("error", InputNote)
-        poe2dh.urdf.load_chain(p)
+        poe2dh.formats.urdf.reader.load_chain(p)
 
 
 def test_joints_off_the_chain_are_ignored(tmp_path, rng):
@@ -406,8 +406,8 @@ def test_joints_off_the_chain_are_ignored(tmp_path, rng):
         _joint("mimic_off", "revolute", "m1", "m2", extra='<mimic joint="drive_off" multiplier="2"/>'),
         _joint("cont_off", "continuous", "l2", "c", axis="1 0 0"),
     ])
-    a = poe2dh.urdf.load_chain(_write(tmp_path, _robot(chain_only), "a.urdf"), tip="tip")
-    b = poe2dh.urdf.load_chain(_write(tmp_path, _robot(chain_only + "\n" + branches), "b.urdf"), tip="tip")
+    a = poe2dh.formats.urdf.reader.load_chain(_write(tmp_path, _robot(chain_only), "a.urdf"), tip="tip")
+    b = poe2dh.formats.urdf.reader.load_chain(_write(tmp_path, _robot(chain_only + "\n" + branches), "b.urdf"), tip="tip")
     assert a.model.names == b.model.names == ("j1", "j2")
     np.testing.assert_array_equal(a.local.H, b.local.H)
     np.testing.assert_array_equal(a.model.twists, b.model.twists)
@@ -415,17 +415,17 @@ def test_joints_off_the_chain_are_ignored(tmp_path, rng):
     assert b.continuous == (False, True)
     # Pinocchio agrees on the branched file
     Q, T_ref, _ = _pinocchio_fk(tmp_path / "b.urdf", "b", "tip", ["j1", "j2"], rng, samples=200)
-    ep, er = _errors(poe2dh.dh.fk(poe2dh.convert(b.model).dh, Q), T_ref)
-    assert ep <= TOL * poe2dh.poe.length_scale(b.model) and er <= TOL
+    ep, er = _errors(poe2dh.core.dh.fk(poe2dh.convert(b.model).dh, Q), T_ref)
+    assert ep <= TOL * poe2dh.core.poe.length_scale(b.model) and er <= TOL
 
 
 def test_default_tip_unique_longest_chain(erd):
     # so100: one chain, the gripper joint moves the jaw: default tip is the jaw
-    chain = poe2dh.urdf.load_chain(str(erd / "so_arm_description/urdf/so100.urdf"))
+    chain = poe2dh.formats.urdf.reader.load_chain(str(erd / "so_arm_description/urdf/so100.urdf"))
     assert (chain.base_link, chain.tip_link) == ("base", "jaw")
     assert chain.model.n == 6
     # xarm7: world -> link_base (fixed) ... link7 -> link_eef (unique fixed joint)
-    chain = poe2dh.urdf.load_chain(str(erd / "xarm_description/urdf/xarm7.urdf"))
+    chain = poe2dh.formats.urdf.reader.load_chain(str(erd / "xarm_description/urdf/xarm7.urdf"))
     assert (chain.base_link, chain.tip_link) == ("world", "link_eef")
 
 
@@ -434,7 +434,7 @@ def test_default_tip_unique_longest_chain(erd):
 
 def test_screw_chain_helical_joint_and_fk(rng):
     path = ROBOTS / "screw_chain.urdf"
-    chain = poe2dh.urdf.load_chain(str(path))
+    chain = poe2dh.formats.urdf.reader.load_chain(str(path))
     assert (chain.base_link, chain.tip_link) == ("base_link", "tool0")
     assert chain.model.names == ("joint1", "joint2", "joint3", "joint4")
     assert chain.model.types == ("R", "H", "R", "P")
@@ -464,17 +464,17 @@ def test_screw_chain_helical_joint_and_fk(rng):
         T = (H[0] * exp([0, 0, 0], [0, 0, 1], q[0]) * H[1] * exp([h, 0, 0], [1, 0, 0], q[1])
              * H[2] * exp([0, 0, 0], [0, 0, 1], q[2]) * H[3] * exp([1, 0, 0], [0, 0, 0], q[3]) * H[4])
         T_ref[k] = T.homogeneous
-    reach = poe2dh.poe.length_scale(chain.model)
-    ep, er = _errors(poe2dh.dh.fk(dh, Q), T_ref)
-    ep_poe, er_poe = _errors(poe2dh.poe.fk(chain.model, Q), T_ref)
+    reach = poe2dh.core.poe.length_scale(chain.model)
+    ep, er = _errors(poe2dh.core.dh.fk(dh, Q), T_ref)
+    ep_poe, er_poe = _errors(poe2dh.core.poe.fk(chain.model, Q), T_ref)
     print(f"\nFK screw_chain: D-H max pos {ep / reach:.3g} x reach, rot {er:.3g} rad; "
           f"POE {ep_poe / reach:.3g} x reach; warnings {len(conv.warnings())}")
     assert ep <= TOL * reach and er <= TOL
     assert ep_poe <= TOL * reach and er_poe <= TOL
 
     # the CLI's oracle (built from the POE twists: Pinocchio cannot parse the screw joint)
-    src = poe2dh.inputs.load(str(path))
-    report = poe2dh.verify.verify_source(src, conv)
+    src = poe2dh.formats.registry.load(str(path))
+    report = poe2dh.checks.verify.verify_source(src, conv)
     assert report.oracle.startswith("pinocchio-from-poe")
     assert report.ok, report.summary()
 
@@ -492,12 +492,12 @@ def test_screw_joint_negative_pitch_and_non_unit_axis(tmp_path):
 </robot>
 """
     with pytest.warns(InputNote):
-        chain = poe2dh.urdf.load_chain(_write(tmp_path, text))
+        chain = poe2dh.formats.urdf.reader.load_chain(_write(tmp_path, text))
     assert chain.model.types == ("H",)
     dh = poe2dh.convert(chain.model).dh
     assert dh.pitch[0] == pytest.approx(-0.02 / (2 * math.pi), rel=1e-14)
     # one revolution of q advances -0.02 m along +z
-    T = poe2dh.dh.fk(dh, [2 * math.pi])
+    T = poe2dh.core.dh.fk(dh, [2 * math.pi])
     np.testing.assert_allclose(T[:3, 3], [0.1, 0, -0.02], atol=1e-15)
     np.testing.assert_allclose(T[:3, :3], np.eye(3), atol=1e-15)
 
@@ -559,17 +559,17 @@ def _same_chain(a, b, atol=1e-15):
 
 
 def test_xacro_loads_like_the_equivalent_urdf(tmp_path):
-    x = poe2dh.urdf.load_chain(_write(tmp_path, _ARM_XACRO, "arm.xacro"))
-    u = poe2dh.urdf.load_chain(_write(tmp_path, _ARM_URDF, "arm.urdf"))
+    x = poe2dh.formats.urdf.reader.load_chain(_write(tmp_path, _ARM_XACRO, "arm.xacro"))
+    u = poe2dh.formats.urdf.reader.load_chain(_write(tmp_path, _ARM_URDF, "arm.urdf"))
     assert x.tip_link == "tool"
     _same_chain(x, u)
-    src = poe2dh.inputs.load(str(tmp_path / "arm.xacro"))
+    src = poe2dh.formats.registry.load(str(tmp_path / "arm.xacro"))
     assert src.kind == "xacro"
     dx = poe2dh.convert(x.model).dh
     du = poe2dh.convert(u.model).dh
     np.testing.assert_allclose(dx.joints, du.joints, atol=1e-15)
     # the compiled text is what Pinocchio checks
-    report = poe2dh.verify.verify_source(src, poe2dh.convert(src.model))
+    report = poe2dh.checks.verify.verify_source(src, poe2dh.convert(src.model))
     assert report.ok, report.summary()
 
 
@@ -591,8 +591,8 @@ def _package(tmp_path, pkg):
 def test_xacro_package_resolution_in_process(tmp_path):
     pkg = "poe2dh_test_pkg_inproc"
     main, d = _package(tmp_path, pkg)
-    x = poe2dh.urdf.load_chain(main, packages={pkg: d})
-    u = poe2dh.urdf.load_chain(_write(tmp_path, _ARM_URDF, "arm.urdf"))
+    x = poe2dh.formats.urdf.reader.load_chain(main, packages={pkg: d})
+    u = poe2dh.formats.urdf.reader.load_chain(_write(tmp_path, _ARM_URDF, "arm.urdf"))
     _same_chain(x, u)
 
 
@@ -643,6 +643,6 @@ def test_xacro_mesh_in_an_unknown_package_does_not_matter(tmp_path):
     mesh = ('<visual><geometry><mesh filename="package://poe2dh_absent_pkg/meshes/base.stl"/>'
             '</geometry></visual>')
     text = _ARM_URDF.replace('<link name="base"/>', f'<link name="base">{mesh}</link>')
-    u = poe2dh.urdf.load_chain(_write(tmp_path, text, "mesh.urdf"))
-    x = poe2dh.urdf.load_chain(_write(tmp_path, text, "mesh.xacro"))
+    u = poe2dh.formats.urdf.reader.load_chain(_write(tmp_path, text, "mesh.urdf"))
+    x = poe2dh.formats.urdf.reader.load_chain(_write(tmp_path, text, "mesh.xacro"))
     _same_chain(x, u)

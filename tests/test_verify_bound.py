@@ -14,10 +14,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from poe2dh.conversion import convert, rotation_bound
+from poe2dh.conversion.standard import convert, rotation_bound
 from poe2dh.errors import ConditioningWarning
-from poe2dh.inputs import Source, load
-from poe2dh.verify import verify_source
+from poe2dh.formats.registry import Source, load
+from poe2dh.checks.verify import verify_source
 
 DATA = Path(__file__).parent / "data"
 

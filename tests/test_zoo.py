@@ -28,14 +28,16 @@ import pinocchio as pin
 import pytest
 
 from conftest import erd_robots_dir
-from poe2dh import exporters
-from poe2dh.conversion import error_bound
-from poe2dh.dh import fk as dh_fk
+from poe2dh import exporters  # FIXME split module
+from poe2dh.conversion.standard import error_bound
+from poe2dh.core.dh import fk as dh_fk
 from poe2dh.errors import Poe2dhError
-from poe2dh.inputs import conversion, load
-from poe2dh.poe import fk as poe_fk, length_scale
-from poe2dh.poe_files import dumps, matrix_text, poe_json_text, poe_to_json_dict
-from poe2dh.verify import _quiet_stderr
+from poe2dh.formats.registry import conversion, load
+from poe2dh.core.poe import fk as poe_fk, length_scale
+from poe2dh.formats._io import dumps
+from poe2dh.formats.poe_matrix import matrix_text
+from poe2dh.formats.poe_json import poe_json_text, poe_to_json_dict
+from poe2dh.checks.verify import _quiet_stderr
 
 TOL = 1e-12
 SAMPLES = 50
@@ -143,8 +145,8 @@ _DONE: set = set()
 
 
 def _load_text(text: str, name: str):
-    """poe2dh.inputs.load on text (the CLI's own path from file name to model), without touching the disk."""
-    with mock.patch("poe2dh.inputs.read_text", lambda p: text):
+    """poe2dh.formats.registry.load on text (the CLI's own path from file name to model), without touching the disk."""
+    with mock.patch("poe2dh.formats._io.read_text", lambda p: text):
         return load(name)
 
 
@@ -213,7 +215,7 @@ def run_chain(erd: Path, rel: str, tip: str, names) -> dict:
             text = matrix_text(table.model, form)
         else:
             text = poe_json_text(table.model, form)
-        with mock.patch("poe2dh.inputs.read_text", lambda p: text):
+        with mock.patch("poe2dh.formats._io.read_text", lambda p: text):
             back = load("p.txt" if kind == "matrix" else "p.json", types="".join(dh.types) if kind == "matrix" else None)
         assert back.model.length_unit == "m"
         same(poe_fk(back.model, Q), f"POE {kind} ({form}) read back")

@@ -11,10 +11,14 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import tempfile
 import warnings
 
+from poe2dh.formats._io import _stdout, check_distinct, check_output, write_output
+
+
 PROG = "poe2dh"
+
+
 #: ``convert --format`` choices (poe2dh.exporters.FORMATS; listed here so the parser imports nothing).
 CONVERT_FORMATS = ["text", "json", "csv", "yaml", "markdown", "latex", "matlab", "rtb", "urdf"]
 
@@ -30,7 +34,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _packages(items):
-    from .errors import InputError
+    from poe2dh.errors import InputError
 
     out = {}
     for it in items or []:
@@ -39,108 +43,6 @@ def _packages(items):
         k, v = it.split("=", 1)
         out[k] = v
     return out
-
-
-def _stdout(text: str) -> None:
-    """Text to stdout with non-printable characters escaped (names from a file must not drive the terminal)."""
-    from .escape import terminal
-
-    sys.stdout.write(terminal(text))
-
-
-def check_output(path: str, inputs: tuple = (), force: bool = False) -> tuple[str, str]:
-    """(target, its folder) if path may be written; InputError otherwise.
-
-    A symlink's target is what gets written (the link stays).  Commands writing several files
-    check them all first (and check_distinct), so a refusal leaves no file half the set.
-    """
-    from .errors import InputError
-
-    target = os.path.abspath(path)
-    if not _is_special(target):
-        target = os.path.realpath(target)
-    for src in inputs:
-        if src and os.path.exists(src) and os.path.exists(target) and os.path.samefile(src, target):
-            raise InputError(f"{path}: refusing to overwrite the input file")
-    folder = os.path.dirname(target) or "."
-    if not os.path.isdir(folder):
-        raise InputError(f"{path}: folder {folder} does not exist")
-    if os.path.isdir(target):
-        raise InputError(f"{path}: is a directory")
-    if _is_special(target):
-        return target, folder
-    if os.path.exists(target) and not force:
-        raise InputError(f"{path}: exists; pass --force to replace it")
-    return target, folder
-
-
-def _is_special(target: str) -> bool:
-    """A device, FIFO or socket (/dev/null, /dev/stdout, a pipe), or anything under /dev or /proc (a shell's
-    redirection behind /dev/stdout): written into, never replaced by a file."""
-    import stat
-
-    if target.startswith(("/dev/", "/proc/")) and os.path.exists(target):
-        return True
-    try:
-        mode = os.stat(target).st_mode
-    except OSError:
-        return False
-    return not stat.S_ISREG(mode) and not stat.S_ISDIR(mode)
-
-
-def check_distinct(paths) -> None:
-    """InputError if two of the output paths name the same file (after links and '..'): the second
-    would silently replace the first."""
-    from .errors import InputError
-
-    seen = {}
-    for p in filter(None, paths):
-        key = os.path.realpath(p)
-        if key in seen:
-            raise InputError(f"{p}: the same file as {seen[key]}; give each output its own path")
-        seen[key] = p
-
-
-def write_output(path: str | None, text: str, inputs: tuple = (), force: bool = False) -> None:
-    """Text to stdout, or atomically to path (temporary file in the same folder, then rename).
-
-    Never overwrites an input file; replaces an existing file only with force.
-    """
-    from .errors import InputError
-
-    if path is None or path == "-":
-        if isinstance(text, bytes):
-            raise InputError("binary output (an image) needs -o FILE")
-        _stdout(text)
-        return
-    target, folder = check_output(path, inputs, force)
-    if _is_special(target):
-        try:
-            with open(target, "wb" if isinstance(text, bytes) else "w",
-                      **({} if isinstance(text, bytes) else {"encoding": "utf-8"})) as fh:
-                fh.write(text)
-        except OSError as e:
-            raise InputError(f"{path}: cannot write: {e.strerror or e}") from None
-        return
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=".poe2dh-", dir=folder)
-    except OSError as e:
-        raise InputError(f"{path}: cannot write: {e.strerror or e}") from None
-    try:
-        # bytes (an image) are written as they are; text as UTF-8.
-        with (os.fdopen(fd, "wb") if isinstance(text, bytes) else os.fdopen(fd, "w", encoding="utf-8")) as fh:
-            fh.write(text)
-        # mkstemp creates 0600; give the file the mode a plain open() would.
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, target)
-    except BaseException as e:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        if isinstance(e, OSError):  # disk full, permissions: the user's environment, not a bug
-            raise InputError(f"{path}: cannot write: {e.strerror or e}") from None
-        raise
 
 
 def _add_input(p, urdf=True):
@@ -301,7 +203,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _load(args):
-    from .inputs import load
+    from poe2dh.formats.registry import load
 
     return load(args.input, types=args.types, unit=args.unit, base=getattr(args, "base", None),
                 tip=getattr(args, "tip", None), packages=_packages(getattr(args, "package", None)),
@@ -309,8 +211,9 @@ def _load(args):
 
 
 def cmd_convert(args) -> int:
-    from .exporters import export, urdf_limits
-    from .inputs import conversion
+    from poe2dh.formats.registry import export
+    from poe2dh.formats.urdf.writer import urdf_limits
+    from poe2dh.formats.registry import conversion
 
     src = orig = _load(args)
     if args.max_pitch is not None:  # a pitch bound only means something for the nearest R/P model
@@ -319,7 +222,7 @@ def cmd_convert(args) -> int:
         src = _nearest(src, args)
     conv = conversion(src)  # a D-H table read in is written out as it is, not re-derived
     if args.verify:
-        from .verify import verify_source
+        from poe2dh.checks.verify import verify_source
 
         report = verify_source(src, conv, samples=args.samples, seed=args.seed, tolerance=args.tolerance)
         if not report.ok:
@@ -327,8 +230,9 @@ def cmd_convert(args) -> int:
             return 1
     dh = conv.dh
     if args.like:
-        from .poe import length_scale
-        from .signs import like, read_table
+        from poe2dh.core.poe import length_scale
+        from poe2dh.conversion.signs import like
+        from poe2dh.formats.registry import read_table
 
         dh = like(dh, read_table(args.like), length_scale(src.model), where=f"--like {args.like}", seed=args.seed)
     limits = None
@@ -347,8 +251,8 @@ def _nearest(src, args):
     """
     from dataclasses import replace
 
-    from .identification import sample_configurations
-    from .nearest import as_revolute, fk_change, unit_scale
+    from poe2dh.core.poe import sample_configurations
+    from poe2dh.conversion.nearest import as_revolute, fk_change, unit_scale
 
     old = src.model
     new = as_revolute(old, args.max_pitch, args.input) if args.as_revolute else old
@@ -363,9 +267,10 @@ def _nearest(src, args):
 
 
 def cmd_dh2poe(args) -> int:
-    from .errors import InputError
-    from .inputs import load
-    from .poe_files import matrix_text, poe_json_text
+    from poe2dh.errors import InputError
+    from poe2dh.formats.registry import load
+    from poe2dh.formats.poe_matrix import matrix_text
+    from poe2dh.formats.poe_json import poe_json_text
 
     src = load(args.input)
     if not src.kind.startswith("dh-"):
@@ -379,7 +284,7 @@ def cmd_dh2poe(args) -> int:
             raise InputError("--format txt holds base or tool form only (the local form needs a frame per joint)")
         out = matrix_text(model, args.form)
     else:
-        from .report import poe_text
+        from poe2dh.views.text import poe_text
 
         out = poe_text(model, args.form)
     write_output(args.output, out, inputs=(args.input,), force=args.force)
@@ -387,8 +292,8 @@ def cmd_dh2poe(args) -> int:
 
 
 def cmd_verify(args) -> int:
-    from .conversion import convert
-    from .verify import verify_source
+    from poe2dh.conversion.standard import convert
+    from poe2dh.checks.verify import verify_source
 
     src = _load(args)
     conv = convert(src.model)
@@ -401,7 +306,7 @@ def _check_options(args) -> None:
     """Numeric options are checked up front, whether or not the command would use them."""
     import math
 
-    from .errors import InputError
+    from poe2dh.errors import InputError
 
     for opt in ("samples", "precision"):
         val = getattr(args, opt, None)
@@ -427,10 +332,10 @@ def _one_line(e: BaseException, limit: int = 400) -> str:
 
 
 def cmd_compare(args) -> int:
-    from .compare import compare_sources
-    from .inputs import load
+    from poe2dh.checks.compare import compare_sources
+    from poe2dh.formats.registry import load
 
-    from .errors import InputError
+    from poe2dh.errors import InputError
 
     packages = _packages(args.package)
     urdf = [os.path.splitext(p)[1].lower() in (".urdf", ".xacro") for p in (args.a, args.b)]
@@ -456,7 +361,7 @@ def cmd_compare(args) -> int:
 
 
 def cmd_show(args) -> int:
-    from .show import show_text
+    from poe2dh.views.show import show_text
 
     src = _load(args)
     _stdout(show_text(src, args.convention, args.angles, 6 if args.precision is None else args.precision))
@@ -464,8 +369,8 @@ def cmd_show(args) -> int:
 
 
 def cmd_plot(args) -> int:
-    from .conversion import convert
-    from .plot import parse_q, render
+    from poe2dh.conversion.standard import convert
+    from poe2dh.views.plot import parse_q, render
 
     src = _load(args)
     dh = convert(src.model).dh
@@ -476,7 +381,7 @@ def cmd_plot(args) -> int:
 
 
 def cmd_identifiability(args) -> int:
-    from .identification import identifiability
+    from poe2dh.calibration.identifiability import identifiability
 
     src = _load(args)
     lower, upper = src.limits
@@ -494,10 +399,10 @@ def cmd_simulate(args) -> int:
     """The CSV goes to -o FILE or stdout; the one-line report always goes to stderr, so stdout pipes cleanly."""
     import numpy as np
 
-    from .calibration import measurements_csv, perturb, simulate
-    from .errors import InputError
-    from .identification import sample_configurations
-    from .poe import fk
+    from poe2dh.calibration.measurements import measurements_csv, perturb, simulate
+    from poe2dh.errors import InputError
+    from poe2dh.core.poe import sample_configurations
+    from poe2dh.core.poe import fk
 
     if args.truth is not None and _to_stdout(args.truth):
         raise InputError("--truth needs a file name (stdout carries the measurements)")
@@ -513,8 +418,8 @@ def cmd_simulate(args) -> int:
     outputs = [(args.output, measurements_csv(meas, f"poe2dh simulate {args.input} --perturb {args.perturb:g} "
                                                     f"--noise {args.noise:g} --seed {args.seed}"))]
     if args.truth:
-        from .conversion import poe_to_dh
-        from .tables import dumps_table
+        from poe2dh.conversion.standard import poe_to_dh
+        from poe2dh.formats.dh_json import dumps_table
 
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
@@ -537,9 +442,10 @@ def cmd_simulate(args) -> int:
 
 def cmd_calibrate(args) -> int:
     """Tables to -o (and --poe-output); the report to stdout, or to stderr when a table goes to stdout (-o -)."""
-    from .calibration import calibrate, read_measurements
-    from .errors import InputError
-    from .tables import dumps_table
+    from poe2dh.calibration.fit import calibrate
+    from poe2dh.calibration.measurements import read_measurements
+    from poe2dh.errors import InputError
+    from poe2dh.formats.dh_json import dumps_table
 
     if args.output == "-" and args.poe_output == "-":
         raise InputError("-o - and --poe-output - cannot both go to stdout")
@@ -551,7 +457,7 @@ def cmd_calibrate(args) -> int:
         check_output(path, inputs, args.force)
     src = _load(args)
     if args.urdf_output:
-        from .urdf_calibrated import check_urdf_output
+        from poe2dh.formats.urdf.calibrated import check_urdf_output
 
         check_urdf_output(src, args.fix_scale, args.helical)
     meas = read_measurements(args.measurements, src.model.n)
@@ -563,18 +469,19 @@ def cmd_calibrate(args) -> int:
         return 1
     urdf_text = None
     if args.urdf_output:  # built (and checked) before any file is written
-        from .urdf_calibrated import calibrated_urdf
+        from poe2dh.formats.urdf.calibrated import calibrated_urdf
 
         urdf_text = calibrated_urdf(src.chain, res.actual)
     write_output(args.output, dumps_table(res.dh, args.convention, args.angles), inputs=inputs, force=args.force)
     if args.poe_output:
-        from .poe_files import matrix_text, poe_json_text
+        from poe2dh.formats.poe_matrix import matrix_text
+        from poe2dh.formats.poe_json import poe_json_text
 
         text = matrix_text(res.actual) if args.poe_output.lower().endswith(".txt") else poe_json_text(res.actual)
         write_output(args.poe_output, text, inputs=inputs, force=args.force)
     if urdf_text is not None:
         write_output(args.urdf_output, urdf_text, inputs=inputs, force=args.force)
-    from .escape import terminal
+    from poe2dh.formats._escape import terminal
 
     report = sys.stderr if "-" in (args.output, args.poe_output) else sys.stdout
     report.write(terminal(res.to_json() if args.format == "json" else res.to_text(args.angles)))
@@ -605,7 +512,7 @@ def main(argv=None) -> int:
             sys.stderr.write(f"{PROG}: warning: {_one_line(message)}\n")
 
     warnings.showwarning = show_warning
-    from .errors import Poe2dhError
+    from poe2dh.errors import Poe2dhError
 
     try:
         _check_options(args)

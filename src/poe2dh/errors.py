@@ -4,6 +4,8 @@ Every error a user can cause by feeding us a file or an option is a
 :class:`Poe2dhError`; the CLI turns it into one line on stderr and exit 2.
 """
 
+from __future__ import annotations
+
 
 class Poe2dhError(Exception):
     """Base class of every error poe2dh raises on purpose."""

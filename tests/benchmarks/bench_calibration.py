@@ -8,15 +8,15 @@ Run on demand (pytest does not collect this file: its name is not test_*.py)::
 
 The problem: the 7-joint Panda (``robots/panda.urdf``, metres) as the nominal
 model; the truth is the nominal moved by a random chart step of size SIGMA
-(``poe2dh.calibration.perturb``: SIGMA rad for angles, SIGMA x length scale for
+(``poe2dh.calibration.measurements.perturb``: SIGMA rad for angles, SIGMA x length scale for
 lengths, SIGMA for scales), for SIGMA = 1e-3 and 1e-2; 200 poses uniform within
 the joint limits, measured with noise 1e-5 x length scale per axis (about
-10 um; rotation noise 1e-5 rad).  ``poe2dh.calibration.calibrate`` is timed
+10 um; rotation noise 1e-5 rad).  ``poe2dh.calibration.fit.calibrate`` is timed
 end to end (rank check, least squares, covariance, D-H conversion and its
 diagnostics) and, separately, the least-squares loop alone, best and median of
 ``--repeat`` runs, with
 
-* ``analytic``: the Jacobian of ``poe2dh.identification.poe_fk_jacobian``;
+* ``analytic``: the Jacobian of ``poe2dh.calibration.jacobians.poe_fk_jacobian``;
 * ``finite-difference``: forward differences of the same residual
   (``jacobian="finite-difference"``, step sqrt(eps) (1 + |z|) in the
   unit-free coordinates), one residual evaluation per parameter per iteration.
@@ -47,10 +47,11 @@ from pathlib import Path
 
 import numpy as np
 
-from poe2dh import lie, poe
-from poe2dh.calibration import calibrate, perturb, simulate
-from poe2dh.identification import sample_configurations
-from poe2dh.urdf import load_chain
+from poe2dh.core import lie, poe
+from poe2dh.calibration.fit import calibrate
+from poe2dh.calibration.measurements import perturb, simulate
+from poe2dh.core.poe import sample_configurations
+from poe2dh.formats.urdf.reader import load_chain
 
 ROOT = Path(__file__).resolve().parents[2]
 ROBOT = ROOT / "robots" / "panda.urdf"

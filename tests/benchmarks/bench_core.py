@@ -8,9 +8,9 @@ Run on demand (pytest does not collect this file: its name is not test_*.py)::
     python tests/benchmarks/bench_core.py --profile       # and where the time goes in dh.fk / poe.fk
 
 1. Batched FK.  For UR5e (6 R joints) and Panda (7 R joints), from the bundled
-   URDFs via ``poe2dh.urdf.load_chain``: N random configurations (uniform within
-   the joint limits) as Q (N, n); best-of-k wall time of ``poe2dh.dh.fk(dh, Q)``
-   (dh from ``poe2dh.convert``) and ``poe2dh.poe.fk(model, Q)``.  The reference
+   URDFs via ``poe2dh.formats.urdf.reader.load_chain``: N random configurations (uniform within
+   the joint limits) as Q (N, n); best-of-k wall time of ``poe2dh.core.dh.fk(dh, Q)``
+   (dh from ``poe2dh.convert``) and ``poe2dh.core.poe.fk(model, Q)``.  The reference
    is Pinocchio (model from ``pinocchio.buildModelFromUrdf``, same file):
    ``forwardKinematics(model, data, q)`` + ``updateFramePlacement(model, data,
    tip_frame)`` in a Python loop over the first ``--n-pin`` of the same
@@ -45,11 +45,11 @@ from pathlib import Path
 import numpy as np
 
 import poe2dh
-from poe2dh import dh as dh_mod
-from poe2dh import poe as poe_mod
-from poe2dh.poe import POEModel
-from poe2dh.urdf import load_chain
-from poe2dh.verify import fk_errors
+from poe2dh.core import dh as dh_mod
+from poe2dh.core import poe as poe_mod
+from poe2dh.core.poe import POEModel
+from poe2dh.formats.urdf.reader import load_chain
+from poe2dh.checks.verify import fk_errors
 
 ROOT = Path(__file__).resolve().parents[2]
 ROBOTS = ROOT / "robots"

@@ -33,7 +33,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_core import best_of, random_chain  # noqa: E402
 
 import poe2dh  # noqa: E402
-from poe2dh.verify import pinocchio_from_poe  # noqa: E402
+from poe2dh.checks.verify import pinocchio_from_poe
 
 ROOT = Path(__file__).resolve().parents[2]
 

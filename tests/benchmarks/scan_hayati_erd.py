@@ -9,8 +9,12 @@ import os, sys, warnings
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), '..'))
 import numpy as np
 from conftest import erd_robots_dir
-from poe2dh import inputs, conversion, hayati, dh, verify, poe
-from poe2dh.joints import HELICAL
+from poe2dh import inputs  # FIXME split module
+from poe2dh.conversion import standard as conversion
+from poe2dh import hayati  # FIXME split module
+from poe2dh.core import dh, poe
+from poe2dh.checks import verify
+from poe2dh.core.joints import HELICAL
 root = erd_robots_dir()
 print("| robot (tip) | n | L | std D-H max abs(d)/L | Hayati max length/L | FK err D-H | FK err Hayati | FK err POE | Hayati steps | warnings | snapped |")
 print("|---|---|---|---|---|---|---|---|---|---|---|")

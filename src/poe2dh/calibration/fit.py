@@ -1,0 +1,514 @@
+"""POE calibration from measured tool poses, reported as the actual robot's D-H table."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+import json
+import math
+import time
+
+import numpy as np
+
+from poe2dh.calibration.identifiability import null_combinations, numerical_rank
+from poe2dh.calibration.jacobians import (ANGLE, LENGTH, PITCH, SCALE, chart_point, dh_jacobian, poe_chart,
+    poe_fk_jacobian, unit_scales)
+from poe2dh.calibration.measurements import Measurements
+from poe2dh.core import lie
+from poe2dh.core.dh import DHModel
+from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE
+from poe2dh.core.poe import POEModel, fk, length_scale, normalised
+from poe2dh.errors import InputError, Poe2dhError
+from poe2dh.formats._escape import visible
+
+__all__ = ['Residuals', 'residual_stats', 'Calibration', 'calibrate', 'FRAGILE_AMPLIFICATION']
+
+
+#: A D-H parameter is fragile when its uncertainty (lengths / L) is more than this many times the
+#: RMS uncertainty of the identified POE parameters (lengths / L): the conversion, not the data,
+#: then decides how well it is known.
+FRAGILE_AMPLIFICATION = 10.0
+
+
+#: Robust losses: a residual beyond this many robust standard deviations (1.4826 x the median absolute
+#: residual of the least-squares fit) is in the loss's outlier regime, and its pose is reported.
+OUTLIER_SIGMAS = 3.0
+
+
+LOSSES = ("linear", "soft_l1", "huber")
+
+
+@dataclass(frozen=True)
+class Residuals:
+    """Pose errors of a model on measurements: position RMS / max (length), rotation RMS / max (rad, or None)."""
+
+    position_rms: float
+    position_max: float
+    rotation_rms: float | None
+    rotation_max: float | None
+
+
+def residual_stats(model: POEModel, meas: Measurements, position_only: bool = False) -> Residuals:
+    """Residuals of ``model`` on ``meas`` (rotation from the rotation log, accurate near 0)."""
+    T = fk(model, meas.q)
+    dp = np.linalg.norm(meas.p - T[:, :3, 3], axis=1)
+    if position_only or meas.position_only:
+        return Residuals(float(np.sqrt(np.mean(dp**2))), float(dp.max()), None, None)
+    rot = np.linalg.norm(lie.log3(meas.R @ np.swapaxes(T[:, :3, :3], 1, 2)), axis=1)
+    return Residuals(float(np.sqrt(np.mean(dp**2))), float(dp.max()), float(np.sqrt(np.mean(rot**2))),
+                     float(rot.max()))
+
+
+def _so3_right_jacobian_inverse(phi: np.ndarray) -> np.ndarray:
+    """(N, 3) rotation vectors -> (N, 3, 3) Jr^-1(phi): log(exp(phi) exp(d)) = phi + Jr^-1(phi) d + O(d^2)."""
+    t = np.linalg.norm(phi, axis=-1)
+    small = t < 1e-4
+    ts = np.where(small, 1.0, t)
+    # 1/t^2 - (1 + cos t) / (2 t sin t), written with the half-angle cotangent (finite up to t = pi).
+    k = np.where(small, 1 / 12 + t * t / 720, 1 / ts**2 - np.cos(ts / 2) / (2 * ts * np.sin(ts / 2)))
+    W = lie.hat3(phi)
+    return np.eye(3) + 0.5 * W + k[:, None, None] * (W @ W)
+
+
+def _residual(T, meas, weight, position_only):
+    """(N, 4, 4) model poses -> stacked residual (N * k,), length units (rotation rows times weight)."""
+    dp = meas.p - T[:, :3, 3]
+    if position_only:
+        return dp.ravel()
+    phi = lie.log3(meas.R @ np.swapaxes(T[:, :3, :3], 1, 2))
+    return np.hstack([weight * phi, dp]).ravel()
+
+
+def _residual_jacobian(T, J, meas, weight, position_only):
+    """Spatial-twist Jacobian (N, 6, p) -> Jacobian of :func:`_residual` (N * k, p).
+
+    A spatial twist (w, v) moves the tool point by v + w x p and its rotation by
+    exp([w]) R, so d(p_k - p) = -(v - [p] w) and d(w log3(R_k R^T)) = -w Jr^-1(phi) w.
+    """
+    p = T[:, :3, 3]
+    dpos = -(J[:, 3:, :] - lie.hat3(p) @ J[:, :3, :])
+    if position_only:
+        return dpos.reshape(-1, J.shape[-1])
+    phi = lie.log3(meas.R @ np.swapaxes(T[:, :3, :3], 1, 2))
+    drot = -weight * (_so3_right_jacobian_inverse(phi) @ J[:, :3, :])
+    return np.concatenate([drot, dpos], axis=1).reshape(-1, J.shape[-1])
+
+
+def _prismatic_fixed(dh: DHModel) -> set:
+    """Names of the D-H parameters fixed by SPEC section 3's rule: d and a of the step into a P joint are 0."""
+    out = set()
+    for i, t in enumerate(dh.types):
+        if t == PRISMATIC:
+            row = "base" if i == 0 else dh.names[i - 1]
+            out |= {f"{row}.d", f"{row}.a"}
+    return out
+
+
+def _dh_values(dh: DHModel) -> np.ndarray:
+    """The D-H parameters in the column order of :func:`dh_jacobian` (base 4, joints with pitch/scale, tool 2)."""
+    vals = list(dh.base)
+    for i in range(dh.n):
+        vals += list(dh.joints[i])
+        if dh.types[i] == HELICAL:
+            vals.append(dh.pitch[i])
+        vals.append(dh.scale[i])
+    return np.array(vals + list(dh.tool), dtype=float)
+
+
+@dataclass(eq=False)
+class Calibration:
+    """Result of :func:`calibrate`: the actual POE model and D-H table, corrections, residuals, diagnostics.
+
+    Corrections are the chart coordinates (rad, length, length/rad, scale) of
+    the actual model relative to the nominal one; ``std`` their 1-sigma
+    uncertainty from the residuals (NaN where held at nominal).  ``dh_*`` are
+    per D-H parameter (names as in :func:`poe2dh.identification.dh_jacobian`);
+    ``dh_status`` is 'ok', 'fragile', 'unidentified' or 'convention' (fixed to 0
+    by SPEC section 3's prismatic rule).
+    """
+
+    nominal: POEModel
+    actual: POEModel
+    names: tuple
+    kinds: tuple
+    corrections: np.ndarray
+    std: np.ndarray
+    held: tuple  # names of coordinates the measurements cannot identify (kept at nominal)
+    held_combinations: list
+    before: Residuals
+    after: Residuals
+    iterations: int
+    evaluations: int
+    status: int
+    message: str
+    converged: bool
+    seconds: float
+    sigma: float  # weighted residual RMS per equation, length units
+    rotation_weight: float
+    position_only: bool
+    samples: int
+    dh: DHModel
+    dh_names: tuple
+    dh_kinds: tuple
+    dh_values: np.ndarray
+    dh_std: np.ndarray
+    dh_amplification: np.ndarray
+    dh_status: tuple
+    dh_notes: dict = field(default_factory=dict)  # why a D-H parameter is fragile
+    conditioning: list = field(default_factory=list)
+    jacobian: str = "analytic"
+    fix_scale: bool = False
+    helical: bool = False
+    loss: str = "linear"
+    outliers: list = field(default_factory=list)  # 1-based indices (in the fitted poses) in the robust regime
+    holdout: Residuals | None = None  # residuals on the poses kept out of the fit
+    holdout_count: int = 0
+
+    @property
+    def fragile(self) -> list[str]:
+        return [n for n, s in zip(self.dh_names, self.dh_status) if s == "fragile"]
+
+    @property
+    def unidentified(self) -> list[str]:
+        return [n for n, s in zip(self.dh_names, self.dh_status) if s == "unidentified"]
+
+    def to_dict(self) -> dict:
+        def num(x):
+            x = float(x)
+            return x + 0.0 if math.isfinite(x) else None
+
+        def res(r):
+            return {k: (None if v is None else num(v)) for k, v in r.__dict__.items()}
+
+        return {
+            "nominal": self.nominal.robot, "length_unit": self.actual.length_unit, "samples": self.samples,
+            "position_only": self.position_only, "rotation_weight": num(self.rotation_weight),
+            "jacobian": self.jacobian, "converged": self.converged, "status": self.status,
+            "message": self.message, "iterations": self.iterations, "evaluations": self.evaluations,
+            "seconds": num(self.seconds), "sigma": num(self.sigma),
+            "residuals_before": res(self.before), "residuals_after": res(self.after),
+            "corrections": [{"name": n, "kind": k, "value": num(v), "std": num(s), "held": n in self.held}
+                            for n, k, v, s in zip(self.names, self.kinds, self.corrections, self.std)],
+            "held_combinations": self.held_combinations,
+            "dh": [{"name": n, "kind": k, "value": num(v), "std": num(s), "amplification": num(a), "status": st,
+                    "note": self.dh_notes.get(n, "")}
+                   for n, k, v, s, a, st in zip(self.dh_names, self.dh_kinds, self.dh_values, self.dh_std,
+                                                self.dh_amplification, self.dh_status)],
+            "fragile": self.fragile, "unidentified": self.unidentified,
+            "fragile_rule": f"uncertainty above {FRAGILE_AMPLIFICATION:g} x the median of its kind in the table, "
+                            "or theta/alpha of a skew step whose a is within 3 sigma of 0",
+            "conditioning": self.conditioning,
+            "fix_scale": self.fix_scale, "helical": self.helical, "fitted": self.fitted_text(),
+            "loss": self.loss, "outliers": self.outliers, "holdout_poses": self.holdout_count,
+            "residuals_holdout": None if self.holdout is None else res(self.holdout),
+        }
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=2) + "\n"
+
+    def fitted_text(self) -> str:
+        """Which joint parameters the fit identified besides the axes and the tool, and which it held."""
+        scale = "held at exactly 1 (--fix-scale)" if self.fix_scale else "fitted per joint"
+        h = sum(t == HELICAL for t in self.actual.types)
+        pitch = ("fitted for every revolute joint (--helical)" if self.helical else
+                 f"fitted for the {h} helical joint{'s' if h != 1 else ''}, revolute joints kept revolute"
+                 if h else "none (every revolute joint kept revolute)")
+        return f"joint scales: {scale}; pitches: {pitch}"
+
+    def to_text(self, angles: str = "rad") -> str:
+        u = self.actual.length_unit or "length"
+        deg = angles == "deg"
+        au = "deg" if deg else "rad"
+        unit = {ANGLE: au, LENGTH: u, PITCH: f"{u}/rad", SCALE: "1"}
+        conv = {ANGLE: 180 / math.pi if deg else 1.0, LENGTH: 1.0, PITCH: 1.0, SCALE: 1.0}
+
+        def res(r):
+            s = f"position RMS {r.position_rms:.4g} {u}, max {r.position_max:.4g} {u}"
+            if r.rotation_rms is not None:
+                f = conv[ANGLE]
+                s += f"; rotation RMS {r.rotation_rms * f:.4g} {au}, max {r.rotation_max * f:.4g} {au}"
+            return s
+
+        what = "positions only" if self.position_only else \
+            f"poses, rotation weight {self.rotation_weight:.6g} {u}/rad"
+        lines = [
+            f"calibrate {self.nominal.robot or 'robot'}: {self.samples} measurements ({what}), "
+            f"{len(self.names) - len(self.held)} POE parameters identified"
+            + (f", {len(self.held)} held at nominal" if self.held else ""),
+            f"least squares (scipy, LM, {self.jacobian} Jacobian): "
+            f"{'converged' if self.converged else 'NOT converged'} after {self.iterations} iterations "
+            f"({self.evaluations} evaluations, {self.seconds:.3g} s): {self.message}",
+            f"residuals before: {res(self.before)}",
+            f"residuals after:  {res(self.after)}",
+            f"noise estimate (weighted residual RMS per equation): {self.sigma:.4g} {u}",
+            self.fitted_text(),
+        ]
+        if self.holdout is not None:
+            lines.insert(4, f"held-out residuals ({self.holdout_count} poses not fitted): {res(self.holdout)}")
+        if self.loss != "linear":
+            lines.append(f"robust loss {self.loss}: {len(self.outliers)} outlier pose(s) (a residual beyond "
+                         f"{OUTLIER_SIGMAS:g} robust sigmas)" + (": measurement rows " + ", ".join(
+                             map(str, self.outliers)) if self.outliers else ""))
+        if self.held_combinations:
+            lines.append("not identifiable from these measurements (held at nominal; each combination leaves "
+                         "every measured quantity unchanged):")
+            lines += [f"  {c}" for c in self.held_combinations]
+        lines.append(f"{'POE parameter':<36}{'correction':>16}{'1-sigma':>12}  unit")
+        for n, k, v, s in zip(self.names, self.kinds, self.corrections, self.std):
+            std = "held" if n in self.held else f"{s * conv[k]:.3g}"
+            lines.append(f"{n:<36}{v * conv[k]:>16.6g}{std:>12}  {unit[k]}")
+        lines.append(f"actual D-H table (standard), 1-sigma and amplification (uncertainty over the median of "
+                     f"its kind; fragile above {FRAGILE_AMPLIFICATION:g}):")
+        lines.append(f"{'D-H parameter':<36}{'value':>20}{'1-sigma':>12}{'ampl.':>9}  {'unit':<8}status")
+        for n, k, v, s, a, st in zip(self.dh_names, self.dh_kinds, self.dh_values, self.dh_std,
+                                     self.dh_amplification, self.dh_status):
+            std = f"{s * conv[k]:.3g}" if math.isfinite(s) else "-"
+            amp = f"{a:.3g}" if math.isfinite(a) else "-"
+            lines.append(f"{n:<36}{v * conv[k]:>20.12g}{std:>12}{amp:>9}  {unit[k]:<8}{st}")
+        if self.fragile:
+            lines.append("fragile D-H parameters (the conditioning of the conversion, not the data, limits "
+                         "them; the POE model is the robust result):")
+            lines += [f"  {n}: {self.dh_notes.get(n, '')}" for n in self.fragile]
+        if self.unidentified:
+            lines.append("D-H parameters these measurements do not determine: " + ", ".join(self.unidentified))
+        for msg in self.conditioning:
+            lines.append(f"conditioning: {msg}")
+        return "\n".join(map(visible, lines)) + "\n"
+
+
+def _forward_differences(f, z: np.ndarray) -> np.ndarray:
+    """Forward-difference Jacobian of f at z, step sqrt(eps) (1 + |z_j|): the comparison for the analytic one."""
+    f0 = f(z)
+    J = np.empty((f0.size, z.size))
+    for j in range(z.size):
+        h = math.sqrt(np.finfo(float).eps) * (1.0 + abs(z[j]))
+        zj = z.copy()
+        zj[j] += h
+        J[:, j] = (f(zj) - f0) / h
+    return J
+
+
+def _unit_free_covariance(A: np.ndarray, sigma: float):
+    """(std (p,), null-space weight (p,)) of least-squares parameters with unit-free Jacobian A and noise sigma.
+
+    The covariance is sigma^2 (A^T A)^+ over A's numerical range; a
+    parameter with weight in the null space is not determined at all.
+    """
+    _, s, Vt = np.linalg.svd(A, full_matrices=A.shape[0] < A.shape[1])
+    rank, _, _ = numerical_rank(A, s)
+    V = Vt[:rank].T
+    std = sigma * np.sqrt(np.sum((V / s[:rank]) ** 2, axis=1))
+    null = np.linalg.norm(Vt[rank:].T, axis=1) if rank < A.shape[1] else np.zeros(A.shape[1])
+    return std, null
+
+
+def calibrate(nominal: POEModel, meas: Measurements, position_only: bool = False,
+              rotation_weight: float | None = None, helical: bool = False, jacobian: str = "analytic",
+              max_evaluations: int = 200, fix_scale: bool = False, loss: str = "linear",
+              holdout: float = 0.0, seed: int = 0) -> Calibration:
+    """Identify the actual POE model from measured poses, starting at ``nominal``; see the module docstring.
+
+    ``helical`` treats every revolute joint as helical (its pitch identified: the
+    general POE model); without it a revolute joint stays revolute (pitch exactly 0).
+    ``fix_scale`` holds every joint scale at exactly 1 (the joint reads its true
+    angle or length), which formats without a scale (URDF, MATLAB, Robotics
+    Toolbox) need; otherwise each scale is fitted.  ``jacobian`` is 'analytic' or
+    'finite-difference' (forward differences, for comparison only).  ``loss`` is
+    'linear' (least squares, Levenberg-Marquardt) or scipy's robust 'soft_l1' /
+    'huber' (trust region, refitted from the least-squares solution with the
+    inlier scale :data:`OUTLIER_SIGMAS` times a robust noise estimate); poses in
+    the robust regime are listed as outliers.  ``holdout`` is the fraction of the
+    poses (chosen at random with ``seed``) kept out of the fit to measure its
+    prediction error.  Coordinates the measurements cannot identify (rank of the
+    unit-free Jacobian at the nominal model, see
+    :func:`poe2dh.identification.numerical_rank`) are held at nominal.
+    """
+    try:
+        from scipy.linalg import qr
+        from scipy.optimize import least_squares
+    except ImportError:
+        raise Poe2dhError("calibration needs scipy: pip install scipy") from None
+
+    from poe2dh.conversion.standard import convert
+
+    n = nominal.n
+    if meas.q.shape[1] != n:
+        raise InputError(f"{meas.source or 'measurements'}: {meas.q.shape[1]} joint columns, the model has {n} joints")
+    if meas.length_unit and nominal.length_unit and meas.length_unit != nominal.length_unit:
+        raise InputError(f"{meas.source or 'measurements'}: lengths in {meas.length_unit!r}, "
+                         f"the nominal model in {nominal.length_unit!r}")
+    if jacobian not in ("analytic", "finite-difference"):
+        raise InputError(f"unknown jacobian {jacobian!r} (expected analytic or finite-difference)")
+    if loss not in LOSSES:
+        raise InputError(f"unknown loss {loss!r} (expected {', '.join(LOSSES)})")
+    if not (0.0 <= holdout < 1.0):
+        raise InputError(f"--holdout must be a fraction in [0, 1), got {holdout}")
+    position_only = position_only or meas.position_only
+    if helical:
+        nominal = replace(nominal, types=tuple(HELICAL if t == REVOLUTE else t for t in nominal.types))
+    if fix_scale:
+        nominal = unit_scale_model(nominal)
+    L = length_scale(nominal)
+    w = L if rotation_weight is None else float(rotation_weight)
+    if not (w > 0 and math.isfinite(w)):
+        raise InputError(f"--rotation-weight must be a positive number, got {rotation_weight}")
+    chart = poe_chart(nominal, scale=not fix_scale)
+    if fix_scale:
+        chart = replace(chart, scale=np.ones(n))  # exactly 1, not |w| = 1 +- eps of the centre's twists
+    held_out, fit_index = None, np.arange(len(meas))
+    if holdout > 0:
+        k = int(round(holdout * len(meas)))
+        if k < 1 or k >= len(meas):
+            raise InputError(f"--holdout {holdout:g} of {len(meas)} poses keeps {k} out: need 1 .. {len(meas) - 1}")
+        perm = np.random.default_rng(seed).permutation(len(meas))
+        out_idx, in_idx = np.sort(perm[:k]), np.sort(perm[k:])
+        held_out, fit_index = _subset(meas, out_idx), in_idx
+        meas = _subset(meas, in_idx)
+    per_pose = 3 if position_only else 6
+    if len(meas) * per_pose < chart.size:
+        # Fewer equations than parameters would hold most of them at nominal for want of data, not geometry.
+        raise InputError(f"{meas.source or 'measurements'}: {len(meas)} poses give {len(meas) * per_pose} "
+                         f"equations for {chart.size} parameters; need at least "
+                         f"{-(-chart.size // per_pose)} poses")
+    D = unit_scales(chart.kinds, L)
+    Q = meas.q
+
+    def full_x(z, free, x0):
+        x = x0.copy()
+        x[free] = z * D[free]
+        return x
+
+    def res_u(x):
+        return _residual(fk(chart_point(chart, x), Q), meas, w, position_only) / L
+
+    def jac_u(x):
+        """Unit-free residual Jacobian (all coordinates) at chart point x."""
+        T, J = poe_fk_jacobian(chart, Q, x)
+        return _residual_jacobian(T, J, meas, w, position_only) * (D / L)
+
+    def identifiable(A):
+        """(free mask, combinations held) of the unit-free Jacobian A: pivoted QR keeps rank-many columns."""
+        rank, _, _ = numerical_rank(A)
+        if rank == chart.size:
+            return np.ones(chart.size, dtype=bool), []
+        _, piv = qr(A, mode="r", pivoting=True)
+        mask = np.zeros(chart.size, dtype=bool)
+        mask[piv[:rank]] = True
+        return mask, null_combinations(A, rank, chart.names, chart.kinds, L)
+
+    before = residual_stats(nominal, meas, position_only)
+    x = np.zeros(chart.size)
+    free, held_combos = identifiable(jac_u(x))
+    iterations = evaluations = 0
+    t0 = time.perf_counter()
+    # A direction singular at the nominal model (a tool point exactly on a wrist axis, seen by
+    # positions only) may be identifiable at the actual one: fit, re-rank there, refit if it grew.
+    for attempt in range(3):
+        x0 = x
+        fun = lambda z: res_u(full_x(z, free, x0))  # noqa: E731
+        jac = (lambda z: jac_u(full_x(z, free, x0))[:, free]) if jacobian == "analytic" else \
+            (lambda z: _forward_differences(fun, z))
+        sol = least_squares(fun, x0[free] / D[free], jac=jac, method="lm", xtol=1e-12, ftol=1e-12, gtol=1e-12,
+                            max_nfev=max_evaluations)
+        iterations += int(sol.njev)
+        evaluations += int(sol.nfev)
+        if loss != "linear":
+            # LM has no robust loss: refit by trust region from the least-squares solution, with the
+            # inlier scale from that solution's residuals (median absolute deviation, robust to outliers).
+            f_scale = OUTLIER_SIGMAS * 1.4826 * float(np.median(np.abs(sol.fun))) or 1e-300
+            sol = least_squares(fun, sol.x, jac=jac, method="trf", loss=loss, f_scale=f_scale, xtol=1e-12,
+                                ftol=1e-12, gtol=1e-12, max_nfev=max_evaluations)
+            iterations += int(sol.njev)
+            evaluations += int(sol.nfev)
+        x = full_x(sol.x, free, x0)
+        A_all = jac_u(x)
+        grown, combos = identifiable(A_all)
+        if grown.sum() <= free.sum() or attempt == 2:
+            break
+        free, held_combos = grown, combos
+    seconds = time.perf_counter() - t0
+    actual = chart_point(chart, x)
+    if fix_scale:
+        actual = unit_scale_model(actual)
+    after = residual_stats(actual, meas, position_only)
+    outliers = []
+    if loss != "linear":
+        r = np.abs(res_u(x)).reshape(len(meas), -1).max(axis=1)
+        outliers = [int(fit_index[i]) + 1 for i in np.flatnonzero(r > f_scale)]
+    A = A_all[:, free]
+    dof = max(A.shape[0] - int(free.sum()), 1)
+    sigma_u = float(np.sqrt(2 * sol.cost / dof))  # unit-free; times L is length
+    std_free, _ = _unit_free_covariance(A, sigma_u)
+    std = np.full(chart.size, np.nan)
+    std[free] = std_free * D[free]
+
+    conv = convert(actual, warn=False)
+    dh = conv.dh
+    if fix_scale:
+        dh = replace(dh, scale=np.ones(n))  # unit_scale_model made every |w| or |v| 1 to rounding
+    dh_diag = _dh_uncertainty(dh, actual, meas, w, position_only, sigma_u, L)
+    return Calibration(
+        nominal, actual, chart.names, chart.kinds, x, std, tuple(nm for nm, f in zip(chart.names, free) if not f),
+        held_combos, before, after, iterations, evaluations, int(sol.status), str(sol.message),
+        bool(sol.status > 0), seconds, sigma_u * L, w, position_only, len(meas), dh, *dh_diag,
+        conditioning=conv.warnings(), jacobian=jacobian, fix_scale=fix_scale, helical=helical, loss=loss,
+        outliers=outliers, holdout=None if held_out is None else residual_stats(actual, held_out, position_only),
+        holdout_count=0 if held_out is None else len(held_out))
+
+
+def unit_scale_model(model: POEModel) -> POEModel:
+    """The model with every joint scale exactly 1: each twist divided by |w| (R, H) or |v| (P)."""
+    return replace(model, twists=normalised(model)[0])
+
+
+def _subset(meas: Measurements, idx: np.ndarray) -> Measurements:
+    return replace(meas, q=meas.q[idx], p=meas.p[idx], R=None if meas.R is None else meas.R[idx])
+
+
+def _dh_uncertainty(dh: DHModel, actual: POEModel, meas: Measurements, w: float, position_only: bool,
+                    sigma_u: float, L: float):
+    """(names, kinds, values, std, amplification, status, notes) of the actual D-H table's parameters.
+
+    Uncertainty: sigma^2 (A^T A)^+ with A the unit-free residual Jacobian of
+    the D-H parameterisation at the measured configurations (the same
+    equations the POE model was fitted to).  Amplification: a parameter's
+    unit-free uncertainty over the median one of its kind (angle or length)
+    in the table; above :data:`FRAGILE_AMPLIFICATION` it is fragile.  Pitch
+    and scale are the POE model's own numbers (SPEC section 3), never fragile.  Also fragile: theta and alpha of a skew step whose a is within
+    3 sigma of 0, and the next row's theta: the sign of a (SPEC section 3's
+    a >= 0 rule) then picks between (theta, alpha) and (theta + pi, -alpha)
+    by noise.
+    """
+    J, names, kinds = dh_jacobian(dh, meas.q)
+    # The table reproduces the POE model to rounding (SPEC section 3), so its poses are the model's.
+    A = _residual_jacobian(fk(actual, meas.q), J, meas, w, position_only)
+    D = unit_scales(kinds, L)
+    fixed = _prismatic_fixed(dh)
+    keep = np.array([nm not in fixed for nm in names])
+    std_u = np.zeros(len(names))
+    null = np.zeros(len(names))
+    std_u[keep], null[keep] = _unit_free_covariance(A[:, keep] * (D[keep] / L), sigma_u)
+    status = ["convention" if not k else "unidentified" if z > 1e-6 else "ok" for k, z in zip(keep, null)]
+    std_u[[i for i, st in enumerate(status) if st == "unidentified"]] = np.inf
+    amp = np.full(len(names), np.nan)  # pitch and scale are the POE model's own numbers: nothing amplifies them
+    notes = {}
+    for kind in (ANGLE, LENGTH):
+        idx = [i for i, st in enumerate(status) if kinds[i] == kind and st == "ok"]
+        ref = float(np.median(std_u[idx])) if idx else 0.0
+        for i in idx:
+            amp[i] = std_u[i] / ref if ref > 0 else 1.0
+            if amp[i] > FRAGILE_AMPLIFICATION:
+                status[i] = "fragile"
+                notes[names[i]] = f"uncertainty {amp[i]:.3g} x the median of its kind"
+    amp[[i for i, st in enumerate(status) if st == "unidentified"]] = np.inf
+    index = {nm: i for i, nm in enumerate(names)}
+    rows = ["base"] + list(dh.names)
+    for k in range(dh.n):  # steps into joints 1..n; the tool step (Lemma 4) has no sign rule
+        row = rows[k]
+        ia = index[f"{row}.a"]
+        alpha = dh.base[2] if k == 0 else dh.joints[k - 1, 2]
+        if status[ia] in ("ok", "fragile") and alpha not in (0.0, math.pi) and abs(_dh_values(dh)[ia]) <= 3 * std_u[ia] * D[ia]:
+            for nm in (f"{row}.theta", f"{row}.alpha", f"{dh.names[k]}.theta"):
+                if status[index[nm]] in ("ok", "fragile"):
+                    status[index[nm]] = "fragile"
+                    notes[nm] = f"{row}.a is within 3 sigma of 0: theta may flip by pi and alpha change sign"
+    return names, kinds, _dh_values(dh), std_u * D, amp, tuple(status), notes

@@ -1,0 +1,142 @@
+"""MuJoCo's own forward kinematics of an MJCF file (and Pinocchio's parse of it), as verification oracles."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from poe2dh.core import lie
+from poe2dh.errors import InputError
+from poe2dh.formats.mjcf.reader import WORLD, _parse, read_mjcf
+
+__all__ = ['mujoco_fk', 'pinocchio_fk']
+
+
+def _mesh_free(text: str) -> str:
+    """The model without mesh, height-field, skin and texture files, geoms of those types made small spheres.
+
+    Kinematics never depends on them (nor on masses, bounded below here);
+    MuJoCo refuses to compile when the files are missing or a moving body is massless.
+    """
+    from lxml import etree
+
+    root = _parse(text, "model")
+    for tag in ("mesh", "hfield", "skin", "texture"):
+        for el in list(root.iter(tag)):
+            if el.getparent() is not None and el.getparent().tag in ("asset", "deformable", "mujoco"):
+                el.getparent().remove(el)
+    for el in root.iter("material"):
+        el.attrib.pop("texture", None)
+    for el in root.iter("compiler"):
+        for k in ("meshdir", "texturedir", "assetdir"):
+            el.attrib.pop(k, None)
+    # A kinematics-only model may have massless moving bodies, which MuJoCo refuses to simulate.
+    comp = etree.Element("compiler", boundmass="1e-6", boundinertia="1e-9")
+    root.insert(0, comp)
+    for el in list(root.iter("geom")) + list(root.iter("site")):
+        if el.get("type") in ("mesh", "hfield", "sdf") or el.get("mesh") or el.get("hfield"):
+            for k in ("mesh", "hfield", "fitscale", "fromto"):
+                el.attrib.pop(k, None)
+            el.set("type", "sphere")
+            el.set("size", "0.01")
+    return etree.tostring(root, encoding="unicode")
+
+
+def _mujoco_model(path: str):
+    import mujoco
+
+    try:
+        return mujoco.MjModel.from_xml_path(path)
+    except ValueError as first:
+        try:
+            _, text = read_mjcf(path)
+            return mujoco.MjModel.from_xml_string(_mesh_free(text))
+        except (ValueError, InputError):
+            msg = str(first).splitlines()[0] if str(first) else type(first).__name__
+            raise InputError(f"{path}: MuJoCo cannot compile this model: {msg}") from None
+
+
+def mujoco_fk(path: str, base: str, tip: str, Q) -> np.ndarray:
+    """MuJoCo's FK: Q (N, n) = qpos of the hinge/slide joints base -> tip -> (N, 4, 4) tip pose in the base body.
+
+    Uses mj_kinematics (xpos, xmat); every other joint stays at qpos0.  The
+    joints are found from MuJoCo's own body tree (body_parentid, jnt_bodyid),
+    not from our reader.
+    """
+    import mujoco
+
+    m = _mujoco_model(path)
+    d = mujoco.MjData(m)
+    ids = []
+    for name in (base, tip):
+        i = 0 if name == WORLD else mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)
+        if i < 0 and name.startswith("body#") and name[5:].isdigit() and int(name[5:]) < m.nbody:
+            i = int(name[5:])  # our name of an unnamed body: its id, bodies numbered in document order
+        if i < 0:
+            raise InputError(f"{path}: MuJoCo's model has no body {name!r}")
+        ids.append(i)
+    ib, it = ids
+    path_bodies = []
+    b = it
+    while b != ib:
+        if b == 0:
+            raise InputError(f"{path}: MuJoCo: body {tip!r} is not below {base!r}")
+        path_bodies.append(b)
+        b = int(m.body_parentid[b])
+    adr = []
+    for b in reversed(path_bodies):
+        for j in range(m.body_jntadr[b], m.body_jntadr[b] + m.body_jntnum[b]):
+            if int(m.jnt_type[j]) not in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)):
+                raise InputError(f"{path}: MuJoCo: joint {j} on the chain is not hinge or slide")
+            adr.append(int(m.jnt_qposadr[j]))
+    Q = np.atleast_2d(np.asarray(Q, dtype=float))
+    if Q.shape[1] != len(adr):
+        raise InputError(f"{path}: MuJoCo's chain {base} -> {tip} has {len(adr)} joints, Q has {Q.shape[1]}")
+    out = np.empty((Q.shape[0], 4, 4))
+    for k in range(Q.shape[0]):
+        d.qpos[:] = m.qpos0
+        d.qpos[adr] = Q[k]
+        mujoco.mj_kinematics(m, d)
+        T = []
+        for i in (ib, it):
+            F = np.eye(4)
+            F[:3, :3] = d.xmat[i].reshape(3, 3)
+            F[:3, 3] = d.xpos[i]
+            T.append(F)
+        out[k] = lie.inv(T[0]) @ T[1]
+    return out
+
+
+def pinocchio_fk(path: str, base: str, tip: str, names, Q) -> np.ndarray:
+    """Pinocchio's FK from its own MJCF parse (buildModelFromMJCF): tip body pose in the base body, q by joint name."""
+    import pinocchio as pin
+
+    from poe2dh.checks.verify import _link_frame, _quiet_stderr
+
+    try:
+        with _quiet_stderr():
+            pm = pin.buildModelFromMJCF(path)
+    except Exception as e:  # Pinocchio raises assorted types on what it cannot parse
+        raise InputError(f"{path}: Pinocchio cannot parse this MJCF: {str(e).splitlines()[0]}") from None
+    data = pm.createData()
+    fb = None if base == WORLD else _link_frame(pm, base, path)
+    ft = _link_frame(pm, tip, path)
+    slots, nxt, left = [], 0, 0
+    for name in names:
+        # Pinocchio joins the joints of one body into "Composite_<first joint>", whose q is theirs in order.
+        if pm.existJointName(name) or pm.existJointName("Composite_" + name):
+            jm = pm.joints[pm.getJointId(name if pm.existJointName(name) else "Composite_" + name)]
+            nxt, left = jm.idx_q, jm.nq
+        elif left <= 0:
+            raise InputError(f"{path}: Pinocchio's model has no joint {name!r}")
+        slots.append(nxt)
+        nxt, left = nxt + 1, left - 1
+    q0 = pin.neutral(pm)
+    Q = np.atleast_2d(np.asarray(Q, dtype=float))
+    out = np.empty((Q.shape[0], 4, 4))
+    for k in range(Q.shape[0]):
+        qp = q0.copy()
+        qp[slots] = Q[k]
+        pin.framesForwardKinematics(pm, data, qp)
+        Tt = data.oMf[ft]
+        out[k] = (Tt if fb is None else data.oMf[fb].actInv(Tt)).homogeneous
+    return out

@@ -1,0 +1,200 @@
+"""The general D-H model (SPEC section 2), standard and modified (Craig) forms.
+
+Standard: ``T(q) = Hb . prod_i [Q_i(s_i q_i) L_i] . Ht`` with
+``Hb = Rz(tb) Tz(db) Rx(ab) Tx(ab)``, ``Q_i(x) = Rz(j x) Tz(k x)``,
+``L_i = Rz(theta_i) Tz(d_i) Rx(alpha_i) Tx(a_i)``, ``Ht = Rz(tt) Tz(dt)``;
+angles in radians, lengths in the model's unit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from poe2dh.core import _soa
+from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE, TYPES, exact_scale
+from poe2dh.core.poe import check_q
+from poe2dh.errors import ModelError
+
+__all__ = ['DHModel', 'ModifiedDHModel', 'fk', 'to_modified', 'to_standard', 'dh_matrix', 'jk']
+
+
+def _arr(x, shape, label):
+    x = np.asarray(x, dtype=float)
+    if x.shape != shape:
+        raise ModelError(f"D-H model: {label} must have shape {shape}, got {x.shape}")
+    if not np.all(np.isfinite(x)):
+        raise ModelError(f"D-H model: {label} has NaN or inf entries")
+    return x
+
+
+def _check_joint_meta(n, types, pitch, scale, names, label):
+    types = tuple(types)
+    if len(types) != n:
+        raise ModelError(f"{label}: {len(types)} joint types for {n} joints")
+    for i, t in enumerate(types):
+        if t not in TYPES:
+            raise ModelError(f"{label}: joint {i + 1} has unknown type {t!r}")
+    pitch = _arr(np.zeros(n) if pitch is None else pitch, (n,), "pitch")
+    # A scale written within rounding of 1 (by an older writer, or by hand from a computed value) is 1.
+    scale = exact_scale(_arr(np.ones(n) if scale is None else scale, (n,), "scale"))
+    if np.any(scale <= 0):
+        raise ModelError(f"{label}: joint {int(np.argmax(scale <= 0)) + 1} has a non-positive scale")
+    for i, t in enumerate(types):
+        if t != HELICAL and pitch[i] != 0:
+            raise ModelError(f"{label}: joint {i + 1} is {t} but has pitch {pitch[i]}")
+    names = tuple(names) if names else tuple(f"joint{i + 1}" for i in range(n))
+    if len(names) != n:
+        raise ModelError(f"{label}: {len(names)} joint names for {n} joints")
+    return types, pitch, scale, names
+
+
+def _validate(m, base_shape, tool_shape, label) -> None:
+    """Check and normalise a (frozen) D-H model's fields in place: shapes, finiteness, joint metadata."""
+    joints = np.asarray(m.joints, dtype=float)
+    if joints.ndim != 2 or joints.shape[1] != 4:
+        raise ModelError(f"{label}: joints must have shape (n, 4), got {joints.shape}")
+    n = joints.shape[0]
+    fields = dict(joints=_arr(joints, (n, 4), "joints"), base=_arr(m.base, base_shape, "base"),
+                  tool=_arr(m.tool, tool_shape, "tool"))
+    fields.update(zip(("types", "pitch", "scale", "names"),
+                      _check_joint_meta(n, m.types, m.pitch, m.scale, m.names, label)))
+    for k, v in fields.items():
+        object.__setattr__(m, k, v)
+
+
+@dataclass(frozen=True, eq=False)
+class DHModel:
+    """Standard general D-H: base (4,) = theta, d, alpha, a; joints (n, 4) = theta, d, alpha, a; tool (2,) = theta, d."""
+
+    base: np.ndarray
+    joints: np.ndarray
+    tool: np.ndarray
+    types: tuple
+    pitch: np.ndarray | None = None
+    scale: np.ndarray | None = None
+    names: tuple = ()
+    robot: str = ""
+    base_link: str = "base"
+    tip_link: str = "tool"
+    length_unit: str = ""
+
+    def __post_init__(self):
+        _validate(self, (4,), (2,), "D-H model")
+
+    @property
+    def n(self) -> int:
+        return self.joints.shape[0]
+
+
+@dataclass(frozen=True, eq=False)
+class ModifiedDHModel:
+    """Modified (Craig) D-H: base (2,) = theta, d; joints (n, 4) = alpha, a, theta, d; tool (4,) = alpha, a, theta, d."""
+
+    base: np.ndarray
+    joints: np.ndarray
+    tool: np.ndarray
+    types: tuple
+    pitch: np.ndarray | None = None
+    scale: np.ndarray | None = None
+    names: tuple = ()
+    robot: str = ""
+    base_link: str = "base"
+    tip_link: str = "tool"
+    length_unit: str = ""
+
+    def __post_init__(self):
+        _validate(self, (2,), (4,), "modified D-H model")
+
+    @property
+    def n(self) -> int:
+        return self.joints.shape[0]
+
+
+def _meta(m) -> dict:
+    return dict(types=m.types, pitch=m.pitch.copy(), scale=m.scale.copy(), names=m.names, robot=m.robot,
+                base_link=m.base_link, tip_link=m.tip_link, length_unit=m.length_unit)
+
+
+def to_modified(m: DHModel) -> ModifiedDHModel:
+    """Standard -> modified: the same product regrouped (alpha'_(i+1) = alpha_i, a'_(i+1) = a_i)."""
+    tb, db, ab, aab = m.base
+    joints = np.empty((m.n, 4))
+    alphas = np.concatenate([[ab], m.joints[:, 2]])
+    lengths = np.concatenate([[aab], m.joints[:, 3]])
+    joints[:, 0] = alphas[:-1]
+    joints[:, 1] = lengths[:-1]
+    joints[:, 2] = m.joints[:, 0]
+    joints[:, 3] = m.joints[:, 1]
+    tool = np.array([alphas[-1], lengths[-1], m.tool[0], m.tool[1]])
+    return ModifiedDHModel(np.array([tb, db]), joints, tool, **_meta(m))
+
+
+def to_standard(m: ModifiedDHModel) -> DHModel:
+    """Modified -> standard: the inverse regrouping of :func:`to_modified`."""
+    alphas = np.concatenate([m.joints[:, 0], [m.tool[0]]])
+    lengths = np.concatenate([m.joints[:, 1], [m.tool[1]]])
+    base = np.array([m.base[0], m.base[1], alphas[0], lengths[0]])
+    joints = np.column_stack([m.joints[:, 2], m.joints[:, 3], alphas[1:], lengths[1:]])
+    return DHModel(base, joints, np.array([m.tool[2], m.tool[3]]), **_meta(m))
+
+
+def jk(jtype: str, pitch: float) -> tuple[float, float]:
+    """(j, k) of Q(x) = Rz(j x) Tz(k x): (1, 0) R, (0, 1) P, (1, h) H."""
+    if jtype == REVOLUTE:
+        return 1.0, 0.0
+    if jtype == PRISMATIC:
+        return 0.0, 1.0
+    return 1.0, float(pitch)
+
+
+def cos_sin(x):
+    """(cos x, sin x), exact at the doubles nearest 0, +-pi/2 and +-pi.
+
+    A table's pi/2 is the double nearest pi/2, whose cosine is 6.1e-17: the
+    table means a right angle, and the 6e-17 rad difference is far below
+    rounding, so the exact values give exact zeros in the frames and twists.
+    """
+    x = np.asarray(x, dtype=float)
+    c, s = np.cos(x), np.sin(x)
+    half = np.abs(x) == np.pi / 2
+    full = np.abs(x) == np.pi
+    c = np.where(half, 0.0, np.where(full, -1.0, c))
+    s = np.where(half, np.sign(x), np.where(full, 0.0, s))
+    return c, s
+
+
+def dh_matrix(theta, d, alpha, a) -> np.ndarray:
+    """Rz(theta) Tz(d) Rx(alpha) Tx(a) as a 4x4 matrix (scalars) or (..., 4, 4) (arrays)."""
+    theta, d, alpha, a = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (theta, d, alpha, a)))
+    (ct, st), (ca, sa) = cos_sin(theta), cos_sin(alpha)
+    T = np.zeros(theta.shape + (4, 4))
+    T[..., 0, 0], T[..., 0, 1], T[..., 0, 2], T[..., 0, 3] = ct, -st * ca, st * sa, a * ct
+    T[..., 1, 0], T[..., 1, 1], T[..., 1, 2], T[..., 1, 3] = st, ct * ca, -ct * sa, a * st
+    T[..., 2, 1], T[..., 2, 2], T[..., 2, 3] = sa, ca, d
+    T[..., 3, 3] = 1.0
+    return T
+
+
+def fk(model: DHModel | ModifiedDHModel, q) -> np.ndarray:
+    """D-H FK: q (n,) -> (4, 4) or (N, n) -> (N, 4, 4), tool pose in the base frame."""
+    if isinstance(model, ModifiedDHModel):
+        model = to_standard(model)
+    Q, batched = check_q(q, model.n)
+    tb, db, ab, aab = model.base
+    F = _soa.from_matrix(dh_matrix(tb, db, ab, aab))
+    for i in range(model.n):
+        theta, d, alpha, a = model.joints[i]
+        j, k = jk(model.types[i], model.pitch[i])
+        x = model.scale[i] * Q[:, i]
+        th = theta + j * x if j else theta
+        dd = d + k * x if k else d
+        ca, sa = cos_sin(alpha)
+        ct, st = _soa.cos_sin(th) if np.ndim(th) else cos_sin(th)
+        F = _soa.mul_dh(F, ct, st, dd, float(ca), float(sa), a)
+    tt, dt = model.tool
+    ct, st = cos_sin(tt)
+    F = _soa.mul_dh(F, float(ct), float(st), dt, 1.0, 0.0, 0.0)
+    T = _soa.to_matrix(F, Q.shape[0])
+    return T if batched else T[0]

@@ -1,0 +1,117 @@
+"""Joint types and twist normalisation (SPEC section 1).
+
+A joint twist is ``xi = s * xibar``: for R and H ``|wbar| = 1``, for P
+``wbar = 0, |vbar| = 1``; ``s > 0`` is the scale and ``h = wbar . vbar`` the
+pitch (length per radian).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from poe2dh.errors import ModelError
+
+
+EPS = np.finfo(float).eps
+
+
+#: Types in the one-letter form the models use.
+REVOLUTE, PRISMATIC, HELICAL = "R", "P", "H"
+
+
+TYPES = (REVOLUTE, PRISMATIC, HELICAL)
+
+
+#: Names used in JSON files and reports.
+TYPE_NAMES = {REVOLUTE: "revolute", PRISMATIC: "prismatic", HELICAL: "helical"}
+
+
+TYPE_FROM_NAME = {v: k for k, v in TYPE_NAMES.items()}
+
+
+#: Rounding, relative to the model's length scale (or in radians): 1024 eps
+#: (2.3e-13).  A 12-joint chain of composed float64 transforms accumulates
+#: a few tens of eps; this is comfortably above that and far below any
+#: geometry a designer means.
+ROUNDING = 1024 * EPS
+
+
+#: A scale within this of 1 is exactly 1 (16 eps = 3.6e-15).  A URDF axis is
+#: a unit vector, but its norm after the chain's float64 rotations
+#: (|R_1 ... R_k a|) is 1 within a few eps: 0 to 2.5 eps measured over every
+#: chain of example-robot-data, composed through up to ~15 transforms.  No
+#: joint scale a model means (a gear ratio, a calibrated correction, known to
+#: 1e-6 at best) is that close to 1 without being 1.
+SCALE_SNAP = 16 * EPS
+
+
+def exact_scale(s):
+    """Scale(s) with values within SCALE_SNAP of 1 set to exactly 1.0 (float in, float out; arrays too)."""
+    if np.ndim(s) == 0:
+        s = float(s)
+        return 1.0 if abs(s - 1.0) <= SCALE_SNAP else s
+    s = np.asarray(s, dtype=float)
+    return np.where(np.abs(s - 1.0) <= SCALE_SNAP, 1.0, s)
+
+
+def parse_types(spec: str, n: int, where: str = "--types") -> tuple[str, ...]:
+    """'RRPH...' (case-insensitive, commas/spaces ignored) -> tuple of n one-letter types."""
+    letters = [c.upper() for c in spec if c not in ", "]
+    bad = [c for c in letters if c not in TYPES]
+    if bad:
+        raise ModelError(f"{where}: unknown joint type {bad[0]!r} (expected R, P or H)")
+    if len(letters) != n:
+        raise ModelError(f"{where}: {len(letters)} joint types given for {n} joints")
+    return tuple(letters)
+
+
+def infer_type(xi: np.ndarray, length_scale: float) -> str:
+    """Type of a twist: P when w = 0, H when the pitch is beyond rounding, else R."""
+    w, v = xi[:3], xi[3:]
+    nw = np.linalg.norm(w)
+    if nw == 0.0 or nw * length_scale <= ROUNDING * np.linalg.norm(v):
+        return PRISMATIC
+    h = float(w @ v) / (nw * nw)
+    return HELICAL if abs(h) > ROUNDING * (length_scale + np.linalg.norm(v) / nw) else REVOLUTE
+
+
+def normalise(xi: np.ndarray, jtype: str, length_scale: float, label: str = "joint"):
+    """Twist (6,) of a declared type -> (xibar (6,), scale, pitch); a scale within SCALE_SNAP of 1 is 1.0.
+
+    A revolute twist whose pitch is within rounding has it projected out, so
+    the D-H model (which has no pitch for R) is exact; a larger pitch is an
+    error, since silently dropping it would change the robot.
+    """
+    xi = np.asarray(xi, dtype=float)
+    w, v = xi[:3], xi[3:]
+    nw, nv = float(np.linalg.norm(w)), float(np.linalg.norm(v))
+    if not np.all(np.isfinite(xi)):
+        raise ModelError(f"{label}: twist has NaN or inf entries")
+    if jtype == PRISMATIC:
+        if nv == 0.0:
+            raise ModelError(f"{label}: prismatic twist has zero translation (v = 0)")
+        if nw * length_scale > ROUNDING * nv:
+            raise ModelError(f"{label}: declared prismatic but its twist rotates (|w| = {nw:.3g})")
+        return np.concatenate([np.zeros(3), v / nv]), exact_scale(nv), 0.0
+    if jtype not in (REVOLUTE, HELICAL):
+        raise ModelError(f"{label}: unknown joint type {jtype!r} (expected R, P or H)")
+    if nw == 0.0:
+        raise ModelError(f"{label}: declared {TYPE_NAMES[jtype]} but its twist has w = 0")
+    wb, vb = w / nw, v / nw
+    h = float(wb @ vb)
+    if jtype == REVOLUTE:
+        if abs(h) > ROUNDING * (length_scale + float(np.linalg.norm(vb))):
+            raise ModelError(
+                f"{label}: declared revolute but its twist has pitch {h:.6g} per rad "
+                "(w.v/|w|^2); declare it H (helical) or correct the twist"
+            )
+        vb = vb - h * wb
+        h = 0.0
+    return np.concatenate([wb, vb]), exact_scale(nw), h
+
+
+def unit_twist(jtype: str, pitch: float = 0.0) -> np.ndarray:
+    """The joint's twist in its own D-H frame: (e_z, h e_z) for R/H, (0, e_z) for P."""
+    if jtype == PRISMATIC:
+        return np.array([0.0, 0, 0, 0, 0, 1])
+    return np.array([0.0, 0, 1, 0, 0, pitch if jtype == HELICAL else 0.0])

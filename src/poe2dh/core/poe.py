@@ -1,0 +1,256 @@
+"""The general POE model in its three forms (SPEC section 1).
+
+* base (space) form, :class:`POEModel`: ``T(q) = exp([xi_1] q_1) ... exp([xi_n] q_n) M``,
+  twists in the base frame at q = 0;
+* tool (body) form, :class:`ToolPOE`: ``T(q) = M exp([B_1] q_1) ... exp([B_n] q_n)``,
+  ``B_i = Ad(M^-1) xi_i``;
+* local form, :class:`LocalPOE`: ``T(q) = H_1 exp([eta_1] q_1) H_2 ... H_n exp([eta_n] q_n) H_(n+1)``.
+
+Twists are (w, v), unnormalised (the joint's scale included).  Models are
+plain data; the base form is the hub every conversion goes through.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+from poe2dh.core import _soa, lie
+from poe2dh.core._scalar import cross3, dot3, norm3
+from poe2dh.core.joints import PRISMATIC, ROUNDING, TYPES, normalise
+from poe2dh.errors import InputError, ModelError
+
+__all__ = ['POEModel', 'ToolPOE', 'LocalPOE', 'fk', 'length_scale', 'normalised', 'to_tool', 'from_tool', 'to_local', 'from_local', 'check_transform', 'check_q', 'sample_configurations']
+
+
+def check_transform(T, label: str) -> np.ndarray:
+    """A finite 4x4 rigid transform (orthonormal rotation to 1e-9, det +1), else ModelError."""
+    T = np.asarray(T, dtype=float)
+    if T.shape != (4, 4):
+        raise ModelError(f"{label}: expected a 4x4 transform, got shape {T.shape}")
+    if not np.all(np.isfinite(T)):
+        raise ModelError(f"{label}: transform has NaN or inf entries")
+    R = T[:3, :3]
+    if np.abs(R.T @ R - np.eye(3)).max() > 1e-9 or np.linalg.det(R) < 0:
+        raise ModelError(f"{label}: rotation part is not a proper rotation matrix")
+    if np.abs(T[3] - [0, 0, 0, 1]).max() != 0:
+        raise ModelError(f"{label}: last row of a transform must be 0 0 0 1")
+    return T
+
+
+def _check_chain(twists, types, names, label):
+    twists = np.asarray(twists, dtype=float)
+    if twists.ndim != 2 or twists.shape[1] != 6:
+        raise ModelError(f"{label}: twists must have shape (n, 6), got {twists.shape}")
+    if not np.all(np.isfinite(twists)):
+        bad = int(np.argwhere(~np.isfinite(twists))[0][0])
+        raise ModelError(f"{label}: twist of joint {bad + 1} has NaN or inf entries")
+    n = twists.shape[0]
+    if n == 0:
+        raise ModelError(f"{label}: a model needs at least one joint")
+    types = tuple(types)
+    if len(types) != n:
+        raise ModelError(f"{label}: {len(types)} joint types for {n} joints")
+    for i, t in enumerate(types):
+        if t not in TYPES:
+            raise ModelError(f"{label}: joint {i + 1} has unknown type {t!r} (expected R, P or H)")
+    for i in range(n):
+        if not np.any(twists[i]):
+            raise ModelError(f"{label}: joint {i + 1} has a zero twist")
+    names = tuple(names) if names else tuple(f"joint{i + 1}" for i in range(n))
+    if len(names) != n:
+        raise ModelError(f"{label}: {len(names)} joint names for {n} joints")
+    if len(set(names)) != n:
+        raise ModelError(f"{label}: duplicate joint names")
+    return twists, types, names
+
+
+def _set_chain(m, label) -> np.ndarray:
+    """Check a (frozen) model's twists, types and names and store them normalised; returns the twists."""
+    tw, ty, na = _check_chain(m.twists, m.types, m.names, label)
+    for k, v in (("twists", tw), ("types", ty), ("names", na)):
+        object.__setattr__(m, k, v)
+    return tw
+
+
+@dataclass(frozen=True, eq=False)
+class POEModel:
+    """Base (space) form: T(q) = exp([xi_1] q_1) ... exp([xi_n] q_n) M; twists (n, 6) in the base frame."""
+
+    twists: np.ndarray
+    M: np.ndarray
+    types: tuple
+    names: tuple = ()
+    robot: str = ""
+    base_link: str = "base"
+    tip_link: str = "tool"
+    length_unit: str = ""
+
+    def __post_init__(self):
+        _set_chain(self, "POE model")
+        object.__setattr__(self, "M", check_transform(self.M, "POE model tool pose M"))
+
+    @property
+    def n(self) -> int:
+        return self.twists.shape[0]
+
+
+@dataclass(frozen=True, eq=False)
+class ToolPOE:
+    """Tool (body) form: T(q) = M exp([B_1] q_1) ... exp([B_n] q_n); B (n, 6) in the tool frame at q = 0."""
+
+    twists: np.ndarray
+    M: np.ndarray
+    types: tuple
+    names: tuple = ()
+
+    def __post_init__(self):
+        _set_chain(self, "tool-form POE model")
+        object.__setattr__(self, "M", check_transform(self.M, "tool-form POE model M"))
+
+
+@dataclass(frozen=True, eq=False)
+class LocalPOE:
+    """Local form: T(q) = H_1 exp([eta_1] q_1) ... H_n exp([eta_n] q_n) H_(n+1); H (n+1, 4, 4), eta (n, 6)."""
+
+    H: np.ndarray
+    twists: np.ndarray
+    types: tuple
+    names: tuple = ()
+
+    def __post_init__(self):
+        tw = _set_chain(self, "local-form POE model")
+        H = np.asarray(self.H, dtype=float)
+        if H.shape != (tw.shape[0] + 1, 4, 4):
+            raise ModelError(f"local-form POE model: H must have shape (n+1, 4, 4), got {H.shape}")
+        for i, Hi in enumerate(H):
+            check_transform(Hi, f"local-form POE model H_{i + 1}")
+        object.__setattr__(self, "H", H)
+
+
+def length_scale(model: POEModel) -> float:
+    """Largest distance of a joint axis (R/H) or the tool origin from the base origin; 1 if all are 0.
+
+    Every length tolerance is relative to this, so a model in mm and in m
+    decide the same way.  A distance within rounding of the numbers it is
+    computed from (ROUNDING (1 + |h|): unit directions and, for H, the pitch
+    part h w of v) counts as 0, so a spherical wrist at the origin, generically
+    rotated, has scale 1 and not its 1e-17 noise.
+    """
+    M = model.M
+    dists = [norm3(float(M[0, 3]), float(M[1, 3]), float(M[2, 3]))]
+    # Plain floats (numpy's per-call cost on 3-vectors dominates), rounded as np.cross, @ and norm.
+    for (w0, w1, w2, v0, v1, v2), t in zip(model.twists.tolist(), model.types):
+        if t != PRISMATIC:
+            nw2 = dot3(w0, w1, w2, w0, w1, w2)
+            if nw2 > 0:
+                dist = norm3(*cross3(w0, w1, w2, v0, v1, v2)) / nw2
+                pitch = abs(dot3(w0, w1, w2, v0, v1, v2)) / nw2
+                if dist > ROUNDING * (1.0 + pitch):
+                    dists.append(dist)
+    L = max(dists)
+    return L if L > ROUNDING else 1.0
+
+
+def normalised(model: POEModel):
+    """(xibar (n, 6), scale (n,), pitch (n,)) of a base-form model, per SPEC section 1."""
+    return _normalised(model, length_scale(model))
+
+
+def _normalised(model: POEModel, L: float):
+    """:func:`normalised` given the model's length scale L (so a caller needing both computes it once)."""
+    xb = np.empty_like(model.twists)
+    s = np.empty(model.n)
+    h = np.empty(model.n)
+    for i, (xi, t, name) in enumerate(zip(model.twists, model.types, model.names)):
+        xb[i], s[i], h[i] = normalise(xi, t, L, label=f"joint {i + 1} ({name})")
+    return xb, s, h
+
+
+def check_q(q, n: int):
+    """q of shape (n,) or (N, n) -> ((N, n) array, batched?)."""
+    q = np.asarray(q, dtype=float)
+    batched = q.ndim == 2
+    if q.ndim not in (1, 2) or q.shape[-1] != n:
+        raise InputError(f"q must have shape ({n},) or (N, {n}), got {q.shape}")
+    if not np.all(np.isfinite(q)):
+        raise InputError("q has NaN or inf entries")
+    return (q if batched else q[None, :]), batched
+
+
+def sample_configurations(model: POEModel, samples: int, rng: np.random.Generator,
+                          lower=None, upper=None) -> np.ndarray:
+    """(samples, n) configurations uniform in [lower, upper]; default [-pi, pi] rad (R/H) and [-L, L] (P, L the length scale)."""
+    if samples < 1:
+        raise InputError(f"--samples must be a positive integer, got {samples}")
+    L = length_scale(model)
+    default = np.array([L if t == PRISMATIC else math.pi for t in model.types])
+    lo = -default if lower is None else np.asarray(lower, dtype=float)
+    hi = default if upper is None else np.asarray(upper, dtype=float)
+    return lo + (hi - lo) * rng.random((samples, model.n))
+
+
+def fk(model: POEModel, q) -> np.ndarray:
+    """Base-form FK: q (n,) -> (4, 4) or (N, n) -> (N, 4, 4), tool pose in the base frame."""
+    Q, batched = check_q(q, model.n)
+    xb, s, h = normalised(model)
+    F = _soa.from_matrix(np.eye(4))
+    for i in range(model.n):
+        t = s[i] * Q[:, i]
+        if model.types[i] == PRISMATIC:
+            F = _soa.mul_translation(F, xb[i, 3:], t)
+        else:
+            w = xb[i, :3]
+            F = _soa.mul_screw(F, w, np.cross(w, xb[i, 3:]), h[i], t)
+    F = _soa.mul_const(F, model.M)
+    T = _soa.to_matrix(F, Q.shape[0])
+    return T if batched else T[0]
+
+
+def to_tool(model: POEModel) -> ToolPOE:
+    """Base form -> tool form: B_i = Ad(M^-1) xi_i."""
+    B = lie.adjoint_apply(lie.inv(model.M)[None], model.twists)
+    return ToolPOE(B, model.M.copy(), model.types, model.names)
+
+
+def from_tool(tool: ToolPOE, **meta) -> POEModel:
+    """Tool form -> base form: xi_i = Ad(M) B_i."""
+    xi = lie.adjoint_apply(tool.M[None], tool.twists)
+    return POEModel(xi, tool.M.copy(), tool.types, tool.names, **meta)
+
+
+def from_local(local: LocalPOE, **meta) -> POEModel:
+    """Local form -> base form: xi_i = Ad(H_1 ... H_i) eta_i, M = H_1 ... H_(n+1)."""
+    F = np.eye(4)
+    xi = np.empty_like(local.twists)
+    for i in range(local.twists.shape[0]):
+        F = F @ local.H[i]
+        xi[i] = lie.adjoint_apply(F, local.twists[i])
+    M = F @ local.H[-1]
+    return POEModel(xi, M, local.types, local.names, **meta)
+
+
+def to_local(model: POEModel, frames: np.ndarray | None = None) -> LocalPOE:
+    """Base form -> local form with joint i's frame at ``frames[i]`` (base frame, q = 0).
+
+    Without frames, each joint frame is the D-H frame of that joint (z along the
+    axis), so eta_i = s_i (e_z, h_i e_z) or s_i (0, e_z).
+    """
+    if frames is None:
+        from poe2dh.conversion.standard import joint_frames
+
+        frames = joint_frames(model)
+    frames = np.asarray(frames, dtype=float)
+    n = model.n
+    if frames.shape != (n, 4, 4):
+        raise ModelError(f"to_local: frames must have shape ({n}, 4, 4), got {frames.shape}")
+    H = np.empty((n + 1, 4, 4))
+    eta = lie.adjoint_apply(lie.inv(frames), model.twists)
+    prev = np.eye(4)
+    for i in range(n):
+        H[i] = lie.inv(prev) @ frames[i]
+        prev = frames[i]
+    H[n] = lie.inv(prev) @ model.M
+    return LocalPOE(H, eta, model.types, model.names)

@@ -1,0 +1,126 @@
+"""Names (robot, link, joint) rendered safely into each output language.
+
+A name comes from the input file and may hold anything: line breaks, quotes,
+comment markers, ANSI escapes, bidirectional overrides.  Each writer passes
+every name through the function for its target, so a name can never end a
+comment or string, start a statement, forge a line of a table or drive a
+terminal.  Where the target can hold the name exactly (XML attributes, MATLAB
+and Python strings, JSON/YAML scalars) it does; elsewhere non-printable
+characters are shown as Python-style escapes (``\n``, ``\x1b``, ``\u202e``).
+"""
+
+from __future__ import annotations
+
+import re
+
+from poe2dh.errors import InputError
+
+__all__ = ['visible', 'terminal', 'matlab_str', 'xml_comment', 'xml_attr_text', 'latex', 'markdown', 'yaml_str', 'py_str']
+
+
+_TEX_SPECIAL = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "#": r"\#", "_": r"\_",
+                "{": r"\{", "}": r"\}", "~": r"\textasciitilde{}", "^": r"\textasciicircum{}",
+                "<": r"\textless{}", ">": r"\textgreater{}", "|": r"\textbar{}", '"': r"\textquotedbl{}"}
+
+
+#: Characters XML 1.0 cannot hold at all, not even as character references.
+_XML_INVALID = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ud800-\udfff\ufffe\uffff]")
+
+
+def _esc(c: str) -> str:
+    o = ord(c)
+    return f"\\x{o:02x}" if o < 0x100 else f"\\u{o:04x}" if o < 0x10000 else f"\\U{o:08x}"
+
+
+def visible(s) -> str:
+    """s on one line with every non-printable character (controls, line separators, bidi overrides) escaped."""
+    return "".join(c if c.isprintable() else _esc(c) for c in str(s))
+
+
+def matlab_str(s) -> str:
+    """A MATLAB char vector equal to s: '...' with '' for ', non-printables as char(N) pieces."""
+    s = str(s)
+    if s.isprintable():
+        return "'" + s.replace("'", "''") + "'"
+    parts, run = [], ""
+    for c in s:
+        if c.isprintable():
+            run += c
+        else:
+            if run:
+                parts.append("'" + run.replace("'", "''") + "'")
+                run = ""
+            parts.append(f"char({ord(c)})")
+    if run:
+        parts.append("'" + run.replace("'", "''") + "'")
+    return "[" + " ".join(parts) + "]"
+
+
+def xml_comment(s) -> str:
+    """Text safe inside <!-- ... -->: one line, no '--' (which XML forbids there), not ending in '-'."""
+    t = visible(s)
+    while "--" in t:
+        t = t.replace("--", "- -")
+    return t + " " if t.endswith("-") else t
+
+
+def xml_attr_text(s, what: str) -> str:
+    """s itself if XML 1.0 can hold it (quoteattr does the quoting); InputError naming what otherwise."""
+    s = str(s)
+    m = _XML_INVALID.search(s)
+    if m:
+        raise InputError(f"{what} {visible(s)!r} holds {_esc(m.group())}, which XML 1.0 cannot represent; "
+                         "rename it to write a URDF")
+    return s
+
+
+def latex(s) -> str:
+    """Text for LaTeX text mode: specials escaped, non-printables shown as escapes."""
+    return "".join(_TEX_SPECIAL.get(c, c) for c in visible(s))
+
+
+def markdown(s, code: bool = False) -> str:
+    """Text for a GFM table cell: one line, '|' escaped; outside code spans, markup and HTML escaped too."""
+    t = visible(s)
+    if code:  # inside `...`: only the table's '|' matters, and a backtick would end the span
+        return t.replace("|", "\\|").replace("`", "'")
+    # Not at a line start (the caption starts with '**'): emphasis, links, strikethrough and '|' matter.
+    t = re.sub(r"([\\`*\[\]|~])", r"\\\1", t)
+    return t.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+
+
+def yaml_str(s) -> str:
+    """A YAML double-quoted scalar equal to s (non-printables escaped: YAML treats U+0085/U+2028 as line breaks)."""
+    out = ['"']
+    for c in str(s):
+        if c == '"' or c == "\\":
+            out.append("\\" + c)
+        elif c.isprintable() and c not in "\ufeff":
+            out.append(c)
+        else:
+            o = ord(c)
+            out.append(f"\\x{o:02x}" if o < 0x100 else f"\\u{o:04x}" if o < 0x10000 else f"\\U{o:08x}")
+    out.append('"')
+    return "".join(out)
+
+
+def py_str(s) -> str:
+    """A Python string literal equal to s (repr escapes every non-printable character)."""
+    return repr(str(s))
+
+
+def terminal(text: str) -> str:
+    """Text for stdout: line breaks and tabs kept, every other non-printable character escaped.
+
+    The last line of defence for reports that echo names (verify, calibrate, identifiability, compare);
+    the machine formats hold no raw non-printable character, and an escape inside a JSON or YAML
+    string reads back as the same character (hence \\uXXXX, which both spell the same way).
+    """
+    def u(c):
+        o = ord(c)
+        if o < 0x10000:
+            return f"\\u{o:04x}"
+        o -= 0x10000  # a surrogate pair, as JSON spells a character beyond the BMP
+        return f"\\u{0xd800 + (o >> 10):04x}\\u{0xdc00 + (o & 0x3ff):04x}"
+
+    return "".join(c if c.isprintable() or c in "\n\t" else u(c) for c in text)

@@ -1,0 +1,267 @@
+"""The one door every file goes through: bounded reads, strict JSON and XML, atomic writes."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import stat
+import sys
+import tempfile
+
+import numpy as np
+
+from poe2dh.errors import InputError
+
+
+def _stdout(text: str) -> None:
+    """Text to stdout with non-printable characters escaped (names from a file must not drive the terminal)."""
+    from poe2dh.formats._escape import terminal
+
+    sys.stdout.write(terminal(text))
+
+
+def check_output(path: str, inputs: tuple = (), force: bool = False) -> tuple[str, str]:
+    """(target, its folder) if path may be written; InputError otherwise.
+
+    A symlink's target is what gets written (the link stays).  Commands writing several files
+    check them all first (and check_distinct), so a refusal leaves no file half the set.
+    """
+    from poe2dh.errors import InputError
+
+    target = os.path.abspath(path)
+    if not _is_special(target):
+        target = os.path.realpath(target)
+    for src in inputs:
+        if src and os.path.exists(src) and os.path.exists(target) and os.path.samefile(src, target):
+            raise InputError(f"{path}: refusing to overwrite the input file")
+    folder = os.path.dirname(target) or "."
+    if not os.path.isdir(folder):
+        raise InputError(f"{path}: folder {folder} does not exist")
+    if os.path.isdir(target):
+        raise InputError(f"{path}: is a directory")
+    if _is_special(target):
+        return target, folder
+    if os.path.exists(target) and not force:
+        raise InputError(f"{path}: exists; pass --force to replace it")
+    return target, folder
+
+
+def _is_special(target: str) -> bool:
+    """A device, FIFO or socket (/dev/null, /dev/stdout, a pipe), or anything under /dev or /proc (a shell's
+    redirection behind /dev/stdout): written into, never replaced by a file."""
+    import stat
+
+    if target.startswith(("/dev/", "/proc/")) and os.path.exists(target):
+        return True
+    try:
+        mode = os.stat(target).st_mode
+    except OSError:
+        return False
+    return not stat.S_ISREG(mode) and not stat.S_ISDIR(mode)
+
+
+def check_distinct(paths) -> None:
+    """InputError if two of the output paths name the same file (after links and '..'): the second
+    would silently replace the first."""
+    from poe2dh.errors import InputError
+
+    seen = {}
+    for p in filter(None, paths):
+        key = os.path.realpath(p)
+        if key in seen:
+            raise InputError(f"{p}: the same file as {seen[key]}; give each output its own path")
+        seen[key] = p
+
+
+def write_output(path: str | None, text: str, inputs: tuple = (), force: bool = False) -> None:
+    """Text to stdout, or atomically to path (temporary file in the same folder, then rename).
+
+    Never overwrites an input file; replaces an existing file only with force.
+    """
+    from poe2dh.errors import InputError
+
+    if path is None or path == "-":
+        if isinstance(text, bytes):
+            raise InputError("binary output (an image) needs -o FILE")
+        _stdout(text)
+        return
+    target, folder = check_output(path, inputs, force)
+    if _is_special(target):
+        try:
+            with open(target, "wb" if isinstance(text, bytes) else "w",
+                      **({} if isinstance(text, bytes) else {"encoding": "utf-8"})) as fh:
+                fh.write(text)
+        except OSError as e:
+            raise InputError(f"{path}: cannot write: {e.strerror or e}") from None
+        return
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".poe2dh-", dir=folder)
+    except OSError as e:
+        raise InputError(f"{path}: cannot write: {e.strerror or e}") from None
+    try:
+        # bytes (an image) are written as they are; text as UTF-8.
+        with (os.fdopen(fd, "wb") if isinstance(text, bytes) else os.fdopen(fd, "w", encoding="utf-8")) as fh:
+            fh.write(text)
+        # mkstemp creates 0600; give the file the mode a plain open() would.
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
+        os.replace(tmp, target)
+    except BaseException as e:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        if isinstance(e, OSError):  # disk full, permissions: the user's environment, not a bug
+            raise InputError(f"{path}: cannot write: {e.strerror or e}") from None
+        raise
+
+
+#: Files larger than this are refused before parsing (a robot description is kilobytes).
+MAX_BYTES = 16 * 1024 * 1024
+
+
+def read_text(path: str) -> str:
+    """The file's UTF-8 text; InputError (naming the file) if missing, a directory, too big, binary or not UTF-8."""
+    if not os.path.exists(path):
+        raise InputError(f"{path}: no such file")
+    if os.path.isdir(path):
+        raise InputError(f"{path}: is a directory, expected a file")
+    try:
+        st = os.stat(path)
+        # FIFOs, devices and sockets report no size and may never end: refuse them.
+        if not stat.S_ISREG(st.st_mode):
+            raise InputError(f"{path}: not a regular file")
+        if st.st_size > MAX_BYTES:
+            raise InputError(f"{path}: file is {st.st_size} bytes, over the {MAX_BYTES} byte limit")
+        with open(path, "rb") as fh:
+            data = fh.read(MAX_BYTES + 1)
+        if len(data) > MAX_BYTES:
+            raise InputError(f"{path}: file is over the {MAX_BYTES} byte limit")
+    except OSError as e:
+        raise InputError(f"{path}: cannot read: {e.strerror}") from None
+    return decode_text(data, path)
+
+
+def decode_text(data: bytes, where: str) -> str:
+    """At most MAX_BYTES of UTF-8 text, not empty, no NUL bytes; InputError naming where otherwise."""
+    if len(data) > MAX_BYTES:
+        raise InputError(f"{where}: input is over the {MAX_BYTES} byte limit")
+    # Trailing NULs are a C string's terminator some writers leave in (urdfdom reads such files);
+    # a NUL anywhere else is binary data.
+    data = data.rstrip(b"\0")
+    if not data.strip():
+        raise InputError(f"{where}: file is empty")
+    if b"\0" in data:
+        raise InputError(f"{where}: binary data (a NUL byte), expected a text file")
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        raise InputError(f"{where}: not UTF-8 text (byte {e.start})") from None
+
+
+def _no_constant(name):
+    raise InputError(f"JSON literal {name} is not a number poe2dh accepts")
+
+
+def _unique_keys(pairs):
+    """JSON objects with a key given twice are refused: which one a reader keeps is arbitrary."""
+    out = {}
+    for k, v in pairs:
+        if k in out:
+            raise InputError(f"JSON key {k!r} appears twice in one object")
+        out[k] = v
+    return out
+
+
+def parse_json(text: str, path: str):
+    """Strict JSON: NaN/Infinity literals (which Python's json accepts) are refused."""
+    try:
+        return json.loads(text, parse_constant=_no_constant, object_pairs_hook=_unique_keys)
+    except json.JSONDecodeError as e:
+        raise InputError(f"{path}:{e.lineno}: invalid JSON: {e.msg}") from None
+    except InputError as e:
+        raise InputError(f"{path}: {e}") from None
+    except RecursionError:
+        raise InputError(f"{path}: JSON nested too deeply") from None
+
+
+def _field(obj, key, where, kind=None):
+    if not isinstance(obj, dict) or key not in obj:
+        raise InputError(f"{where}: missing field {key!r}")
+    val = obj[key]
+    if kind is not None and not isinstance(val, kind):
+        raise InputError(f"{where}: field {key!r} must be {kind.__name__ if isinstance(kind, type) else 'a ' + kind[0].__name__}")
+    return val
+
+
+def _is_number_tree(val) -> bool:
+    if isinstance(val, list):
+        return all(_is_number_tree(v) for v in val)
+    return isinstance(val, (int, float)) and not isinstance(val, bool)
+
+
+def _numbers(val, shape, where) -> np.ndarray:
+    """JSON numbers (not strings, not booleans) of the given shape, finite."""
+    if not _is_number_tree(val):
+        raise InputError(f"{where}: expected numbers of shape {shape} (strings and booleans are not numbers)")
+    try:
+        arr = np.array(val, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise InputError(f"{where}: expected numbers of shape {shape}") from None
+    if arr.shape != shape:
+        raise InputError(f"{where}: expected shape {shape}, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{where}: NaN or inf")
+    return arr
+
+
+def text_field(doc, key, where, default: str) -> str:
+    """An optional string field (robot, link, unit or joint name): a string of at most 256 characters."""
+    if not isinstance(doc, dict) or key not in doc:
+        return default
+    val = doc[key]
+    if not isinstance(val, str):
+        raise InputError(f"{where}: field {key!r} must be a string")
+    if len(val) > 256:
+        raise InputError(f"{where}: field {key!r} is {len(val)} characters long (at most 256)")
+    return val
+
+
+def dumps(doc: dict) -> str:
+    """JSON text with full float64 precision (Python's repr round-trips)."""
+    def check(x):
+        if isinstance(x, float) and not math.isfinite(x):
+            raise InputError("refusing to write NaN/inf to JSON")
+    _walk(doc, check)
+    return json.dumps(doc, indent=2) + "\n"
+
+
+def _walk(x, f):
+    if isinstance(x, dict):
+        for v in x.values():
+            _walk(v, f)
+    elif isinstance(x, list):
+        for v in x:
+            _walk(v, f)
+    else:
+        f(x)
+
+
+_DOCTYPE = re.compile(r"<!DOCTYPE\b[^>\[]*(\[|\bSYSTEM\b|\bPUBLIC\b)", re.IGNORECASE)
+
+
+_ENTITY = re.compile(r"<!ENTITY\b", re.IGNORECASE)
+
+
+def _refuse_entities(text: str, where: str) -> None:
+    """Refuse a DOCTYPE with an internal subset or an external DTD, and any entity declaration.
+
+    Checked on the whole text before any XML parser runs: lxml (yourdfpy's
+    parser) expands internal entities by default, ElementTree too, and
+    Pinocchio's parser ignores DOCTYPEs, so the same file would mean different
+    things to each; a URDF never needs either.
+    """
+    if _ENTITY.search(text) or _DOCTYPE.search(text):
+        raise InputError(f"{where}: DOCTYPE with entity declarations or external references is refused "
+                         "(a URDF never needs them)")

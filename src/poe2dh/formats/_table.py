@@ -1,0 +1,240 @@
+"""The D-H table as rows: conventions, fields, units and joint-variable terms that every table writer shares."""
+
+from __future__ import annotations
+
+from xml.sax.saxutils import quoteattr
+import math
+
+import numpy as np
+
+from poe2dh.core.dh import DHModel, ModifiedDHModel, to_modified, to_standard
+from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE, TYPE_NAMES
+from poe2dh.errors import InputError, ModelError
+
+__all__ = ['ExportNote']
+
+
+#: The row expression of each convention, for headers.
+ROW_FORM = {"standard": "Rz(theta) Tz(d) Rx(alpha) Tx(a)", "modified": "Rx(alpha) Tx(a) Rz(theta) Tz(d)"}
+
+
+class ExportNote(UserWarning):
+    """Something about an export the user should know (e.g. lengths of unknown unit written to a URDF as metres)."""
+
+
+def _num(x: float, precision: int | None) -> str:
+    """Full precision (repr round-trips) or ``precision`` significant digits; never -0."""
+    x = float(x) + 0.0
+    if precision is None:
+        return repr(x)
+    s = f"{x:.{precision}g}"
+    return "0" if float(s) == 0 else s
+
+
+def _round(x: float, precision: int | None) -> float:
+    return float(x) + 0.0 if precision is None else float(_num(x, precision)) + 0.0
+
+
+def _rows(model: DHModel, convention: str, angle_unit: str) -> list[dict]:
+    """Base, joint and tool rows in the convention's joint field order; absent fields are None.
+
+    Each row: label ('base', '1'..'n', 'tool'), name, type ('' for base/tool),
+    values {field: number or None}, and for joints the index, one-letter type,
+    pitch and scale.
+    """
+    doc = to_dict(model, convention, angle_unit)
+    fields = FIELDS[convention]["joint"]
+    rows = [dict(label="base", name=model.base_link, type="", kind=None,
+                 values={k: doc["base"].get(k) for k in fields})]
+    for i, j in enumerate(doc["joints"]):
+        rows.append(dict(label=str(i + 1), name=j["name"], type=j["type"], kind=model.types[i], index=i + 1,
+                         pitch=j["pitch"], scale=j["scale"], values={k: j[k] for k in fields}))
+    rows.append(dict(label="tool", name=model.tip_link, type="", kind=None,
+                     values={k: doc["tool"].get(k) for k in fields}))
+    return rows
+
+
+def _units(model: DHModel, angle_unit: str) -> dict:
+    lu = model.length_unit or "length"
+    return {"theta": angle_unit, "alpha": angle_unit, "d": lu, "a": lu}
+
+
+def _variable(kind: str) -> str:
+    """Which column joint i's variable adds to."""
+    return {REVOLUTE: "theta", PRISMATIC: "d", HELICAL: "theta+d"}[kind]
+
+
+def _q_terms(row: dict, angle_unit: str, precision: int | None) -> dict:
+    """{field: coefficient text} of q_i in the row's variable cells ('' for a coefficient of 1)."""
+    s, kind = row["scale"], row["kind"]
+
+    def coef(c):
+        return "" if c == 1.0 else _num(c, precision) + " "
+
+    if kind == REVOLUTE:
+        return {"theta": coef(s)}
+    if kind == PRISMATIC:
+        return {"d": coef(s)}
+    # Helical: d grows by s h q_rad; with the table in degrees q is in degrees too.
+    per = math.pi / 180 if angle_unit == "deg" else 1.0
+    return {"theta": coef(s), "d": coef(s * row["pitch"] * per)}
+
+
+def _expression(value: float, coef: str, q: str, precision: int | None) -> str:
+    """'q1', '2 q1 + 0.5', 'q1 - 1.5708': the cell of a joint variable with its zero offset."""
+    off = _num(value, precision)
+    term = f"{coef}{q}"
+    if float(off) == 0:
+        return term
+    return f"{term} - {off[1:]}" if off.startswith("-") else f"{term} + {off}"
+
+
+def _one_line(s) -> str:
+    return " ".join(escape.visible(s).split())
+
+
+def _header_line(model: DHModel, convention: str, angle_unit: str) -> str:
+    """One line naming robot, links, convention and units (names flattened: it goes into comments)."""
+    lu = _one_line(model.length_unit) or "unspecified units"
+    return (f"{_one_line(model.robot) or 'robot'}: {_one_line(model.base_link)} -> {_one_line(model.tip_link)}, "
+            f"{model.n} joints, "
+            f"{convention} D-H (row = {ROW_FORM[convention]}), lengths in {lu}, angles in {angle_unit}")
+
+
+def _meta_lines(model: DHModel, convention: str, angle_unit: str) -> list[tuple[str, str]]:
+    """(key, value) metadata of the table; values on one line (a name cannot break a header)."""
+    return [("schema", DH_SCHEMA), ("robot", _one_line(model.robot)), ("base_link", _one_line(model.base_link)),
+            ("tip_link", _one_line(model.tip_link)), ("convention", convention),
+            ("length_unit", _one_line(model.length_unit)), ("angle_unit", angle_unit)]
+
+
+def _cells(model: DHModel, convention: str, angle_unit: str, precision: int | None, q_fmt, dash: str):
+    """Per row: (label, name, type, [cell per field]); joint variable cells read 'q_i + offset'."""
+    fields = FIELDS[convention]["joint"]
+    out = []
+    for r in _rows(model, convention, angle_unit):
+        cells = []
+        terms = _q_terms(r, angle_unit, precision) if r["kind"] else {}
+        for k in fields:
+            v = r["values"][k]
+            if v is None:
+                cells.append(dash)
+            elif k in terms:
+                cells.append(_expression(v, terms[k], q_fmt(r["index"]), precision))
+            else:
+                cells.append(_num(v, precision))
+        out.append((r["label"], r["name"], r["type"] or "fixed", cells))
+    return out
+
+
+def _q_units(model: DHModel, angle_unit: str) -> str:
+    kinds = set(model.types)
+    parts = []
+    if kinds & {REVOLUTE, HELICAL}:
+        parts.append(f"{angle_unit} for revolute{' and helical' if HELICAL in kinds else ''} joints")
+    if PRISMATIC in kinds:
+        parts.append(f"{model.length_unit or 'length'} for prismatic joints")
+    return " and ".join(parts)
+
+
+def _no_scale(model: DHModel, fmt: str) -> None:
+    for i in range(model.n):
+        if model.scale[i] != 1.0:
+            raise InputError(f"joint {i + 1} ({model.names[i]!r}) has scale {float(model.scale[i])!r}; "
+                             f"{fmt} has no joint scale (the joint variable would read s*q)")
+
+
+def _unique(base: str, taken: set) -> str:
+    name = base
+    while name in taken:
+        name += "_"
+    taken.add(name)
+    return name
+
+
+def _no_helical(model: DHModel, why: str) -> None:
+    """InputError naming the first helical joint, for formats that cannot express one."""
+    for i, t in enumerate(model.types):
+        if t == HELICAL:
+            raise InputError(f"joint {i + 1} ({model.names[i]!r}) is helical; {why}")
+
+
+# ---------------------------------------------------------------------------- URDF
+def _xattr(s: str, what: str) -> str:
+    # Non-printables (U+0085, U+2028, bidi overrides) as character references: the same name to a parser.
+    return "".join(c if c.isprintable() else f"&#{ord(c)};" for c in quoteattr(escape.xml_attr_text(s, what)))
+
+
+DH_SCHEMA = "poe2dh/general-dh/v1"
+
+
+CONVENTIONS = ("standard", "modified")
+
+
+ANGLE_UNITS = ("rad", "deg")
+
+
+#: Field order of each row, per convention.
+FIELDS = {
+    "standard": {"base": ("theta", "d", "alpha", "a"), "joint": ("theta", "d", "alpha", "a"), "tool": ("theta", "d")},
+    "modified": {"base": ("theta", "d"), "joint": ("alpha", "a", "theta", "d"), "tool": ("alpha", "a", "theta", "d")},
+}
+
+
+ANGLES = {"theta", "alpha"}
+
+
+_DEG_PER_RAD = math.degrees(1.0)
+
+
+def rad_from_deg(x: float) -> float:
+    """Degrees -> radians as the inverse of the writer's math.degrees (x * 180/pi): divide by 180/pi.
+
+    math.radians (x * pi/180) rounds differently, and a table in degrees then
+    changed in the last digit on every read and write (about 5 % of angles);
+    with the division, degrees(rad_from_deg(degrees(x))) == degrees(x) (no
+    exception in 2e6 random angles), so a second read and write is byte-identical.
+    """
+    return float(x) / _DEG_PER_RAD
+
+
+def _conv(x: float, name: str, angle_unit: str) -> float:
+    x = float(x)
+    if name in ANGLES and angle_unit == "deg":
+        x = math.degrees(x)
+    return x + 0.0
+
+
+def to_dict(model: DHModel, convention: str = "standard", angle_unit: str = "rad") -> dict:
+    """Standard D-H model -> JSON document in the given convention and angle unit."""
+    if convention not in CONVENTIONS:
+        raise InputError(f"unknown convention {convention!r} (expected standard or modified)")
+    if angle_unit not in ANGLE_UNITS:
+        raise InputError(f"unknown angle unit {angle_unit!r} (expected rad or deg)")
+    m = model if convention == "standard" else to_modified(model)
+    f = FIELDS[convention]
+
+    def row(values, names):
+        return {k: _conv(v, k, angle_unit) for k, v in zip(names, values)}
+
+    joints = []
+    for i in range(m.n):
+        j = {"name": m.names[i], "type": TYPE_NAMES[m.types[i]], "pitch": float(m.pitch[i]) + 0.0,
+             "scale": float(m.scale[i]) + 0.0}
+        j.update(row(m.joints[i], f["joint"]))
+        joints.append(j)
+    return {
+        "schema": DH_SCHEMA, "robot": m.robot, "base_link": m.base_link, "tip_link": m.tip_link,
+        "convention": convention, "length_unit": m.length_unit, "angle_unit": angle_unit,
+        "base": row(m.base, f["base"]), "joints": joints, "tool": row(m.tool, f["tool"]),
+    }
+
+
+def build(convention: str, base, rows, tool, meta: dict, where: str) -> DHModel:
+    """Rows of either convention (angles in rad) -> standard DHModel; model errors name the file."""
+    try:
+        if convention == "standard":
+            return DHModel(np.array(base), np.array(rows), np.array(tool), **meta)
+        return to_standard(ModifiedDHModel(np.array(base), np.array(rows), np.array(tool), **meta))
+    except ModelError as e:
+        raise ModelError(f"{where}: {e}") from None

@@ -1,0 +1,256 @@
+"""D-H table as CSV: reader and writer."""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import re
+
+import numpy as np
+
+from poe2dh.core.dh import DHModel
+from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE, TYPE_FROM_NAME
+from poe2dh.errors import InputError
+from poe2dh.formats._table import (CONVENTIONS, DH_SCHEMA, FIELDS, ROW_FORM, _meta_lines, _num, _rows,
+    _units, _variable, build, rad_from_deg)
+
+__all__ = ['csv_text', 'is_dh_csv', 'dh_from_csv']
+
+
+def csv_text(model: DHModel, convention: str = "standard", angle_unit: str = "rad",
+             precision: int | None = None) -> str:
+    """D-H CSV: '# key: value' metadata lines, a header with units, rows base, 1..n, tool.
+
+    Columns: row, name, type, variable (the column the joint variable adds
+    to), the convention's four fields in its order, pitch, scale.  Fields a
+    base or tool row does not have are empty.
+    """
+    fields = FIELDS[convention]["joint"]
+    unit = _units(model, angle_unit)
+    lu = model.length_unit or "length"
+    out = io.StringIO()
+    for k, v in _meta_lines(model, convention, angle_unit):
+        if k == "convention":
+            v = f"{v}  (row = {ROW_FORM[convention]}; the joint variable adds to the column named in 'variable')"
+        out.write(f"# {k}: {v}\n")
+    w = csv.writer(out, lineterminator="\n")
+    w.writerow(["row", "name", "type", "variable"] + [f"{k} [{unit[k]}]" for k in fields] +
+               [f"pitch [{lu}/rad]", "scale"])
+    for r in _rows(model, convention, angle_unit):
+        cells = [r["label"], escape.visible(r["name"]), r["type"], _variable(r["kind"]) if r["kind"] else ""]
+        cells += ["" if r["values"][k] is None else _num(r["values"][k], precision) for k in fields]
+        if r["kind"]:
+            cells += [_num(r["pitch"], precision), _num(r["scale"], precision)]
+        else:
+            cells += ["", ""]
+        w.writerow(cells)
+    return out.getvalue()
+
+
+COLUMNS = ("row", "name", "type", "variable", "theta", "d", "alpha", "a", "pitch", "scale")
+
+
+META_KEYS = ("schema", "robot", "base_link", "tip_link", "convention", "length_unit", "angle_unit")
+
+
+_HEAD = re.compile(r"^\s*([A-Za-z_]+)\s*(?:\[\s*([^\]]*?)\s*\])?\s*$")
+
+
+_PI = re.compile(r"^([+-]?)\s*(\d+(?:\.\d*)?(?:[eE][+-]?\d+)?|\.\d+)?\s*\*?\s*(?:pi|π)\s*(?:/\s*(\d+(?:\.\d*)?))?$")
+
+
+_TYPE_LETTER = {"r": REVOLUTE, "p": PRISMATIC, "h": HELICAL}
+
+
+def _content_lines(text: str):
+    """(line number, line) of the lines that are not blank and not '#' comments."""
+    for k, line in enumerate(text.splitlines(), 1):
+        if line.strip() and not line.lstrip().startswith("#"):
+            yield k, line
+
+
+def _header_names(line: str) -> list[str]:
+    cells = next(csv.reader([line]))
+    out = []
+    for c in cells:
+        m = _HEAD.match(c)
+        out.append(m.group(1).lower() if m else c.strip().lower())
+    return out
+
+
+def is_dh_csv(text: str) -> bool:
+    """True when the first content line is a header naming theta and alpha (a POE matrix is numbers only)."""
+    for _, line in _content_lines(text):
+        names = _header_names(line)
+        return "theta" in names and "alpha" in names
+    return False
+
+
+def _number(cell: str, where: str, angle: bool) -> float:
+    """A float, or for angles a multiple of pi such as 'pi/2' or '-2*pi/3'."""
+    s = cell.strip()
+    try:
+        x = float(s)
+    except ValueError:
+        m = _PI.match(s) if angle else None
+        if not m:
+            raise InputError(f"{where}: not a number: {cell!r}") from None
+        sign = -1.0 if m.group(1) == "-" else 1.0
+        coef = float(m.group(2)) if m.group(2) else 1.0
+        den = float(m.group(3)) if m.group(3) else 1.0
+        if den == 0:
+            raise InputError(f"{where}: division by zero in {cell!r}")
+        x = sign * coef * math.pi / den
+    if not math.isfinite(x):
+        raise InputError(f"{where}: {cell!r} is not finite")
+    return x
+
+
+def _metadata(text: str, where: str) -> dict:
+    meta = {}
+    for k, line in enumerate(text.splitlines(), 1):
+        s = line.strip()
+        if not s.startswith("#"):
+            continue
+        key, sep, value = s[1:].partition(":")
+        key = key.strip().lower()
+        if sep and key in META_KEYS:
+            value = value.strip()
+            if key in ("convention", "angle_unit"):
+                value = value.split()[0].lower() if value.split() else ""
+            meta[key] = value
+    return meta
+
+
+def dh_from_csv(text: str, where: str) -> DHModel:
+    """D-H CSV table (either convention) -> standard DHModel; InputError naming file and line on anything wrong."""
+    meta = _metadata(text, where)
+    if "schema" in meta and meta["schema"] != DH_SCHEMA:
+        raise InputError(f"{where}: unknown schema {meta['schema']!r} (expected {DH_SCHEMA!r})")
+    lines = list(_content_lines(text))
+    if not lines:
+        raise InputError(f"{where}: no table found")
+    head_no, head_line = lines[0]
+    raw_head = next(csv.reader([head_line]))
+    cols, units = [], {}
+    for c in raw_head:
+        m = _HEAD.match(c)
+        name = m.group(1).lower() if m else c.strip().lower()
+        if name not in COLUMNS:
+            raise InputError(f"{where}:{head_no}: unknown column {c.strip()!r} (expected some of {', '.join(COLUMNS)})")
+        if name in cols:
+            raise InputError(f"{where}:{head_no}: column {name!r} appears twice")
+        cols.append(name)
+        if m and m.group(2):
+            units[name] = m.group(2)
+    for need in ("theta", "d", "alpha", "a"):
+        if need not in cols:
+            raise InputError(f"{where}:{head_no}: no {need!r} column (a D-H table needs theta, d, alpha and a)")
+
+    convention = meta.get("convention")
+    if convention is None:
+        raise InputError(f"{where}: no '# convention: standard' (or modified) line; a D-H table is ambiguous "
+                         "without it")
+    if convention not in CONVENTIONS:
+        raise InputError(f"{where}: unknown convention {convention!r} (expected standard or modified)")
+    angle_units = {units[k].lower() for k in ("theta", "alpha") if k in units}
+    if meta.get("angle_unit"):
+        angle_units.add(meta["angle_unit"])
+    if len(angle_units) > 1:
+        raise InputError(f"{where}: angle units disagree ({', '.join(sorted(angle_units))})")
+    if not angle_units:
+        raise InputError(f"{where}: angle unit not given: write 'theta [rad]' or 'theta [deg]' in the header "
+                         "or a '# angle_unit: rad' line")
+    au = angle_units.pop()
+    if au not in ("rad", "deg"):
+        raise InputError(f"{where}: unknown angle unit {au!r} (expected rad or deg)")
+    length_units = {units[k] for k in ("d", "a") if k in units}
+    if len(length_units) > 1:
+        raise InputError(f"{where}: length units of d and a disagree ({', '.join(sorted(length_units))})")
+    lu = length_units.pop() if length_units else ""
+    if meta.get("length_unit") and lu and meta["length_unit"] != lu:
+        raise InputError(f"{where}: length unit {lu!r} in the header but {meta['length_unit']!r} in the metadata")
+    lu = lu or meta.get("length_unit", "")
+
+    f = FIELDS[convention]
+    base = tool = None
+    end_names = {}
+    rows, types, pitch, scale, names = [], [], [], [], []
+    for lineno, line in lines[1:]:
+        cells = next(csv.reader([line]))
+        lw = f"{where}:{lineno}"
+        if len(cells) > len(cols) and any(c.strip() for c in cells[len(cols):]):
+            raise InputError(f"{lw}: {len(cells)} cells for {len(cols)} columns")
+        cells = [c.strip() for c in cells] + [""] * (len(cols) - len(cells))
+        cell = dict(zip(cols, cells))
+        label = cell.get("row", "").lower()
+        if label in ("base", "tool"):
+            fields = f[label]
+            values = {}
+            for k in ("theta", "d", "alpha", "a"):
+                if k in fields:
+                    values[k] = _number(cell[k], f"{lw}: {k}", k in ("theta", "alpha")) if cell[k] else 0.0
+                elif cell[k] and _number(cell[k], f"{lw}: {k}", k in ("theta", "alpha")) != 0:
+                    owner = "joint 1's row" if label == "base" else "the tool row of the other convention"
+                    raise InputError(f"{lw}: the {convention} {label} row has no {k} (it belongs to {owner})")
+            vec = [values[k] for k in fields]
+            if cell.get("name"):
+                end_names[label] = cell["name"]
+            if label == "base":
+                if base is not None or rows:
+                    raise InputError(f"{lw}: the base row must come once, before the joints")
+                base = vec
+            else:
+                if tool is not None:
+                    raise InputError(f"{lw}: a second tool row")
+                tool = vec
+            continue
+        if tool is not None:
+            raise InputError(f"{lw}: a joint row after the tool row")
+        i = len(rows) + 1
+        if label and label != str(i):
+            raise InputError(f"{lw}: row {label!r} where row {i} (or base/tool) was expected")
+        t = cell.get("type", "").lower()
+        if t in TYPE_FROM_NAME:
+            t = TYPE_FROM_NAME[t]
+        elif t in _TYPE_LETTER:
+            t = _TYPE_LETTER[t]
+        elif t == "":
+            var = cell.get("variable", "").lower()
+            t = PRISMATIC if var == "d" else HELICAL if var in ("theta+d", "theta, d") else REVOLUTE
+        else:
+            raise InputError(f"{lw}: unknown joint type {cell['type']!r} (expected revolute, prismatic or helical)")
+        vals = []
+        for k in f["joint"]:
+            if not cell[k]:
+                raise InputError(f"{lw}: joint {i} has no {k}")
+            vals.append(_number(cell[k], f"{lw}: {k}", k in ("theta", "alpha")))
+        if t == HELICAL and not cell.get("pitch"):
+            raise InputError(f"{lw}: helical joint {i} needs a pitch")
+        p = _number(cell["pitch"], f"{lw}: pitch", False) if cell.get("pitch") else 0.0
+        if t != HELICAL and p != 0:
+            raise InputError(f"{lw}: joint {i} is {'revolute' if t == REVOLUTE else 'prismatic'} but has pitch {p}")
+        sc = _number(cell["scale"], f"{lw}: scale", False) if cell.get("scale") else 1.0
+        if au == "deg":
+            vals = [rad_from_deg(v) if k in ("theta", "alpha") else v for k, v in zip(f["joint"], vals)]
+        rows.append(vals)
+        types.append(t)
+        pitch.append(p)
+        scale.append(sc)
+        names.append(cell.get("name") or f"joint{i}")
+    if not rows:
+        raise InputError(f"{where}: the table has no joint rows")
+    if len(set(names)) != len(names):
+        dup = sorted({x for x in names if names.count(x) > 1})[0]
+        raise InputError(f"{where}: duplicate joint name {dup!r}")
+
+    def radians(vec, keys):
+        return [rad_from_deg(v) if au == "deg" and k in ("theta", "alpha") else v for k, v in zip(keys, vec)]
+
+    base = radians(base, f["base"]) if base is not None else [0.0] * len(f["base"])
+    tool = radians(tool, f["tool"]) if tool is not None else [0.0] * len(f["tool"])
+    kw = dict(types=tuple(types), pitch=np.array(pitch), scale=np.array(scale), names=tuple(names),
+              robot=meta.get("robot", ""), base_link=meta.get("base_link") or end_names.get("base", "base"),
+              tip_link=meta.get("tip_link") or end_names.get("tool", "tool"), length_unit=lu)
+    return build(convention, base, rows, tool, kw, where)

@@ -1,0 +1,90 @@
+"""D-H table as JSON (``poe2dh/general-dh/v1``): reader and writer."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+
+from poe2dh.core.dh import DHModel
+from poe2dh.core.joints import HELICAL, TYPE_FROM_NAME
+from poe2dh.errors import InputError
+from poe2dh.formats._io import _field, dumps, text_field
+from poe2dh.formats._table import (ANGLES, ANGLE_UNITS, CONVENTIONS, DH_SCHEMA, FIELDS, _round, build,
+    rad_from_deg, to_dict)
+
+__all__ = ['json_text']
+
+
+def json_text(model: DHModel, convention: str = "standard", angle_unit: str = "rad",
+              precision: int | None = None) -> str:
+    """SPEC section 6 JSON; full precision by default, else every number rounded to ``precision`` digits."""
+    if precision is None:
+        return dumps_table(model, convention, angle_unit)
+    doc = to_dict(model, convention, angle_unit)
+
+    def rnd(x):
+        if isinstance(x, dict):
+            return {k: rnd(v) for k, v in x.items()}
+        if isinstance(x, list):
+            return [rnd(v) for v in x]
+        return _round(x, precision) if isinstance(x, float) else x
+
+    return json.dumps(rnd(doc), indent=2) + "\n"
+
+
+def dumps_table(model: DHModel, convention: str = "standard", angle_unit: str = "rad") -> str:
+    return dumps(to_dict(model, convention, angle_unit))
+
+
+def _num(obj, key, where, angle_unit=None):
+    val = _field(obj, key, where)
+    if isinstance(val, bool) or not isinstance(val, (int, float)):
+        raise InputError(f"{where}: field {key!r} must be a number")
+    val = float(val)
+    if not math.isfinite(val):
+        raise InputError(f"{where}: field {key!r} is not finite")
+    if key in ANGLES and angle_unit == "deg":
+        val = rad_from_deg(val)
+    return val
+
+
+def from_dict(doc: dict, where: str) -> DHModel:
+    """JSON document (either convention, either angle unit) -> standard DHModel."""
+    if not isinstance(doc, dict):
+        raise InputError(f"{where}: top level must be a JSON object")
+    schema = _field(doc, "schema", where)
+    if schema != DH_SCHEMA:
+        raise InputError(f"{where}: unknown schema {schema!r} (expected {DH_SCHEMA!r})")
+    convention = _field(doc, "convention", where)
+    if convention not in CONVENTIONS:
+        raise InputError(f"{where}: unknown convention {convention!r} (expected standard or modified)")
+    au = doc.get("angle_unit", "rad")
+    if au not in ANGLE_UNITS:
+        raise InputError(f"{where}: unknown angle_unit {au!r} (expected rad or deg)")
+    f = FIELDS[convention]
+    base = [_num(_field(doc, "base", where), k, f"{where}: base", au) for k in f["base"]]
+    tool = [_num(_field(doc, "tool", where), k, f"{where}: tool", au) for k in f["tool"]]
+    jl = _field(doc, "joints", where)
+    if not isinstance(jl, list) or not jl:
+        raise InputError(f"{where}: 'joints' must be a non-empty list")
+    rows, types, pitch, scale, names = [], [], [], [], []
+    for i, j in enumerate(jl):
+        jw = f"{where}: joints[{i}]"
+        tname = _field(j, "type", jw)
+        if tname not in TYPE_FROM_NAME:
+            raise InputError(f"{jw}: unknown type {tname!r} (expected revolute, prismatic or helical)")
+        t = TYPE_FROM_NAME[tname]
+        types.append(t)
+        names.append(text_field(j, "name", jw, f"joint{i + 1}"))
+        pitch.append(_num(j, "pitch", jw) if (t == HELICAL or "pitch" in j) else 0.0)
+        scale.append(_num(j, "scale", jw) if "scale" in j else 1.0)
+        rows.append([_num(j, k, jw, au) for k in f["joint"]])
+    if len(set(names)) != len(names):
+        raise InputError(f"{where}: duplicate joint names")
+    meta = dict(types=tuple(types), pitch=np.array(pitch), scale=np.array(scale), names=tuple(names),
+                robot=text_field(doc, "robot", where, ""), base_link=text_field(doc, "base_link", where, "base"),
+                tip_link=text_field(doc, "tip_link", where, "tool"),
+                length_unit=text_field(doc, "length_unit", where, ""))
+    return build(convention, base, rows, tool, meta, where)

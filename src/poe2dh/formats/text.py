@@ -1,0 +1,50 @@
+"""D-H table as an aligned text table, the default output for people."""
+
+from __future__ import annotations
+
+from poe2dh.core.dh import DHModel, to_modified
+from poe2dh.core.joints import HELICAL, PRISMATIC, TYPE_NAMES
+from poe2dh.formats._escape import visible
+from poe2dh.formats._table import FIELDS, _conv
+
+
+def _fmt(x: float, digits: int | None) -> str:
+    x = float(x) + 0.0
+    if digits is None:
+        return repr(x)
+    return f"{x:.{digits}g}"
+
+
+def text_table(model: DHModel, convention: str = "standard", angle_unit: str = "rad",
+               digits: int | None = 6) -> str:
+    """Aligned table: header with robot, links, convention and units; base row, joint rows, tool row."""
+    m = model if convention == "standard" else to_modified(model)
+    f = FIELDS[convention]
+    lu = model.length_unit or "length"
+    unit = {"theta": angle_unit, "alpha": angle_unit, "d": lu, "a": lu}
+    cols = ["row", "name", "type", "variable"] + [f"{k} [{unit[k]}]" for k in f["joint"]] + \
+        [f"pitch [{lu}/rad]", "scale"]
+    body = []
+
+    def vals(values, names):
+        return {k: _fmt(_conv(v, k, angle_unit), digits) for k, v in zip(names, values)}
+
+    b = vals(m.base, f["base"])
+    body.append(["base", visible(model.base_link), "-", "-"] + [b.get(k, "-") for k in f["joint"]] + ["-", "-"])
+    for i in range(m.n):
+        t = m.types[i]
+        var = {"R": "theta", "P": "d", "H": "theta, d"}[t]
+        r = vals(m.joints[i], f["joint"])
+        body.append([str(i + 1), visible(m.names[i]), TYPE_NAMES[t], var] + [r[k] for k in f["joint"]] +
+                    [_fmt(m.pitch[i], digits) if t == HELICAL else "0" if t != PRISMATIC else "-",
+                     _fmt(m.scale[i], digits)])
+    tl = vals(m.tool, f["tool"])
+    body.append(["tool", visible(model.tip_link), "-", "-"] + [tl.get(k, "-") for k in f["joint"]] + ["-", "-"])
+    widths = [max(len(r[c]) for r in [cols] + body) for c in range(len(cols))]
+    head = (f"# {visible(model.robot or 'robot')}: {visible(model.base_link)} -> {visible(model.tip_link)}, {m.n} joints, "
+            f"{convention} D-H ({'Rx(alpha) Tx(a) Rz(theta) Tz(d) per row' if convention == 'modified' else 'Rz(theta) Tz(d) Rx(alpha) Tx(a) per row'}), "
+            f"lengths in {lu}, angles in {angle_unit}; the joint variable moves the 'variable' column of its own row")
+    lines = [head, "  ".join(c.ljust(w) for c, w in zip(cols, widths)).rstrip()]
+    for r in body:
+        lines.append("  ".join(c.ljust(w) if k < 4 else c.rjust(w) for k, (c, w) in enumerate(zip(r, widths))).rstrip())
+    return "\n".join(lines) + "\n"
