@@ -19,7 +19,7 @@ import numpy as np
 import pinocchio as pin
 
 from poe2dh import cli
-from poe2dh import exporters  # FIXME split module
+from poe2dh.formats import registry as exporters
 from poe2dh.checks.compare import compare_models, compare_sources
 from poe2dh.conversion.standard import convert
 from poe2dh.formats.registry import load

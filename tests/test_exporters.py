@@ -32,7 +32,8 @@ import pinocchio as pin
 import pytest
 
 from poe2dh import cli
-from poe2dh import exporters  # FIXME split module
+from poe2dh.formats import registry as exporters
+from poe2dh.formats.urdf import urdf_limits
 from poe2dh.core import lie
 from poe2dh.conversion.standard import convert
 from poe2dh.errors import InputError
@@ -227,7 +228,7 @@ def test_urdf_export_parsed_by_pinocchio_matches_source(convention, erd, tmp_pat
     for path, tip in cases:
         src = load(str(path), tip=tip)
         dh = convert(src.model, warn=False).dh
-        text = exporters.export(dh, "urdf", convention, limits=exporters.urdf_limits(src.chain.urdf_text))
+        text = exporters.export(dh, "urdf", convention, limits=urdf_limits(src.chain.urdf_text))
         Q = configurations(src)
         T = pin_fk_urdf(text, src.model.base_link, src.model.tip_link, src.model.names, Q)
         dp, rot = errors(T, oracle(src, Q), length_scale(src.model))

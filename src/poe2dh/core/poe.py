@@ -232,16 +232,12 @@ def from_local(local: LocalPOE, **meta) -> POEModel:
     return POEModel(xi, M, local.types, local.names, **meta)
 
 
-def to_local(model: POEModel, frames: np.ndarray | None = None) -> LocalPOE:
+def to_local(model: POEModel, frames: np.ndarray) -> LocalPOE:
     """Base form -> local form with joint i's frame at ``frames[i]`` (base frame, q = 0).
 
-    Without frames, each joint frame is the D-H frame of that joint (z along the
-    axis), so eta_i = s_i (e_z, h_i e_z) or s_i (0, e_z).
+    With the D-H frames of :func:`poe2dh.conversion.joint_frames` (z along each
+    axis), eta_i = s_i (e_z, h_i e_z) or s_i (0, e_z): the canonical local form.
     """
-    if frames is None:
-        from poe2dh.conversion.standard import joint_frames
-
-        frames = joint_frames(model)
     frames = np.asarray(frames, dtype=float)
     n = model.n
     if frames.shape != (n, 4, 4):

@@ -7,6 +7,7 @@ import re
 
 import numpy as np
 
+from poe2dh.conversion.standard import joint_frames
 from poe2dh.core import lie
 from poe2dh.core.joints import TYPE_FROM_NAME, TYPE_NAMES
 from poe2dh.core.poe import LocalPOE, POEModel, ToolPOE, from_local, from_tool, to_local, to_tool
@@ -105,7 +106,7 @@ def poe_to_json_dict(model: POEModel, form: str = "base") -> dict:
                          for n, t, x in zip(tm.names, tm.types, tm.twists)]
         doc["tool"] = {"pose": _mat(tm.M)}
     elif form == "local":
-        lm = as_read(model, ("json", "local")) or to_local(model)
+        lm = as_read(model, ("json", "local")) or to_local(model, joint_frames(model))
         doc["joints"] = [{"name": n, "type": TYPE_NAMES[t], "origin": _mat(H), "twist": _vec(x)}
                          for n, t, H, x in zip(lm.names, lm.types, lm.H[:-1], lm.twists)]
         doc["tool"] = {"origin": _mat(lm.H[-1])}

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from poe2dh.conversion.standard import convert
+from poe2dh.conversion.standard import convert, joint_frames
 from poe2dh.core.joints import TYPE_NAMES
 from poe2dh.core.poe import length_scale, to_local, to_tool
 from poe2dh.formats._escape import visible
@@ -47,7 +47,7 @@ def show_text(src, convention: str = "standard", angle_unit: str = "rad", digits
     conv = convert(model, warn=False)  # its warnings go at the end of the text
     dh = conv.dh
     chain = getattr(src, "chain", None)
-    local = chain.local if chain is not None else to_local(model)
+    local = chain.local if chain is not None else to_local(model, joint_frames(model))
     local_label = "URDF joint frames" if chain is not None else "D-H joint frames"
     tool = to_tool(model)
     doc = to_dict(dh, convention, angle_unit)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from poe2dh.core.joints import TYPE_NAMES
+from poe2dh.conversion.standard import joint_frames
 from poe2dh.core.poe import POEModel, to_local, to_tool
 from poe2dh.formats._escape import visible
 
@@ -26,7 +27,7 @@ def poe_text(model: POEModel, form: str = "base", digits: int = 10) -> str:
     lines = [f"# {visible(model.robot or 'robot')}: {visible(model.base_link)} -> {visible(model.tip_link)}, {head}; "
              f"twist = (w [rad/unit q], v [{lu}/unit q])"]
     if form == "local":
-        lm = to_local(model)
+        lm = to_local(model, joint_frames(model))
         for i in range(model.n):
             lines.append(f"H_{i + 1}:")
             lines += _matrix_lines(lm.H[i], digits)
