@@ -178,7 +178,7 @@ def memoized(fn, key_of=lambda *args, **kwargs: (args, sorted(kwargs.items()))):
 @pytest.fixture(scope="module")
 def fast():
     """calibration.calibrate and plot.render memoized for the module (cli imports them per call)."""
-    from poe2dh import calibration  # FIXME split module
+    from poe2dh.calibration import fit as calibration
 
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(calibration, "calibrate", memoized(calibration.calibrate))

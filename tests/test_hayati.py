@@ -23,7 +23,8 @@ from hypothesis import strategies as st
 
 import poe2dh
 from poe2dh import ConditioningWarning
-from poe2dh import hayati  # FIXME split module
+from poe2dh.conversion.hayati import hayati_to_poe, poe_to_hayati
+from poe2dh.core import hayati
 from poe2dh.core import poe
 from poe2dh.errors import ModelError
 from test_conversion_properties import (FAMILIES, UNITS, Geometry, angle_diff, geometries, quat_rotation,
@@ -119,7 +120,7 @@ def table_array(t: hayati.HayatiModel) -> np.ndarray:
 def test_fk_equals_poe_fk(fam, data):
     g = family(fam, data)
     model = g.model()
-    t = hayati.poe_to_hayati(model)
+    t = poe_to_hayati(model)
     q = g.q()
     T, T_poe = hayati.fk(t, q), poe.fk(model, q)
     L = max(poe.length_scale(model), g.travel())
@@ -143,7 +144,7 @@ def test_fk_equals_poe_fk(fam, data):
 @given(data=st.data())
 def test_kind_follows_the_rule_and_rows_are_canonical(fam, data):
     g = family(fam, data)
-    t = hayati.poe_to_hayati(g.model())
+    t = poe_to_hayati(g.model())
     lines = z_lines(g)
     for i, (u, w) in enumerate(zip(lines, lines[1:])):
         c, s = abs(float(u @ w)), float(np.linalg.norm(np.cross(u, w)))
@@ -173,7 +174,7 @@ def test_lengths_stay_at_the_robots_scale(fam, data):
     (standard D-H gives |d| ~ offset / angle: up to 1e12 L in this family)."""
     g = family(fam, data)
     model = g.model()
-    t = hayati.poe_to_hayati(model)
+    t = poe_to_hayati(model)
     L = poe.length_scale(model)
     assert step_lengths(t).max() <= 2 * L * (1 + 1e-12)
 
@@ -185,9 +186,9 @@ def test_table_poe_table_round_trip(fam, data):
     g = family(fam, data)
     model = g.model()
     L = poe.length_scale(model)
-    t1 = hayati.poe_to_hayati(model)
-    back = hayati.hayati_to_poe(t1)
-    t2 = hayati.poe_to_hayati(back)
+    t1 = poe_to_hayati(model)
+    back = hayati_to_poe(t1)
+    t2 = poe_to_hayati(back)
     assert t2.kinds == t1.kinds and t2.types == t1.types and t2.names == t1.names == model.names
     a1, a2 = table_array(t1), table_array(t2)
     for i in range(t1.n + 1):
@@ -226,8 +227,8 @@ def test_table_poe_table_round_trip(fam, data):
 @given(data=st.data())
 def test_same_robot_in_mm_and_m_gives_the_same_table(fam, data):
     g = family(fam, data)
-    t1 = hayati.poe_to_hayati(g.model())
-    t2 = hayati.poe_to_hayati(g.scaled(1e3).model())
+    t1 = poe_to_hayati(g.model())
+    t2 = poe_to_hayati(g.scaled(1e3).model())
     assert t1.kinds == t2.kinds
     L = poe.length_scale(g.model())
     for i in range(t1.n + 1):
@@ -243,7 +244,7 @@ def test_same_robot_in_mm_and_m_gives_the_same_table(fam, data):
 @given(data=st.data())
 def test_rows_round_trip_and_dh_bridges(fam, data):
     g = family(fam, data)
-    t = hayati.poe_to_hayati(g.model())
+    t = poe_to_hayati(g.model())
     r = hayati.rows(t)
     assert [x["kind"] for x in r] == list(t.kinds) + ["tool"]
     assert all(("beta" in x) == (x["kind"] == "hayati") and ("d" in x) == (x["kind"] in ("dh", "tool")) for x in r)
@@ -272,7 +273,7 @@ def test_two_parallel_axes_one_unit_apart(unit):
     # xy-plane at (1, 0, 0): a = 1, theta = 0, u = e_z: alpha = beta = 0.  L_2: coincident with
     # the tool z: all 0; Ht = (0, 0.5).
     m = _model([_twist_R([0, 0, 1], [0, 0, 0]), _twist_R([0, 0, 1], [unit, 0, 0])], [unit, 0, 0.5 * unit])
-    t = hayati.poe_to_hayati(m)
+    t = poe_to_hayati(m)
     assert t.kinds == ("hayati",) * 3
     assert t.base.tolist() == [0.0, 0.0, 0.0, 0.0]
     assert t.joints.tolist() == [[0.0, unit, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]]
@@ -285,7 +286,7 @@ def test_parallel_axis_off_to_the_side_and_anti_parallel():
     # it crosses at (2, 0, 0): a = 2, theta = 0, u = -e_z: beta = atan2(0, 1) = 0, alpha = atan2(0, -1) = pi.
     m = _model([_twist_R([0, 0, 1], [0, 0, 0]), _twist_R([0, 0, 1], [0, 1, 0]), _twist_R([0, 0, -1], [0, 3, 0])],
                [0, 3, 0])
-    t = hayati.poe_to_hayati(m)
+    t = poe_to_hayati(m)
     assert t.kinds[:3] == ("hayati",) * 3
     np.testing.assert_allclose(t.joints[0], [PI / 2, 1.0, 0.0, 0.0], rtol=0, atol=1e-15)
     np.testing.assert_allclose(t.joints[1], [0.0, 2.0, PI, 0.0], rtol=0, atol=1e-15)
@@ -299,7 +300,7 @@ def test_tilted_axes_give_alpha_or_beta_equal_to_the_tilt(eps):
     # Standard D-H puts |d| = 1 / tan(eps)-ish here (the crossing of the common normal).
     for u, expect in (([math.sin(eps), 0, math.cos(eps)], (0.0, eps)), ([0, -math.sin(eps), math.cos(eps)], (eps, 0.0))):
         m = _model([_twist_R([0, 0, 1], [0, 0, 0]), _twist_R(u, [1, 0, 0])], [1, 0, 0])
-        t = hayati.poe_to_hayati(m)
+        t = poe_to_hayati(m)
         assert t.kinds[1] == "hayati"
         theta, a, alpha, beta = t.joints[0]
         assert theta == 0.0 and abs(a - 1.0) <= 1e-15
@@ -310,20 +311,20 @@ def test_tilted_axes_give_alpha_or_beta_equal_to_the_tilt(eps):
 def test_perpendicular_step_is_dh_and_45_degrees_is_dh():
     # joint 2 along x through (0, 0, 1): 90 degrees -> a D-H step (theta, d, alpha, a) = (pi/2, 1, pi/2, 0).
     m = _model([_twist_R([0, 0, 1], [0, 0, 0]), _twist_R([1, 0, 0], [0, 0, 1])], [0, 0, 1])
-    t = hayati.poe_to_hayati(m)
+    t = poe_to_hayati(m)
     assert t.kinds[1] == "dh"
     np.testing.assert_allclose(t.joints[0], [PI / 2, 1.0, PI / 2, 0.0], rtol=0, atol=1e-15)
     # exactly 45 degrees (|cos| = sin): not closer to parallel, so D-H
     r = 1 / math.sqrt(2)
     m = _model([_twist_R([0, 0, 1], [0, 0, 0]), _twist_R([r, 0, r], [1, 0, 0])], [1, 0, 0])
-    assert hayati.poe_to_hayati(m).kinds[1] == "dh"
+    assert poe_to_hayati(m).kinds[1] == "dh"
 
 
 def test_prismatic_next_axis_has_no_position():
     # a P joint tilted 0.2 rad off z towards +x, after an R joint 2 units out: Hayati, a = theta = 0, beta = 0.2.
     u = [math.sin(0.2), 0.0, math.cos(0.2)]
     m = _model([_twist_R([0, 0, 1], [2, 0, 0]), np.concatenate([[0, 0, 0], u])], [2, 0, 1], ("R", "P"))
-    t = hayati.poe_to_hayati(m)
+    t = poe_to_hayati(m)
     assert t.kinds[:2] == ("hayati", "hayati")
     assert t.base.tolist()[:2] == [0.0, 2.0]
     theta, a, alpha, beta = t.joints[0]
@@ -360,7 +361,7 @@ def test_near_parallel_pair_table_is_small_where_standard_dh_is_huge():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConditioningWarning)
         dh = poe2dh.poe_to_dh(m)
-    t = hayati.poe_to_hayati(m)
+    t = poe_to_hayati(m)
     assert np.abs(dh.joints[:, 1]).max() > 1e4
     assert step_lengths(t).max() <= 2 * poe.length_scale(m)
     q = np.random.default_rng(1).uniform(-PI, PI, (200, 3))

@@ -30,8 +30,8 @@ import numpy as np
 import pytest
 
 import poe2dh
-from poe2dh import exporters  # FIXME split module
-from poe2dh import inputs  # FIXME split module
+from poe2dh.formats import registry as exporters
+from poe2dh.formats import registry as inputs
 from poe2dh.errors import InputError
 from poe2dh.formats.urdf.reader import load_chain
 from poe2dh.formats.xacro import read_urdf_text

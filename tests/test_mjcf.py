@@ -11,9 +11,11 @@ import numpy as np
 import pytest
 
 from poe2dh.core import dh as dh_mod
-from poe2dh import mjcf  # FIXME split module
+from poe2dh.checks.mujoco import mujoco_fk, pinocchio_fk
+from poe2dh.formats.mjcf.reader import is_mjcf, load_chain as load_mjcf_chain, read_mjcf
+from poe2dh.formats.mjcf.writer import mjcf_text
 from poe2dh.core import poe
-from poe2dh import urdf  # FIXME split module
+from poe2dh.formats.urdf import reader as urdf
 from poe2dh.conversion.standard import poe_to_dh
 from poe2dh.core.dh import DHModel
 from poe2dh.errors import InputError
@@ -51,7 +53,7 @@ def _same_table(a: DHModel, b: DHModel, L: float):
 @pytest.mark.parametrize("name", sorted(TWINS))
 def test_twin_same_table_and_mujoco_fk(name):
     path = str(DATA / f"{name}.xml")
-    ch = mjcf.load_chain(path)
+    ch = load_mjcf_chain(path)
     tw = urdf.load_chain(str(TWINS[name]))
     assert (ch.base_link, ch.tip_link) == (tw.base_link, tw.tip_link)
     assert ch.model.names == tw.model.names and ch.model.types == tw.model.types
@@ -60,11 +62,11 @@ def test_twin_same_table_and_mujoco_fk(name):
     L = length_scale(tw.model)
     _same_table(poe_to_dh(ch.model), poe_to_dh(tw.model), L)
     Q = _configs(ch)
-    T_mj = mjcf.mujoco_fk(path, ch.base_link, ch.tip_link, Q)
+    T_mj = mujoco_fk(path, ch.base_link, ch.tip_link, Q)
     assert _rel(poe.fk(ch.model, Q), T_mj, L) <= TOL
     assert _rel(dh_mod.fk(poe_to_dh(ch.model), Q), T_mj, L) <= TOL
     if name in PINOCCHIO_READS:
-        T_pin = mjcf.pinocchio_fk(path, ch.base_link, ch.tip_link, ch.model.names, Q)
+        T_pin = pinocchio_fk(path, ch.base_link, ch.tip_link, ch.model.names, Q)
         assert _rel(T_pin, T_mj, L) <= TOL
 
 
@@ -73,15 +75,15 @@ def test_pinocchio_disagreements_on_leg(tmp_path):
     from poe2dh.errors import VerificationError
 
     with pytest.raises(InputError, match="Pinocchio cannot parse"):
-        mjcf.pinocchio_fk(str(DATA / "leg.xml"), "pelvis", "foot", ("hip_yaw",), np.zeros((1, 1)))
-    root, text = mjcf.read_mjcf(str(DATA / "leg.xml"))  # includes inlined
+        pinocchio_fk(str(DATA / "leg.xml"), "pelvis", "foot", ("hip_yaw",), np.zeros((1, 1)))
+    root, text = read_mjcf(str(DATA / "leg.xml"))  # includes inlined
     p = tmp_path / "leg_inlined.xml"
     p.write_text(text)
-    ch = mjcf.load_chain(str(p))
+    ch = load_mjcf_chain(str(p))
     Q = _configs(ch, 5)
-    assert _rel(poe.fk(ch.model, Q), mjcf.mujoco_fk(str(p), "pelvis", "foot", Q), length_scale(ch.model)) <= TOL
+    assert _rel(poe.fk(ch.model, Q), mujoco_fk(str(p), "pelvis", "foot", Q), length_scale(ch.model)) <= TOL
     with pytest.raises(VerificationError, match="no unique frame for link 'foot'"):
-        mjcf.pinocchio_fk(str(p), "pelvis", "foot", ch.model.names, Q)
+        pinocchio_fk(str(p), "pelvis", "foot", ch.model.names, Q)
 
 
 def test_ref_is_qpos0_and_degrees_by_default(tmp_path):
@@ -91,7 +93,7 @@ def test_ref_is_qpos0_and_degrees_by_default(tmp_path):
                  '<geom size="0.1"/><body name="b" pos="1 0 0"/></body></worldbody></mujoco>')
     m = mujoco.MjModel.from_xml_path(str(p))
     assert m.qpos0[0] == pytest.approx(math.radians(30))
-    ch = mjcf.load_chain(str(p))
+    ch = load_mjcf_chain(str(p))
     assert ch.base_link == "world" and ch.tip_link == "b"
     np.testing.assert_allclose(ch.lower, [-math.pi / 2], atol=1e-15)
     # ... and our q = qpos: at q = 0 the second body is turned -30 deg from the XML pose.
@@ -99,16 +101,16 @@ def test_ref_is_qpos0_and_degrees_by_default(tmp_path):
     np.testing.assert_allclose(T0[:3, 3], [1 + math.cos(math.radians(-30)), math.sin(math.radians(-30)), 0],
                                atol=1e-15)
     Q = np.linspace(-1.5, 1.5, 7)[:, None]
-    assert _rel(poe.fk(ch.model, Q), mjcf.mujoco_fk(str(p), "world", "b", Q), 2.0) <= TOL
+    assert _rel(poe.fk(ch.model, Q), mujoco_fk(str(p), "world", "b", Q), 2.0) <= TOL
 
 
 def test_missing_mesh_falls_back_to_a_mesh_free_copy():
     path = str(DATA / "scara.xml")
     with pytest.raises(ValueError):
         mujoco.MjModel.from_xml_path(path)  # the mesh file is not shipped
-    ch = mjcf.load_chain(path)
+    ch = load_mjcf_chain(path)
     Q = _configs(ch, 10)
-    assert _rel(poe.fk(ch.model, Q), mjcf.mujoco_fk(path, "base_link", "tool0", Q), length_scale(ch.model)) <= TOL
+    assert _rel(poe.fk(ch.model, Q), mujoco_fk(path, "base_link", "tool0", Q), length_scale(ch.model)) <= TOL
 
 
 def test_oracle_catches_a_perturbed_quaternion(tmp_path):
@@ -117,13 +119,13 @@ def test_oracle_catches_a_perturbed_quaternion(tmp_path):
     assert bad != src
     p = tmp_path / "ur5e_bad.xml"
     p.write_text(bad)
-    ch = mjcf.load_chain(str(DATA / "ur5e.xml"))
+    ch = load_mjcf_chain(str(DATA / "ur5e.xml"))
     Q = _configs(ch, 20)
     L = length_scale(ch.model)
-    assert _rel(poe.fk(ch.model, Q), mjcf.mujoco_fk(str(p), "base_link", "tool0", Q), L) > 1e-5
+    assert _rel(poe.fk(ch.model, Q), mujoco_fk(str(p), "base_link", "tool0", Q), L) > 1e-5
     # and our reader sees the perturbation the same way MuJoCo does
-    ch_bad = mjcf.load_chain(str(p))
-    assert _rel(poe.fk(ch_bad.model, Q), mjcf.mujoco_fk(str(p), "base_link", "tool0", Q), L) <= TOL
+    ch_bad = load_mjcf_chain(str(p))
+    assert _rel(poe.fk(ch_bad.model, Q), mujoco_fk(str(p), "base_link", "tool0", Q), L) <= TOL
 
 
 _SPECS = ["xyz", "XYZ", "zyx", "ZYX", "xYz", "zxz", "ZXZ", "yzy", "XyX"]
@@ -160,7 +162,7 @@ def test_every_orientation_spec_matches_mujoco(tmp_path, rng):
             d = mujoco.MjData(m)
             mujoco.mj_kinematics(m, d)
             for i in range(12):
-                ch = mjcf.load_chain(str(p), tip=f"b{i}")
+                ch = load_mjcf_chain(str(p), tip=f"b{i}")
                 T = ch.local.H[0]
                 bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"b{i}")
                 assert np.abs(T[:3, :3] - d.xmat[bid].reshape(3, 3)).max() <= 1e-14, (seq, angle, specs[i])
@@ -175,11 +177,11 @@ def test_several_joints_in_one_body_and_defaults(tmp_path):
       axis="0 0 1" pos="0 0.2 0" ref="15"/><geom size="0.05"/><body name="tip" pos="0.3 0 0"/></body></body>
       </worldbody></mujoco>""")
     with pytest.warns(urdf.InputNote, match="not a unit vector"):
-        ch = mjcf.load_chain(str(p))
+        ch = load_mjcf_chain(str(p))
     assert ch.base_link == "base" and ch.model.types == ("R", "P", "R") and ch.model.names == ("j1", "j2", "j3")
     rng = np.random.default_rng(3)
     Q = rng.uniform(-1, 1, (50, 3))
-    assert _rel(poe.fk(ch.model, Q), mjcf.mujoco_fk(str(p), "base", "tip", Q), length_scale(ch.model)) <= TOL
+    assert _rel(poe.fk(ch.model, Q), mujoco_fk(str(p), "base", "tip", Q), length_scale(ch.model)) <= TOL
 
 
 def test_gymnasium_robots_match_mujoco():
@@ -197,14 +199,14 @@ def test_gymnasium_robots_match_mujoco():
         for base, tip in tips.get(f.name, [(None, None)]):
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                ch = mjcf.load_chain(str(f), base, tip)
+                ch = load_mjcf_chain(str(f), base, tip)
             Q = _configs(ch, 30)
             L = length_scale(ch.model)
-            T_mj = mjcf.mujoco_fk(str(f), ch.base_link, ch.tip_link, Q)
+            T_mj = mujoco_fk(str(f), ch.base_link, ch.tip_link, Q)
             assert _rel(poe.fk(ch.model, Q), T_mj, L) <= TOL, f.name
             assert _rel(dh_mod.fk(poe_to_dh(ch.model), Q), T_mj, L) <= TOL, f.name
             if not ch.tip_link.startswith("body#"):
-                T_pin = mjcf.pinocchio_fk(str(f), ch.base_link, ch.tip_link, ch.model.names, Q)
+                T_pin = pinocchio_fk(str(f), ch.base_link, ch.tip_link, ch.model.names, Q)
                 assert _rel(T_pin, T_mj, L) <= TOL, f.name
             count += 1
     assert count >= 15
@@ -215,13 +217,13 @@ def test_gymnasium_robots_match_mujoco():
 def test_export_round_trip(tmp_path, name, convention):
     tw = urdf.load_chain(str(TWINS[name]))
     dh = poe_to_dh(tw.model)
-    text = mjcf.mjcf_text(dh, convention, limits=urdf_limits(tw.urdf_text))
+    text = mjcf_text(dh, convention, limits=urdf_limits(tw.urdf_text))
     p = tmp_path / f"{name}.xml"
     p.write_text(text)
     Q = _configs(tw)
     L = length_scale(tw.model)
-    assert _rel(mjcf.mujoco_fk(str(p), dh.base_link, dh.tip_link, Q), dh_mod.fk(dh, Q), L) <= TOL
-    back = mjcf.load_chain(str(p))
+    assert _rel(mujoco_fk(str(p), dh.base_link, dh.tip_link, Q), dh_mod.fk(dh, Q), L) <= TOL
+    back = load_mjcf_chain(str(p))
     assert (back.base_link, back.tip_link) == (dh.base_link, dh.tip_link)
     np.testing.assert_allclose(back.lower, tw.lower, atol=0)
     np.testing.assert_allclose(back.upper, tw.upper, atol=0)
@@ -233,10 +235,10 @@ def test_export_refuses_helical_and_scale():
     h = DHModel(np.zeros(4), np.array([[0, 0, 0, 1.0]]), np.zeros(2), ("H",), pitch=np.array([0.1]),
                 names=("screw",))
     with pytest.raises(InputError, match="screw.*helical"):
-        mjcf.mjcf_text(h)
+        mjcf_text(h)
     s = DHModel(np.zeros(4), np.array([[0, 0, 0, 1.0]]), np.zeros(2), ("R",), scale=np.array([2.0]), names=("j",))
     with pytest.raises(InputError, match="scale"):
-        mjcf.mjcf_text(s)
+        mjcf_text(s)
 
 
 def _write(tmp_path, body, name="m.xml", head=""):
@@ -248,7 +250,7 @@ def _write(tmp_path, body, name="m.xml", head=""):
 def test_hostile_and_malformed(tmp_path):
     def err(text, match, name="m.xml", head="", **kw):
         with pytest.raises(InputError, match=match):
-            mjcf.load_chain(_write(tmp_path, text, name, head), **kw)
+            load_mjcf_chain(_write(tmp_path, text, name, head), **kw)
 
     arm = '<worldbody><body name="a"><joint name="j"/><body name="b" pos="1 0 0"/></body></worldbody>'
     err(arm, "DOCTYPE", head='<!DOCTYPE m [<!ENTITY x "1">]>')
@@ -274,7 +276,7 @@ def test_hostile_and_malformed(tmp_path):
     with pytest.raises(InputError, match="expected <mujoco>"):
         p = tmp_path / "r.xml"
         p.write_text("<robot/>")
-        mjcf.load_chain(str(p))
+        load_mjcf_chain(str(p))
 
 
 def test_include_resolves_like_mujoco(tmp_path):
@@ -286,13 +288,13 @@ def test_include_resolves_like_mujoco(tmp_path):
     (tmp_path / "b.xml").write_text('<mujoco><body name="tip" pos="3 0 0"/></mujoco>')
     (tmp_path / "sub" / "b.xml").write_text('<mujoco><body name="tip" pos="2 0 0"/></mujoco>')
     p = _write(tmp_path, '<include file="sub/a.xml"/>')
-    ch = mjcf.load_chain(p)
+    ch = load_mjcf_chain(p)
     Q = np.array([[0.0], [0.7]])
-    T = mjcf.mujoco_fk(p, "world", "tip", Q)
+    T = mujoco_fk(p, "world", "tip", Q)
     assert T[0, 0, 3] == 3.0
     assert _rel(poe.fk(ch.model, Q), T, 3.0) <= TOL
 
 
 def test_is_mjcf():
-    assert mjcf.is_mjcf('<?xml version="1.0"?>\n<!-- c --><mujoco model="x"/>')
-    assert not mjcf.is_mjcf("<robot name='x'/>") and not mjcf.is_mjcf("<mujocox/>")
+    assert is_mjcf('<?xml version="1.0"?>\n<!-- c --><mujoco model="x"/>')
+    assert not is_mjcf("<robot name='x'/>") and not is_mjcf("<mujocox/>")

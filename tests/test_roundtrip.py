@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from poe2dh import cli
-from poe2dh import exporters  # FIXME split module
+from poe2dh.formats import registry as exporters
 from poe2dh.conversion.standard import convert
 from poe2dh.core.dh import DHModel, fk as dh_fk
 from poe2dh.errors import InputError
-from poe2dh.formats.registry import conversion, load
+from poe2dh.formats.registry import convert_source, load
 from poe2dh.core.poe import fk as poe_fk
 from poe2dh.formats.poe_matrix import matrix_text
 from poe2dh.formats.poe_json import poe_json_text
@@ -41,8 +41,8 @@ def test_table_with_generic_alpha_keeps_exact_scales():
     src = load(str(DATA / "scale_ulp.csv"))
     assert np.linalg.norm(src.model.twists[1, :3]) != 1.0  # its POE model carries the rounding
     assert np.all(convert(src.model).dh.scale == 1.0)  # re-derived: still exact
-    assert np.all(conversion(src).dh.scale == 1.0)
-    assert exporters.export(conversion(src).dh, "urdf").strip()
+    assert np.all(convert_source(src).dh.scale == 1.0)
+    assert exporters.export(convert_source(src).dh, "urdf").strip()
 
 
 def test_scale_written_within_rounding_of_one_reads_as_one(tmp_path):

@@ -28,11 +28,12 @@ import pinocchio as pin
 import pytest
 
 from conftest import erd_robots_dir
-from poe2dh import exporters  # FIXME split module
+from poe2dh.formats import registry as exporters
+from poe2dh.formats.urdf.writer import urdf_limits
 from poe2dh.conversion.standard import error_bound
 from poe2dh.core.dh import fk as dh_fk
 from poe2dh.errors import Poe2dhError
-from poe2dh.formats.registry import conversion, load
+from poe2dh.formats.registry import convert_source, load
 from poe2dh.core.poe import fk as poe_fk, length_scale
 from poe2dh.formats._io import dumps
 from poe2dh.formats.poe_matrix import matrix_text
@@ -156,7 +157,7 @@ def run_chain(erd: Path, rel: str, tip: str, names) -> dict:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         src = load(str(path), tip=tip)
-        conv = conversion(src, warn=False)
+        conv = convert_source(src, warn=False)
     chain = src.chain
     assert chain.model.names == names
     dh = conv.dh
@@ -166,7 +167,7 @@ def run_chain(erd: Path, rel: str, tip: str, names) -> dict:
     rng = np.random.default_rng(zlib.crc32(f"{rel}:{tip}".encode()))
     Q = chain.lower + (chain.upper - chain.lower) * rng.random((SAMPLES, chain.model.n))
     T_ref = _source_pin(rel, chain.urdf_text)(chain.base_link, tip, names, Q)
-    limits = exporters.urdf_limits(chain.urdf_text)
+    limits = urdf_limits(chain.urdf_text)
 
     def same(T, what):
         ep, er = _err(T, T_ref)
@@ -199,8 +200,8 @@ def run_chain(erd: Path, rel: str, tip: str, names) -> dict:
             assert (back.dh.base_link, back.dh.tip_link, back.model.length_unit) == (chain.base_link, tip, "m")
             same(dh_fk(back.dh, Q), f"{fmt} table read back")
             same(poe_fk(back.model, Q), f"{fmt} table's POE model")
-            # `convert` writes conversion(src).dh; that is the table as read (checked for json below)
-            again = exporters.export(conversion(back, warn=False).dh if fmt == "json" else back.dh, fmt)
+            # `convert` writes convert_source(src).dh; that is the table as read (checked for json below)
+            again = exporters.export(convert_source(back, warn=False).dh if fmt == "json" else back.dh, fmt)
             assert again == text, f"{fmt}: a second read and write is not byte-identical"
             files[fmt] = back
         elif fmt == "urdf":

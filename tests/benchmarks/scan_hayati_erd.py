@@ -9,9 +9,10 @@ import os, sys, warnings
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), '..'))
 import numpy as np
 from conftest import erd_robots_dir
-from poe2dh import inputs  # FIXME split module
+from poe2dh.formats import registry as inputs
 from poe2dh.conversion import standard as conversion
-from poe2dh import hayati  # FIXME split module
+from poe2dh.conversion.hayati import poe_to_hayati
+from poe2dh.core import hayati
 from poe2dh.core import dh, poe
 from poe2dh.checks import verify
 from poe2dh.core.joints import HELICAL
@@ -35,7 +36,7 @@ for p in sorted(root.rglob("*.urdf")):
             warnings.simplefilter("always")
             conv = conversion.convert(src.model)
         nwarn = sum(issubclass(w.category, conversion.ConditioningWarning) for w in caught)
-        t = hayati.poe_to_hayati(src.model)
+        t = poe_to_hayati(src.model)
     except Exception as e:
         print(f"{rel}: skipped: {type(e).__name__}: {str(e).replace(str(root), chr(46))[:200]}", flush=True)
         continue

@@ -23,9 +23,8 @@ import warnings
 
 import numpy as np
 
-from poe2dh.core import lie
 from poe2dh.core._scalar import cos_sin, cross3, dot3, fma, norm3
-from poe2dh.core.dh import DHModel, dh_matrix
+from poe2dh.core.dh import DHModel
 from poe2dh.core.joints import EPS, PRISMATIC, unit_twist
 from poe2dh.core.poe import POEModel, _normalised, length_scale
 from poe2dh.errors import ConditioningWarning

@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
-from xml.sax.saxutils import quoteattr
 import math
+from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
 from poe2dh.core.dh import DHModel, ModifiedDHModel, to_modified, to_standard
 from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE, TYPE_NAMES
 from poe2dh.errors import InputError, ModelError
+from poe2dh.formats import _escape as escape
 
 __all__ = ['ExportNote']
 

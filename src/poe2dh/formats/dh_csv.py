@@ -12,8 +12,20 @@ import numpy as np
 from poe2dh.core.dh import DHModel
 from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE, TYPE_FROM_NAME
 from poe2dh.errors import InputError
-from poe2dh.formats._table import (CONVENTIONS, DH_SCHEMA, FIELDS, ROW_FORM, _meta_lines, _num, _rows,
-    _units, _variable, build, rad_from_deg)
+from poe2dh.formats import _escape as escape
+from poe2dh.formats._table import (
+    CONVENTIONS,
+    DH_SCHEMA,
+    FIELDS,
+    ROW_FORM,
+    _meta_lines,
+    _num,
+    _rows,
+    _units,
+    _variable,
+    build,
+    rad_from_deg,
+)
 
 __all__ = ['csv_text', 'is_dh_csv', 'dh_from_csv']
 

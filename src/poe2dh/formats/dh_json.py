@@ -11,8 +11,17 @@ from poe2dh.core.dh import DHModel
 from poe2dh.core.joints import HELICAL, TYPE_FROM_NAME
 from poe2dh.errors import InputError
 from poe2dh.formats._io import _field, dumps, text_field
-from poe2dh.formats._table import (ANGLES, ANGLE_UNITS, CONVENTIONS, DH_SCHEMA, FIELDS, _round, build,
-    rad_from_deg, to_dict)
+from poe2dh.formats._table import (
+    ANGLE_UNITS,
+    ANGLES,
+    CONVENTIONS,
+    DH_SCHEMA,
+    FIELDS,
+    _round,
+    build,
+    rad_from_deg,
+    to_dict,
+)
 
 __all__ = ['json_text']
 

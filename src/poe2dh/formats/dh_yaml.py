@@ -6,6 +6,7 @@ import re
 
 from poe2dh.core.dh import DHModel
 from poe2dh.errors import InputError
+from poe2dh.formats import _escape as escape
 from poe2dh.formats._table import FIELDS, _header_line, _num, to_dict
 
 __all__ = ['yaml_text', 'load_yaml']

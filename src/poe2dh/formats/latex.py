@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from poe2dh.core.dh import DHModel
+from poe2dh.formats import _escape as escape
 from poe2dh.formats._table import FIELDS, _cells, _header_line, _q_units, _units
 
 __all__ = ['latex_text']

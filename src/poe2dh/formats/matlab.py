@@ -4,7 +4,15 @@ from __future__ import annotations
 
 from poe2dh.core.dh import DHModel
 from poe2dh.core.joints import REVOLUTE
-from poe2dh.formats._table import _header_line, _no_helical, _no_scale, _num, _unique, to_dict
+from poe2dh.formats import _escape as escape
+from poe2dh.formats._table import (
+    _header_line,
+    _no_helical,
+    _no_scale,
+    _num,
+    _unique,
+    to_dict,
+)
 
 __all__ = ['matlab_script']
 

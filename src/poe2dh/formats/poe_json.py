@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import re
 
 import numpy as np
@@ -10,10 +9,17 @@ import numpy as np
 from poe2dh.conversion.standard import joint_frames
 from poe2dh.core import lie
 from poe2dh.core.joints import TYPE_FROM_NAME, TYPE_NAMES
-from poe2dh.core.poe import LocalPOE, POEModel, ToolPOE, from_local, from_tool, to_local, to_tool
+from poe2dh.core.poe import (
+    LocalPOE,
+    POEModel,
+    ToolPOE,
+    from_local,
+    from_tool,
+    to_local,
+    to_tool,
+)
 from poe2dh.errors import InputError, ModelError
 from poe2dh.formats._io import _field, _numbers, dumps, text_field
-
 
 POE_SCHEMA = "poe2dh/poe/v1"
 

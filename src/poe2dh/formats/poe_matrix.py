@@ -12,7 +12,6 @@ from poe2dh.core.poe import POEModel, ToolPOE, from_tool, length_scale
 from poe2dh.errors import InputError, ModelError
 from poe2dh.formats.poe_json import MATRIX_FORMS, _matrix_text, _stash
 
-
 # One header line each; [ \t]* (not \s*) so an empty value never takes the next line's text.
 UNIT_COMMENT = re.compile(r"^[ \t]*#[ \t]*length_unit[ \t]*[:=][ \t]*(\S*)", re.MULTILINE)
 

@@ -2,57 +2,68 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from dataclasses import replace
-import csv
-import json
+import importlib
 import os
+from dataclasses import dataclass, replace
 
-from poe2dh.conversion.signs import like
 from poe2dh.core.dh import DHModel
 from poe2dh.errors import InputError
 from poe2dh.formats._io import parse_json, read_text
-from poe2dh.formats._table import CONVENTIONS, DH_SCHEMA
-from poe2dh.formats.dh_csv import csv_text
-from poe2dh.formats.dh_json import json_text
-from poe2dh.formats.dh_yaml import yaml_text
-from poe2dh.formats.latex import latex_text
-from poe2dh.formats.markdown import markdown_text
-from poe2dh.formats.matlab import matlab_script
-from poe2dh.formats.rtb import rtb_script
-from poe2dh.formats.text import text_table
-from poe2dh.formats.urdf.writer import urdf_text
+from poe2dh.formats._table import CONVENTIONS
 
-__all__ = ['FORMATS', 'export', 'read_table']
+__all__ = ["FORMATS", "Format", "REGISTRY", "Source", "convert_source", "export", "load", "read_table"]
 
 
-FORMATS = ("text", "json", "csv", "yaml", "markdown", "latex", "matlab", "rtb", "urdf")
+@dataclass(frozen=True)
+class Format:
+    """One export format: where its writer lives (imported only when used) and how it is called.
+
+    The writer is ``module.function(model, convention, angle_unit, precision[, limits])`` -> str.
+    ``readable``: a table for people, 6 significant digits unless a precision is given.
+    ``limits``: the writer takes the source's joint limits (URDF).
+    """
+
+    name: str
+    module: str
+    function: str
+    readable: bool = False
+    limits: bool = False
+    summary: str = ""
+
+    def writer(self):
+        return getattr(importlib.import_module(self.module), self.function)
 
 
-#: Formats read by people: 6 significant digits unless --precision says otherwise.
-READABLE = ("text", "markdown", "latex")
+#: Every export format, in the order the CLI lists them. A new format is one module plus one row here.
+REGISTRY = {f.name: f for f in (
+    Format("text", "poe2dh.formats.text", "text_table", readable=True, summary="aligned table for people"),
+    Format("json", "poe2dh.formats.dh_json", "json_text", summary="poe2dh/general-dh/v1, reads back exactly"),
+    Format("csv", "poe2dh.formats.dh_csv", "csv_text", summary="one row per step, metadata in # comments"),
+    Format("yaml", "poe2dh.formats.dh_yaml", "yaml_text", summary="the JSON document as YAML"),
+    Format("markdown", "poe2dh.formats.markdown", "markdown_text", readable=True, summary="table for docs"),
+    Format("latex", "poe2dh.formats.latex", "latex_text", readable=True, summary="tabular for papers"),
+    Format("matlab", "poe2dh.formats.matlab", "matlab_script", summary="Robotics System Toolbox rigidBodyTree"),
+    Format("rtb", "poe2dh.formats.rtb", "rtb_script", summary="Robotics Toolbox for Python script"),
+    Format("urdf", "poe2dh.formats.urdf.writer", "urdf_text", limits=True, summary="one link per D-H frame"),
+)}
+FORMATS = tuple(REGISTRY)
 
 
 def export(model: DHModel, fmt: str, convention: str = "standard", angle_unit: str = "rad",
            precision: int | None = None, limits: dict | None = None) -> str:
     """Standard D-H model -> text of the given format (FORMATS) in the given convention and angle unit."""
-    if fmt not in FORMATS:
+    f = REGISTRY.get(fmt)
+    if f is None:
         raise InputError(f"unknown format {fmt!r} (expected one of {', '.join(FORMATS)})")
     if convention not in CONVENTIONS:
         raise InputError(f"unknown convention {convention!r} (expected standard or modified)")
     if precision is not None and not 1 <= precision <= 17:
         raise InputError(f"--precision must be between 1 and 17 significant digits, got {precision}")
-    if fmt == "text":
-        return text_table(model, convention, angle_unit, 6 if precision is None else precision)
-    if fmt == "json":
-        return json_text(model, convention, angle_unit, precision)
-    writer = {"csv": csv_text, "yaml": yaml_text, "markdown": markdown_text, "latex": latex_text,
-              "matlab": matlab_script, "rtb": rtb_script}.get(fmt)
-    if writer is not None:
-        if fmt in READABLE and precision is None:
-            precision = 6
-        return writer(model, convention, angle_unit, precision)
-    return urdf_text(model, convention, angle_unit, precision, limits)
+    if f.readable and precision is None:
+        precision = 6
+    if f.limits:
+        return f.writer()(model, convention, angle_unit, precision, limits)
+    return f.writer()(model, convention, angle_unit, precision)
 
 
 @dataclass(frozen=True)
@@ -91,9 +102,9 @@ def load(path: str, types: str | None = None, unit: str | None = None, base: str
         table = None
         doc = parse_json(text, path)
         schema = doc.get("schema") if isinstance(doc, dict) else None
-        from poe2dh.formats.poe_json import POE_SCHEMA, poe_from_json_dict
         from poe2dh.formats._table import DH_SCHEMA
         from poe2dh.formats.dh_json import from_dict
+        from poe2dh.formats.poe_json import POE_SCHEMA, poe_from_json_dict
 
         if schema == POE_SCHEMA:
             model = poe_from_json_dict(doc, path)
@@ -124,8 +135,8 @@ def load(path: str, types: str | None = None, unit: str | None = None, base: str
 
 def _checked(model, path):
     """Run the twist normalisation now, so its errors name the file (not only later in convert)."""
-    from poe2dh.errors import ModelError
     from poe2dh.core.poe import normalised
+    from poe2dh.errors import ModelError
 
     try:
         normalised(model)
@@ -135,7 +146,6 @@ def _checked(model, path):
 
 
 def _with_unit(model, unit):
-    from dataclasses import replace
 
     return replace(model, length_unit=unit)
 
@@ -160,10 +170,10 @@ def _load_table(text: str, path: str, ext: str, types, unit) -> Source:
         table = dh_from_csv(text, path)
         model, kind = dh_to_poe(table), "dh-csv"
     else:
-        from poe2dh.formats.poe_json import POE_SCHEMA, poe_from_json_dict
-        from poe2dh.formats.dh_yaml import load_yaml
         from poe2dh.formats._table import DH_SCHEMA
         from poe2dh.formats.dh_json import from_dict
+        from poe2dh.formats.dh_yaml import load_yaml
+        from poe2dh.formats.poe_json import POE_SCHEMA, poe_from_json_dict
 
         doc = load_yaml(text, path)
         schema = doc.get("schema")
@@ -179,7 +189,7 @@ def _load_table(text: str, path: str, ext: str, types, unit) -> Source:
     return Source(_checked(model, path), kind, path, dh=table)
 
 
-def conversion(src: Source, warn: bool = True):
+def convert_source(src: Source, warn: bool = True):
     """The D-H table of a source with its diagnostics: converted from the POE model, or the table as read.
 
     A D-H table read from a file is kept as it is (re-deriving it through its
@@ -189,7 +199,6 @@ def conversion(src: Source, warn: bool = True):
     the error bound, which then describe how far the table can be from its
     POE model.
     """
-    from dataclasses import replace
 
     from poe2dh.conversion.standard import convert
 

@@ -2,11 +2,18 @@
 
 from __future__ import annotations
 
-import math
 
 from poe2dh.core.dh import DHModel
 from poe2dh.core.joints import REVOLUTE
-from poe2dh.formats._table import _header_line, _no_helical, _no_scale, _num, _one_line, to_dict
+from poe2dh.formats import _escape as escape
+from poe2dh.formats._table import (
+    _header_line,
+    _no_helical,
+    _no_scale,
+    _num,
+    _one_line,
+    to_dict,
+)
 
 __all__ = ['rtb_script']
 

@@ -54,7 +54,8 @@ def read_urdf_text(path: str, packages: dict | None = None, trust_xacro: bool = 
     _refuse_entities(text, path)
     if path.lower().endswith(".xacro"):
         try:
-            from xacrodoc import XacroDoc, packages as xpackages
+            from xacrodoc import XacroDoc
+            from xacrodoc import packages as xpackages
 
             from poe2dh.formats import xacro_safe
         except ImportError:

@@ -18,11 +18,11 @@ evaluation and only guards included files against entities, as before.
 
 from __future__ import annotations
 
-from contextlib import contextmanager
 import ast
 import math
 import os
 import re
+from contextlib import contextmanager
 
 from poe2dh.errors import InputError
 
@@ -375,8 +375,7 @@ def guard(path: str, packages: dict | None = None, trusted: bool = False, label:
     import xacro
     from xacro import substitution_args as sa
 
-    from poe2dh.formats._io import read_text
-    from poe2dh.formats._io import _refuse_entities
+    from poe2dh.formats._io import _refuse_entities, read_text
 
     folder = os.path.realpath(os.path.dirname(os.path.abspath(path)))
     roots = [folder] + [os.path.realpath(d) for d in (packages or {}).values()]
@@ -471,7 +470,7 @@ def guard(path: str, packages: dict | None = None, trusted: bool = False, label:
         xacro.safe_eval, xacro.eval_extension, sa._eval = safe_eval, eval_extension, eval_subst
     try:
         yield
-    except Exception as e:
+    except Exception:
         if refused:
             raise InputError(f"{label or path}: {refused[0]}") from None
         raise

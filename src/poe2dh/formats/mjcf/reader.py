@@ -33,10 +33,10 @@ through a unique run of joint-less child bodies.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 import math
 import os
 import warnings
+from dataclasses import dataclass
 
 import numpy as np
 

@@ -60,8 +60,7 @@ def mjcf_text(model, convention: str = "standard", precision: int | None = None,
     from xml.sax.saxutils import quoteattr
 
     from poe2dh.core.units import METRES_PER
-    from poe2dh.formats._table import _header_line, _num, _unique
-    from poe2dh.formats._table import CONVENTIONS, to_dict
+    from poe2dh.formats._table import CONVENTIONS, _header_line, _num, _unique, to_dict
 
     if convention not in CONVENTIONS:
         raise InputError(f"unknown convention {convention!r} (expected standard or modified)")

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 import io
 import math
 import os
 import re
 import warnings
+from dataclasses import dataclass
 
 import numpy as np
 

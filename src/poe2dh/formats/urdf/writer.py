@@ -10,7 +10,16 @@ from poe2dh.core.dh import DHModel
 from poe2dh.core.joints import HELICAL, REVOLUTE, TYPE_NAMES
 from poe2dh.core.units import METRES_PER
 from poe2dh.errors import InputError
-from poe2dh.formats._table import ExportNote, _header_line, _no_scale, _num, _unique, _xattr, to_dict
+from poe2dh.formats import _escape as escape
+from poe2dh.formats._table import (
+    ExportNote,
+    _header_line,
+    _no_scale,
+    _num,
+    _unique,
+    _xattr,
+    to_dict,
+)
 
 __all__ = ['urdf_text', 'urdf_limits']
 

@@ -1,0 +1,69 @@
+"""Command-line shell over the library: ``poe2dh convert | dh2poe | verify | compare | show | plot |
+identifiability | simulate | calibrate``.
+
+Exit status: 0 success, 1 verification failed or compared models differ, 2 bad input (one line on
+stderr, never a traceback, never a partial output file).  Warnings are one
+line each on stderr.  Each command imports only what it needs.
+"""
+
+import os
+import sys
+import warnings
+
+from poe2dh.cli.commands import COMMANDS
+from poe2dh.cli.parser import PROG, _check_options, build_parser
+
+__all__ = ["main", "build_parser", "COMMANDS", "PROG"]
+
+
+def _one_line(e: BaseException, limit: int = 400) -> str:
+    """The message's first line, control characters escaped, at most limit characters."""
+    text = str(e).strip()
+    line = text.splitlines()[0] if text else type(e).__name__
+    line = "".join(c if c.isprintable() else repr(c)[1:-1] for c in line)
+    return line if len(line) <= limit else line[:limit] + "..."
+
+
+def _silence_stdout() -> None:
+    """After EPIPE, point stdout at devnull so the interpreter's final flush does not fail again."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):  # stdout is not a real file (captured in tests)
+        pass
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+
+    def show_warning(message, category, filename, lineno, file=None, line=None):
+        # Only our own warnings reach the user; a library's RuntimeWarning on a
+        # degenerate input is followed by our error, which says what is wrong.
+        if category.__module__.startswith("poe2dh"):
+            sys.stderr.write(f"{PROG}: warning: {_one_line(message)}\n")
+
+    warnings.showwarning = show_warning
+    from poe2dh.errors import Poe2dhError
+
+    try:
+        _check_options(args)
+        return COMMANDS[args.command](args)
+    except Poe2dhError as e:
+        sys.stderr.write(f"{PROG}: error: {_one_line(e)}\n")
+        return 2
+    except (MemoryError, RecursionError) as e:
+        sys.stderr.write(f"{PROG}: error: input too large or too deeply nested ({type(e).__name__})\n")
+        return 2
+    except BrokenPipeError:  # the reader of stdout went away (| head): not an error of ours
+        _silence_stdout()
+        return 0
+    except Exception as e:  # a bug: one line, not a traceback, unless asked for
+        if os.environ.get("POE2DH_DEBUG"):
+            raise
+        sys.stderr.write(f"{PROG}: internal error: {type(e).__name__}: {_one_line(e)} "
+                         "(please report it; POE2DH_DEBUG=1 shows the traceback)\n")
+        return 70
+    except KeyboardInterrupt:
+        sys.stderr.write(f"{PROG}: interrupted\n")
+        return 130
+

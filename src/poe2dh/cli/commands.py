@@ -1,0 +1,272 @@
+"""The subcommands: each reads its inputs, calls the library, and writes its outputs (importing only what it needs)."""
+
+from __future__ import annotations
+
+import os
+import sys
+import warnings
+
+from poe2dh.cli.parser import PROG, _packages, _trust
+from poe2dh.formats._io import _stdout, check_distinct, check_output, write_output
+
+
+def _load(args):
+    from poe2dh.formats.registry import load
+
+    return load(args.input, types=args.types, unit=args.unit, base=getattr(args, "base", None),
+                tip=getattr(args, "tip", None), packages=_packages(getattr(args, "package", None)),
+                trust_xacro=_trust(args, args.input))
+
+
+def cmd_convert(args) -> int:
+    from poe2dh.formats.registry import export
+    from poe2dh.formats.urdf.writer import urdf_limits
+    from poe2dh.formats.registry import convert_source
+
+    src = orig = _load(args)
+    if args.max_pitch is not None:  # a pitch bound only means something for the nearest R/P model
+        args.as_revolute = True
+    if args.as_revolute or args.unit_scale:
+        src = _nearest(src, args)
+    conv = convert_source(src)  # a D-H table read in is written out as it is, not re-derived
+    if args.verify:
+        from poe2dh.checks.verify import verify_source
+
+        report = verify_source(src, conv, samples=args.samples, seed=args.seed, tolerance=args.tolerance)
+        if not report.ok:
+            sys.stderr.write(f"{PROG}: verification failed: {report.summary()}\n")
+            return 1
+    dh = conv.dh
+    if args.like:
+        from poe2dh.core.poe import length_scale
+        from poe2dh.conversion.signs import like
+        from poe2dh.formats.registry import read_table
+
+        dh = like(dh, read_table(args.like), length_scale(src.model), where=f"--like {args.like}", seed=args.seed)
+    limits = None
+    if args.format == "urdf" and getattr(orig, "chain", None) is not None:
+        limits = urdf_limits(orig.chain.urdf_text)  # keep the source's joint limits in the D-H URDF
+    text = export(dh, args.format, args.convention, args.angles, args.precision, limits)
+    write_output(args.output, text, inputs=(args.input,), force=args.force)
+    return 0
+
+
+def _nearest(src, args):
+    """The source with its model replaced by the nearest R/P or unit-scale model; the FK change on stderr.
+
+    The changed model is no longer the file's robot, so --verify then checks the table against it (through
+    Pinocchio built from its twists), not against the file.
+    """
+    from dataclasses import replace
+
+    from poe2dh.core.poe import sample_configurations
+    from poe2dh.conversion.nearest import as_revolute, fk_change, unit_scale
+
+    old = src.model
+    new = as_revolute(old, args.max_pitch, args.input) if args.as_revolute else old
+    new = unit_scale(new) if args.unit_scale else new
+    import numpy as np
+
+    Q = sample_configurations(old, args.samples, np.random.default_rng(args.seed), *src.limits)
+    what = " and ".join(w for w, on in (("--as-revolute", args.as_revolute), ("--unit-scale", args.unit_scale)) if on)
+    sys.stderr.write(f"{PROG}: note: {args.input}: {what} changes FK by {fk_change(old, new, Q).text()}\n")
+    return replace(src, model=new, dh=None, chain=None, kind=src.kind + "+nearest") if src.chain is not None else \
+        replace(src, model=new, dh=None)
+
+
+def cmd_dh2poe(args) -> int:
+    from poe2dh.errors import InputError
+    from poe2dh.formats.registry import load
+    from poe2dh.formats.poe_matrix import matrix_text
+    from poe2dh.formats.poe_json import poe_json_text
+
+    src = load(args.input)
+    if not src.kind.startswith("dh-"):
+        raise InputError(f"{args.input}: expected a D-H table (JSON, CSV or YAML), got a {src.kind} model; "
+                         "use 'poe2dh show' for any model's POE forms")
+    model = src.model
+    if args.format == "json":
+        out = poe_json_text(model, args.form)
+    elif args.format == "txt":
+        if args.form == "local":
+            raise InputError("--format txt holds base or tool form only (the local form needs a frame per joint)")
+        out = matrix_text(model, args.form)
+    else:
+        from poe2dh.views.text import poe_text
+
+        out = poe_text(model, args.form)
+    write_output(args.output, out, inputs=(args.input,), force=args.force)
+    return 0
+
+
+def cmd_verify(args) -> int:
+    from poe2dh.conversion.standard import convert
+    from poe2dh.checks.verify import verify_source
+
+    src = _load(args)
+    conv = convert(src.model)
+    report = verify_source(src, conv, samples=args.samples, seed=args.seed, tolerance=args.tolerance)
+    _stdout(report.to_json() if args.format == "json" else report.to_text())
+    return 0 if report.ok else 1
+
+
+def cmd_compare(args) -> int:
+    from poe2dh.checks.compare import compare_sources
+    from poe2dh.formats.registry import load
+
+    from poe2dh.errors import InputError
+
+    packages = _packages(args.package)
+    urdf = [os.path.splitext(p)[1].lower() in (".urdf", ".xacro") for p in (args.a, args.b)]
+    if (args.base or args.tip) and not any(urdf):
+        raise InputError("--base/--tip apply to URDF input only, and neither A nor B is a URDF")
+    if (args.base_b or args.tip_b) and not urdf[1]:
+        raise InputError(f"--base-b/--tip-b apply to a URDF B only; {args.b} is not one")
+    # The chain options go to whichever inputs are URDFs; a table or POE file carries its own chain.
+    chain_a = dict(base=args.base, tip=args.tip, packages=packages) if urdf[0] else {}
+    chain_b = dict(base=args.base_b or args.base, tip=args.tip_b or args.tip, packages=packages) if urdf[1] else {}
+    trust = _trust(args, args.a, args.b)
+    sa = load(args.a, unit=args.unit_a, trust_xacro=trust, **chain_a)
+    sb = load(args.b, unit=args.unit_b, trust_xacro=trust, **chain_b)
+    res = compare_sources(sa, sb, free_base=args.free_base, free_tool=args.free_tool, samples=args.samples,
+                          seed=args.seed, tolerance=args.tolerance)
+    if args.format == "json":
+        import json
+
+        _stdout(json.dumps(res.to_dict(), indent=2) + "\n")
+    else:
+        _stdout(res.to_text())
+    return 0 if res.same else 1
+
+
+def cmd_show(args) -> int:
+    from poe2dh.views.show import show_text
+
+    src = _load(args)
+    _stdout(show_text(src, args.convention, args.angles, 6 if args.precision is None else args.precision))
+    return 0
+
+
+def cmd_plot(args) -> int:
+    from poe2dh.conversion.standard import convert
+    from poe2dh.views.plot import parse_q, render
+
+    src = _load(args)
+    dh = convert(src.model).dh
+    q = parse_q(args.q, dh.n) if args.q else None
+    image = render(dh, args.output, q, args.convention)
+    write_output(args.output, image, inputs=(args.input,), force=args.force)
+    return 0
+
+
+def cmd_identifiability(args) -> int:
+    from poe2dh.calibration.identifiability import identifiability
+
+    src = _load(args)
+    lower, upper = src.limits
+    report = identifiability(src.model, samples=args.samples, seed=args.seed, lower=lower, upper=upper,
+                             input_name=args.input)
+    _stdout(report.to_json() if args.format == "json" else report.to_text())
+    return 0
+
+
+def _to_stdout(path) -> bool:
+    return path is None or path == "-"
+
+
+def cmd_simulate(args) -> int:
+    """The CSV goes to -o FILE or stdout; the one-line report always goes to stderr, so stdout pipes cleanly."""
+    import numpy as np
+
+    from poe2dh.calibration.measurements import measurements_csv, perturb, simulate
+    from poe2dh.errors import InputError
+    from poe2dh.core.poe import sample_configurations
+    from poe2dh.core.poe import fk
+
+    if args.truth is not None and _to_stdout(args.truth):
+        raise InputError("--truth needs a file name (stdout carries the measurements)")
+    check_distinct([None if _to_stdout(args.output) else args.output, args.truth])  # before anything is read
+    for path in filter(None, (args.output, args.truth)):
+        if not _to_stdout(path):
+            check_output(path, (args.input,), args.force)
+    src = _load(args)
+    rng = np.random.default_rng(args.seed)
+    truth = perturb(src.model, args.perturb, rng)
+    q = sample_configurations(src.model, args.samples, rng, *src.limits)
+    meas = simulate(truth, q, args.noise, args.rotation_noise, rng, args.position_only)
+    outputs = [(args.output, measurements_csv(meas, f"poe2dh simulate {args.input} --perturb {args.perturb:g} "
+                                                    f"--noise {args.noise:g} --seed {args.seed}"))]
+    if args.truth:
+        from poe2dh.conversion.standard import poe_to_dh
+        from poe2dh.formats.dh_json import dumps_table
+
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            table = dumps_table(poe_to_dh(truth))
+        for wmsg in caught:  # the truth's conditioning notes name the file they describe
+            warnings.warn_explicit(f"{args.truth}: {wmsg.message}", wmsg.category, wmsg.filename, wmsg.lineno)
+        outputs.append((args.truth, table))
+    for path, _ in outputs:
+        if not _to_stdout(path):
+            check_output(path, (args.input,), args.force)
+    for path, text in outputs:
+        write_output(path, text, inputs=(args.input,), force=args.force)
+    moved = np.linalg.norm(fk(truth, q)[:, :3, 3] - fk(src.model, q)[:, :3, 3], axis=-1).max()
+    unit = f" {src.model.length_unit}" if src.model.length_unit else ""
+    sys.stderr.write(f"{PROG}: simulated {len(q)} poses of the perturbed {src.model.robot or 'robot'} "
+                     f"(its tool is up to {moved:.3g}{unit} from the nominal's at these poses) -> "
+                     f"{'stdout' if _to_stdout(args.output) else args.output}\n")
+    return 0
+
+
+def cmd_calibrate(args) -> int:
+    """Tables to -o (and --poe-output); the report to stdout, or to stderr when a table goes to stdout (-o -)."""
+    from poe2dh.calibration.fit import calibrate
+    from poe2dh.calibration.measurements import read_measurements
+    from poe2dh.errors import InputError
+    from poe2dh.formats.dh_json import dumps_table
+
+    if args.output == "-" and args.poe_output == "-":
+        raise InputError("-o - and --poe-output - cannot both go to stdout")
+    # "-" is standard input (a pipe from 'poe2dh simulate'), not a file an output could overwrite.
+    inputs = (args.input,) if args.measurements == "-" else (args.input, args.measurements)
+    outputs = [p for p in (args.output, args.poe_output, args.urdf_output) if p and not _to_stdout(p)]
+    check_distinct(outputs)
+    for path in outputs:  # refuse before minutes of fitting, not after
+        check_output(path, inputs, args.force)
+    src = _load(args)
+    if args.urdf_output:
+        from poe2dh.formats.urdf.calibrated import check_urdf_output
+
+        check_urdf_output(src, args.fix_scale, args.helical)
+    meas = read_measurements(args.measurements, src.model.n)
+    res = calibrate(src.model, meas, position_only=args.position_only, rotation_weight=args.rotation_weight,
+                    helical=args.helical, fix_scale=args.fix_scale, loss=args.loss, holdout=args.holdout,
+                    seed=args.seed)
+    if not res.converged:
+        sys.stderr.write(f"{PROG}: calibration did not converge after {res.iterations} iterations: {res.message}\n")
+        return 1
+    urdf_text = None
+    if args.urdf_output:  # built (and checked) before any file is written
+        from poe2dh.formats.urdf.calibrated import calibrated_urdf
+
+        urdf_text = calibrated_urdf(src.chain, res.actual)
+    write_output(args.output, dumps_table(res.dh, args.convention, args.angles), inputs=inputs, force=args.force)
+    if args.poe_output:
+        from poe2dh.formats.poe_matrix import matrix_text
+        from poe2dh.formats.poe_json import poe_json_text
+
+        text = matrix_text(res.actual) if args.poe_output.lower().endswith(".txt") else poe_json_text(res.actual)
+        write_output(args.poe_output, text, inputs=inputs, force=args.force)
+    if urdf_text is not None:
+        write_output(args.urdf_output, urdf_text, inputs=inputs, force=args.force)
+    from poe2dh.formats._escape import terminal
+
+    report = sys.stderr if "-" in (args.output, args.poe_output) else sys.stdout
+    report.write(terminal(res.to_json() if args.format == "json" else res.to_text(args.angles)))
+    return 0
+
+
+COMMANDS = {"convert": cmd_convert, "dh2poe": cmd_dh2poe, "verify": cmd_verify, "compare": cmd_compare,
+            "show": cmd_show, "plot": cmd_plot, "identifiability": cmd_identifiability,
+            "simulate": cmd_simulate, "calibrate": cmd_calibrate}

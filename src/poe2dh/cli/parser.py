@@ -1,0 +1,212 @@
+"""The command line's parser: every subcommand, its options and their help, and the up-front option checks."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+PROG = "poe2dh"
+
+
+#: ``convert --format`` choices (poe2dh.exporters.FORMATS; listed here so the parser imports nothing).
+CONVERT_FORMATS = ["text", "json", "csv", "yaml", "markdown", "latex", "matlab", "rtb", "urdf"]
+
+
+#: Largest --samples accepted: a million configurations verify in minutes and fit in memory.
+MAX_SAMPLES = 1_000_000
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit 2 (argparse's default prints usage too)
+        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        sys.exit(2)
+
+
+def _packages(items):
+    from poe2dh.errors import InputError
+
+    out = {}
+    for it in items or []:
+        if "=" not in it:
+            raise InputError(f"--package expects NAME=DIR, got {it!r}")
+        k, v = it.split("=", 1)
+        out[k] = v
+    return out
+
+
+def _add_input(p, urdf=True):
+    p.add_argument("input", help="URDF/xacro, POE matrix (.txt/.csv), POE JSON or D-H JSON table")
+    p.add_argument("--types", help="joint types of a POE matrix, e.g. RRPRRH (default: inferred from the twists)")
+    p.add_argument("--unit", help="length unit label of a POE matrix file, e.g. mm (URDF: m)")
+    if urdf:
+        p.add_argument("--base", help="URDF: base link of the chain (default: the root link)")
+        p.add_argument("--tip", help="URDF: tip link (default: end of the longest chain of movable joints)")
+        p.add_argument("--package", action="append", metavar="NAME=DIR",
+                       help="xacro/URDF: resolve package://NAME to DIR (repeatable)")
+        _add_trust(p)
+
+
+def _add_trust(p):
+    p.add_argument("--trust-xacro", action="store_true",
+                   help="xacro: evaluate expressions as Python, with $(env) and files anywhere (only for "
+                        "files you trust; by default arithmetic, math and properties only)")
+
+
+def _trust(args, *paths) -> bool:
+    """--trust-xacro given: say so once on stderr when a xacro input is about to be evaluated."""
+    if getattr(args, "trust_xacro", False) and any(p and p.lower().endswith(".xacro") for p in paths):
+        sys.stderr.write(f"{PROG}: warning: --trust-xacro: xacro expressions run as Python with full "
+                         "access to files and the environment\n")
+        return True
+    return False
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog=PROG, description="Exact POE <-> general D-H conversion, verified against Pinocchio.")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    c = sub.add_parser("convert", help="model -> general D-H table")
+    _add_input(c)
+    c.add_argument("--format", choices=CONVERT_FORMATS, default="text",
+                   help="text, json (SPEC section 6), csv, yaml, markdown, latex, matlab (Robotics System "
+                        "Toolbox script), rtb (Robotics Toolbox for Python script), urdf (D-H frames as links)")
+    c.add_argument("--convention", choices=["standard", "modified"], default="standard")
+    c.add_argument("--angles", choices=["rad", "deg"], default="rad")
+    c.add_argument("--precision", type=int, default=None,
+                   help="significant digits (default: 6 in text/markdown/latex, full precision otherwise)")
+    c.add_argument("--verify", action="store_true", help="check FK against Pinocchio first; exit 1 if it fails")
+    c.add_argument("--samples", type=int, default=1000, help="configurations for --verify (default 1000)")
+    c.add_argument("--tolerance", type=float, default=None, help="relative tolerance for --verify (default 1e-9)")
+    c.add_argument("--seed", type=int, default=0)
+    c.add_argument("--as-revolute", action="store_true",
+                   help="the nearest model without helical joints: each helical joint's pitch dropped (its axis "
+                        "and scale kept); the FK change is reported on stderr")
+    c.add_argument("--max-pitch", type=float, default=None, metavar="P",
+                   help="implies --as-revolute: refuse (exit 2) when some |pitch| exceeds P (length unit per rad)")
+    c.add_argument("--unit-scale", action="store_true",
+                   help="set every joint scale to 1 (axes and pitches kept); the FK change is reported on stderr")
+    c.add_argument("--like", metavar="TABLE",
+                   help="pick each row's sign choices (x-axis flips; base/tool split) closest to this D-H table of "
+                        "the same robot (JSON, CSV or YAML, e.g. the vendor's); FK is unchanged")
+    c.add_argument("-o", "--output", help="output file (default: stdout); written atomically")
+    c.add_argument("--force", action="store_true", help="replace an existing output file")
+
+    d = sub.add_parser("dh2poe", help="D-H table (JSON, CSV or YAML) -> POE model")
+    d.add_argument("input", help="D-H table: JSON (poe2dh/general-dh/v1), CSV or YAML")
+    d.add_argument("--form", choices=["base", "tool", "local"], default="base")
+    d.add_argument("--format", choices=["text", "json", "txt"], default="text",
+                   help="text: readable; json: poe2dh/poe/v1; txt: the seed's 6 x (n+1) matrix")
+    d.add_argument("-o", "--output", help="output file (default: stdout); written atomically")
+    d.add_argument("--force", action="store_true", help="replace an existing output file")
+
+    v = sub.add_parser("verify", help="FK of the converted D-H table (and POE model) vs Pinocchio")
+    _add_input(v)
+    v.add_argument("--samples", type=int, default=1000)
+    v.add_argument("--seed", type=int, default=0)
+    v.add_argument("--tolerance", type=float, default=None, help="max position error relative to reach (default 1e-9)")
+    v.add_argument("--format", choices=["text", "json"], default="text")
+
+    m = sub.add_parser("compare", help="are two models the same robot? FK of A vs B; exit 1 when they differ")
+    m.add_argument("a", help="model A: URDF, POE (matrix/JSON/YAML) or D-H table (JSON/CSV/YAML)")
+    m.add_argument("b", help="model B, the same kinds; joints are matched in chain order")
+    m.add_argument("--free-base", action="store_true", help="factor out a constant base transform (reported)")
+    m.add_argument("--free-tool", action="store_true", help="factor out a constant tool transform (reported)")
+    m.add_argument("--base", help="URDF: base link of the chain, for both inputs (default: the root link)")
+    m.add_argument("--tip", help="URDF: tip link, for both inputs (default: end of the longest chain of movable joints)")
+    m.add_argument("--base-b", help="URDF: base link of B's chain where it differs from --base")
+    m.add_argument("--tip-b", help="URDF: tip link of B's chain where it differs from --tip")
+    m.add_argument("--package", action="append", metavar="NAME=DIR",
+                   help="xacro/URDF: resolve package://NAME to DIR (repeatable)")
+    m.add_argument("--unit-a", help="length unit of A when its file does not say (e.g. mm)")
+    m.add_argument("--unit-b", help="length unit of B when its file does not say")
+    m.add_argument("--samples", type=int, default=1000)
+    m.add_argument("--seed", type=int, default=0)
+    m.add_argument("--tolerance", type=float, default=None,
+                   help="max position difference relative to A's reach, and rotation in rad (default 1e-9)")
+    m.add_argument("--format", choices=["text", "json"], default="text")
+    _add_trust(m)
+
+    s = sub.add_parser("show", help="the three POE forms and the D-H table, side by side per joint")
+    _add_input(s)
+    s.add_argument("--convention", choices=["standard", "modified"], default="standard")
+    s.add_argument("--angles", choices=["rad", "deg"], default="rad")
+    s.add_argument("--precision", type=int, default=None, help="significant digits (default 6)")
+
+    g = sub.add_parser("plot", help="picture of the D-H frames (png/svg/pdf; needs matplotlib)")
+    _add_input(g)
+    g.add_argument("-o", "--output", required=True, help="image file: .png, .svg or .pdf; written atomically")
+    g.add_argument("--q", nargs="+", metavar="Q", help="configuration, one value per joint (default 0)")
+    g.add_argument("--convention", choices=["standard", "modified"], default="standard",
+                   help="which D-H frames get triads (default standard)")
+    g.add_argument("--force", action="store_true", help="replace an existing output file")
+
+    i = sub.add_parser("identifiability", help="ranks of the POE and D-H identification Jacobians vs 5h+4r+2t+n+6")
+    _add_input(i)
+    i.add_argument("--samples", type=int, default=100, help="random configurations (default 100)")
+    i.add_argument("--seed", type=int, default=0)
+    i.add_argument("--format", choices=["text", "json"], default="text")
+
+    sm = sub.add_parser("simulate", help="perturb a nominal model at random and write measured poses (CSV)")
+    _add_input(sm)
+    sm.add_argument("--perturb", type=float, required=True, metavar="SIGMA",
+                    help="std of each POE chart coordinate: rad, SIGMA x length scale for lengths, SIGMA for scales")
+    sm.add_argument("--noise", type=float, required=True, metavar="SIGMA",
+                    help="position noise std per axis, in the model's length unit")
+    sm.add_argument("--rotation-noise", type=float, default=None, metavar="RAD",
+                    help="rotation noise std per axis in rad (default: noise / length scale)")
+    sm.add_argument("--samples", type=int, default=100, help="measured poses (default 100)")
+    sm.add_argument("--position-only", action="store_true", help="write positions only (no quaternion columns)")
+    sm.add_argument("--seed", type=int, default=0)
+    sm.add_argument("-o", "--output", help="measurements CSV (default: stdout); written atomically")
+    sm.add_argument("--truth", help="also write the perturbed robot as a D-H JSON table (SPEC section 6)")
+    sm.add_argument("--force", action="store_true", help="replace existing output files")
+
+    cb = sub.add_parser("calibrate", help="identify the actual POE model from measured poses; write its D-H table")
+    _add_input(cb)
+    cb.add_argument("--measurements", required=True,
+                    help="CSV: q1..qn, x, y, z[, qw, qx, qy, qz]; - reads standard input")
+    cb.add_argument("--position-only", action="store_true", help="fit positions only (ignore quaternion columns)")
+    cb.add_argument("--helical", action="store_true",
+                    help="identify a pitch for every revolute joint (treat it as helical: the general POE model)")
+    cb.add_argument("--fix-scale", action="store_true",
+                    help="hold every joint scale at exactly 1 (default: fit one per joint); URDF, MATLAB and "
+                         "Robotics Toolbox outputs need it")
+    cb.add_argument("--loss", choices=["linear", "soft_l1", "huber"], default="linear",
+                    help="linear: least squares (default); soft_l1, huber: robust to outliers (listed in the report)")
+    cb.add_argument("--holdout", type=float, default=0.0, metavar="FRACTION",
+                    help="keep this fraction of the poses (random, --seed) out of the fit; report their residuals")
+    cb.add_argument("--seed", type=int, default=0, help="random choice of the --holdout poses (default 0)")
+    cb.add_argument("--urdf-output", metavar="URDF",
+                    help="URDF input: also write it with the chain's joint origins calibrated (needs --fix-scale, "
+                         "no helical joint)")
+    cb.add_argument("--rotation-weight", type=float, default=None, metavar="LENGTH_PER_RAD",
+                    help="weight of rotation residuals (default: the model's length scale)")
+    cb.add_argument("-o", "--output", required=True,
+                    help="actual robot as a D-H JSON table; written atomically (-: stdout, the report to stderr)")
+    cb.add_argument("--poe-output", help="also write the actual POE model (.json: poe2dh/poe/v1; .txt: 6 x (n+1) matrix)")
+    cb.add_argument("--convention", choices=["standard", "modified"], default="standard")
+    cb.add_argument("--angles", choices=["rad", "deg"], default="rad")
+    cb.add_argument("--format", choices=["text", "json"], default="text", help="format of the report on stdout")
+    cb.add_argument("--force", action="store_true", help="replace existing output files")
+    return p
+
+
+def _check_options(args) -> None:
+    """Numeric options are checked up front, whether or not the command would use them."""
+    import math
+
+    from poe2dh.errors import InputError
+
+    for opt in ("samples", "precision"):
+        val = getattr(args, opt, None)
+        if val is not None and val < 1:
+            raise InputError(f"--{opt} must be a positive integer, got {val}")
+    samples = getattr(args, "samples", None)
+    if samples is not None and samples > MAX_SAMPLES:  # numpy cannot even shape 1e20 rows; 1e7 would swap
+        raise InputError(f"--samples must be at most {MAX_SAMPLES}, got {samples}")
+    seed = getattr(args, "seed", None)
+    if seed is not None and seed < 0:
+        raise InputError(f"--seed must be a non-negative integer, got {seed}")
+    tol = getattr(args, "tolerance", None)
+    if tol is not None and not (math.isfinite(tol) and tol > 0):
+        raise InputError(f"--tolerance must be a positive number, got {tol}")
