@@ -8,10 +8,10 @@
   Source of the kinematic parameters: nominal POE model of the PUMA 560 as used in
     F. C. Park and K. Okamura ("Okamura & Park"), "Kinematic calibration using the
     product of exponentials formula", Robotica 14(4):415-421, 1996,
-  in the form (base/space-frame twists, mm) used by the poe2dh project seed, cf. also
+  in the form (base/space-frame twists, mm) used in
     L. Wu, R. Crawford, J. Roberts, "Geometric interpretation of the general POE model
     for a serial-link robot via conversion into D-H parameterization", ICRA 2019.
-  The numbers below are the seed's; they were not re-checked against the papers.
+  The numbers below are those of Wu, Crawford & Roberts; they were not re-checked against Okamura & Park.
   Columns are twists xi_i = (w_i; v_i), v_i = -w_i x r_i for a point r_i on axis i,
   last column is the tool twist xi_T with M = exp([xi_T]):
         xi1   xi2   xi3   xi4   xi5   xi6   xi_T

@@ -94,7 +94,7 @@ def _residual_jacobian(T, J, meas, weight, position_only):
 
 
 def _prismatic_fixed(dh: DHModel) -> set:
-    """Names of the D-H parameters fixed by SPEC section 3's rule: d and a of the step into a P joint are 0."""
+    """Names of the D-H parameters fixed by the prismatic rule: d and a of the step into a P joint are 0."""
     out = set()
     for i, t in enumerate(dh.types):
         if t == PRISMATIC:
@@ -123,7 +123,7 @@ class Calibration:
     uncertainty from the residuals (NaN where held at nominal).  ``dh_*`` are
     per D-H parameter (names as in :func:`poe2dh.identification.dh_jacobian`);
     ``dh_status`` is 'ok', 'fragile', 'unidentified' or 'convention' (fixed to 0
-    by SPEC section 3's prismatic rule).
+    by the prismatic rule: its axis is placed through the current origin).
     """
 
     nominal: POEModel
@@ -473,13 +473,13 @@ def _dh_uncertainty(dh: DHModel, actual: POEModel, meas: Measurements, w: float,
     equations the POE model was fitted to).  Amplification: a parameter's
     unit-free uncertainty over the median one of its kind (angle or length)
     in the table; above :data:`FRAGILE_AMPLIFICATION` it is fragile.  Pitch
-    and scale are the POE model's own numbers (SPEC section 3), never fragile.  Also fragile: theta and alpha of a skew step whose a is within
-    3 sigma of 0, and the next row's theta: the sign of a (SPEC section 3's
+    and scale are the POE model's own numbers, never fragile.  Also fragile: theta and alpha of a skew step whose a is within
+    3 sigma of 0, and the next row's theta: the sign of a (the canonical
     a >= 0 rule) then picks between (theta, alpha) and (theta + pi, -alpha)
     by noise.
     """
     J, names, kinds = dh_jacobian(dh, meas.q)
-    # The table reproduces the POE model to rounding (SPEC section 3), so its poses are the model's.
+    # The table reproduces the POE model to rounding (the conversion is exact), so its poses are the model's.
     A = _residual_jacobian(fk(actual, meas.q), J, meas, w, position_only)
     D = unit_scales(kinds, L)
     fixed = _prismatic_fixed(dh)

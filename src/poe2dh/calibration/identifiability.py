@@ -1,4 +1,4 @@
-"""Identification Jacobians and the identifiability count (SPEC section 4, the paper's Key Finding 2).
+"""Identification Jacobians and the identifiability count (the paper's Key Finding 2).
 
 Pose error convention, everywhere in this module: a change of the model's
 parameters by ``dx`` changes the tool pose ``T(q)`` by the *spatial* twist

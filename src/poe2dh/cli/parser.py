@@ -68,7 +68,7 @@ def build_parser() -> argparse.ArgumentParser:
     c = sub.add_parser("convert", help="model -> general D-H table")
     _add_input(c)
     c.add_argument("--format", choices=CONVERT_FORMATS, default="text",
-                   help="text, json (SPEC section 6), csv, yaml, markdown, latex, matlab (Robotics System "
+                   help="text, json (poe2dh/general-dh/v1), csv, yaml, markdown, latex, matlab (Robotics System "
                         "Toolbox script), rtb (Robotics Toolbox for Python script), urdf (D-H frames as links)")
     c.add_argument("--convention", choices=["standard", "modified"], default="standard")
     c.add_argument("--angles", choices=["rad", "deg"], default="rad")
@@ -95,7 +95,7 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("input", help="D-H table: JSON (poe2dh/general-dh/v1), CSV or YAML")
     d.add_argument("--form", choices=["base", "tool", "local"], default="base")
     d.add_argument("--format", choices=["text", "json", "txt"], default="text",
-                   help="text: readable; json: poe2dh/poe/v1; txt: the seed's 6 x (n+1) matrix")
+                   help="text: readable; json: poe2dh/poe/v1; txt: the 6 x (n+1) POE matrix")
     d.add_argument("-o", "--output", help="output file (default: stdout); written atomically")
     d.add_argument("--force", action="store_true", help="replace an existing output file")
 
@@ -158,13 +158,13 @@ def build_parser() -> argparse.ArgumentParser:
     sm.add_argument("--position-only", action="store_true", help="write positions only (no quaternion columns)")
     sm.add_argument("--seed", type=int, default=0)
     sm.add_argument("-o", "--output", help="measurements CSV (default: stdout); written atomically")
-    sm.add_argument("--truth", help="also write the perturbed robot as a D-H JSON table (SPEC section 6)")
+    sm.add_argument("--truth", help="also write the perturbed robot as a D-H JSON table (poe2dh/general-dh/v1)")
     sm.add_argument("--force", action="store_true", help="replace existing output files")
 
     cb = sub.add_parser("calibrate", help="identify the actual POE model from measured poses; write its D-H table")
     _add_input(cb)
     cb.add_argument("--measurements", required=True,
-                    help="CSV: q1..qn, x, y, z[, qw, qx, qy, qz]; - reads standard input")
+                    help="CSV: q1..qn, x, y, z[, qw, qx, qy, qz]; - reads standard input (format: docs/calibration.md, 'The measurements file')")
     cb.add_argument("--position-only", action="store_true", help="fit positions only (ignore quaternion columns)")
     cb.add_argument("--helical", action="store_true",
                     help="identify a pitch for every revolute joint (treat it as helical: the general POE model)")

@@ -1,4 +1,4 @@
-"""POE <-> general D-H conversion (SPEC section 3, the paper's Lemmas 1-4).
+"""POE <-> general D-H conversion (the paper's Lemmas 1-4, with the canonical rules of docs/conventions.md).
 
 POE -> D-H walks the chain with a running frame F: joint i's normalised twist
 is expressed in F, the D-H step L = Rz(theta) Tz(d) Rx(alpha) Tx(a) that puts
@@ -251,7 +251,7 @@ def _inv_rows(F):
 
 
 def convert(model: POEModel, target: float = DEFAULT_TARGET, warn: bool = True) -> Conversion:
-    """Base-form POE -> standard general D-H (Lemmas 1-4, SPEC section 3 rules), with diagnostics.
+    """Base-form POE -> standard general D-H (Lemmas 1-4 with the canonical rules), with diagnostics.
 
     Emits a :class:`ConditioningWarning` per step whose estimated FK cost
     exceeds ``target`` times the model's length scale (when ``warn``).

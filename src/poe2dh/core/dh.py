@@ -1,4 +1,4 @@
-"""The general D-H model (SPEC section 2), standard and modified (Craig) forms.
+"""The general D-H model (Hb, joint rows Q_i L_i, Ht), standard and modified (Craig) forms.
 
 Standard: ``T(q) = Hb . prod_i [Q_i(s_i q_i) L_i] . Ht`` with
 ``Hb = Rz(tb) Tz(db) Rx(ab) Tx(ab)``, ``Q_i(x) = Rz(j x) Tz(k x)``,

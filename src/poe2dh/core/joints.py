@@ -1,4 +1,4 @@
-"""Joint types and twist normalisation (SPEC section 1).
+"""Joint types and twist normalisation (xi = scale * xibar).
 
 A joint twist is ``xi = s * xibar``: for R and H ``|wbar| = 1``, for P
 ``wbar = 0, |vbar| = 1``; ``s > 0`` is the scale and ``h = wbar . vbar`` the

@@ -1,4 +1,4 @@
-"""The general POE model in its three forms (SPEC section 1).
+"""The general POE model in its three forms: base (space), tool (body) and local.
 
 * base (space) form, :class:`POEModel`: ``T(q) = exp([xi_1] q_1) ... exp([xi_n] q_n) M``,
   twists in the base frame at q = 0;
@@ -155,7 +155,7 @@ def length_scale(model: POEModel) -> float:
 
 
 def normalised(model: POEModel):
-    """(xibar (n, 6), scale (n,), pitch (n,)) of a base-form model, per SPEC section 1."""
+    """(xibar (n, 6), scale (n,), pitch (n,)) of a base-form model: xi = scale * xibar, |wbar| = 1 (R/H) or wbar = 0, |vbar| = 1 (P), pitch = wbar . vbar."""
     return _normalised(model, length_scale(model))
 
 

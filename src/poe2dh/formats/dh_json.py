@@ -28,7 +28,7 @@ __all__ = ['json_text']
 
 def json_text(model: DHModel, convention: str = "standard", angle_unit: str = "rad",
               precision: int | None = None) -> str:
-    """SPEC section 6 JSON; full precision by default, else every number rounded to ``precision`` digits."""
+    """The poe2dh/general-dh/v1 JSON document; full precision by default, else every number rounded to ``precision`` digits."""
     if precision is None:
         return dumps_table(model, convention, angle_unit)
     doc = to_dict(model, convention, angle_unit)

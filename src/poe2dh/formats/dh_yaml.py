@@ -28,7 +28,7 @@ def _yaml_str(s: str) -> str:
 
 def yaml_text(model: DHModel, convention: str = "standard", angle_unit: str = "rad",
               precision: int | None = None) -> str:
-    """The SPEC section 6 document as YAML (same keys), one flow mapping per row; readable by any YAML parser."""
+    """The poe2dh/general-dh/v1 document as YAML (same keys), one flow mapping per row; readable by any YAML parser."""
     doc = to_dict(model, convention, angle_unit)
     f = FIELDS[convention]
 

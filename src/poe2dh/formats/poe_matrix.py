@@ -85,7 +85,7 @@ def model_from_matrix(A: np.ndarray, types: str | None, where: str, unit: str = 
 
 
 def matrix_text(model: POEModel, form: str = "base") -> str:
-    """Base-form model -> the seed's matrix in the given form (base, tool), full precision, one row per line.
+    """Base-form model -> the 6 x (n+1) POE matrix in the given form (base, tool), full precision, one row per line.
 
     Header comments state the form and the length unit (empty when the model has none); a model
     read from a matrix of this form is written with the numbers read (a second read and write is

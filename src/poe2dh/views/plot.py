@@ -1,4 +1,4 @@
-"""A picture of the D-H frames (the seed's Fig. 1 for a given robot), drawn with matplotlib (extra 'plot').
+"""A picture of the D-H frames (the paper's Fig. 1 for a given robot), drawn with matplotlib (extra 'plot').
 
 At a configuration q (default 0) the standard table is walked:
 ``F_0 = Hb``; joint i's foot frame ``G_i = F_(i-1) Rz(theta_i + j s q) Tz(d_i + k s q)``

@@ -1,0 +1,51 @@
+site_name: poe2dh
+site_description: Exact conversion between product-of-exponentials and general Denavit-Hartenberg robot models, verified against Pinocchio
+repo_url: https://github.com/poe2dh/poe2dh
+docs_dir: docs
+strict: true
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - content.code.copy
+markdown_extensions:
+  - tables
+  - admonition
+  - toc:
+      permalink: true
+  - pymdownx.superfences
+plugins:
+  - search
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [src]
+          options:
+            docstring_style: null
+            show_source: false
+            show_root_heading: true
+            heading_level: 2
+            members_order: source
+            filters: ["!^_"]
+nav:
+  - Home: index.md
+  - Getting started: getting-started.md
+  - Conventions: conventions.md
+  - File formats: formats.md
+  - Numerics and the error bound: numerics.md
+  - Calibration: calibration.md
+  - Commands: commands.md
+  - Architecture: architecture.md
+  - Python API:
+      - core: api/core.md
+      - conversion: api/conversion.md
+      - formats: api/formats.md
+      - checks: api/checks.md
+      - calibration: api/calibration.md
+      - views: api/views.md
+validation:
+  omitted_files: warn
+  absolute_links: warn
+  unrecognized_links: warn
+  anchors: warn
