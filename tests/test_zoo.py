@@ -30,7 +30,7 @@ import pytest
 from conftest import erd_robots_dir
 from poe2dh.formats import registry as exporters
 from poe2dh.formats.urdf.writer import urdf_limits
-from poe2dh.conversion.standard import error_bound
+from poe2dh.conversion.standard import error_bound, rotation_bound
 from poe2dh.core.dh import fk as dh_fk
 from poe2dh.errors import Poe2dhError
 from poe2dh.formats.registry import convert_source, load
@@ -147,7 +147,7 @@ _DONE: set = set()
 
 def _load_text(text: str, name: str):
     """poe2dh.formats.registry.load on text (the CLI's own path from file name to model), without touching the disk."""
-    with mock.patch("poe2dh.formats._io.read_text", lambda p: text):
+    with mock.patch("poe2dh.formats.registry.read_text", lambda p: text):
         return load(name)
 
 
@@ -216,7 +216,7 @@ def run_chain(erd: Path, rel: str, tip: str, names) -> dict:
             text = matrix_text(table.model, form)
         else:
             text = poe_json_text(table.model, form)
-        with mock.patch("poe2dh.formats._io.read_text", lambda p: text):
+        with mock.patch("poe2dh.formats.registry.read_text", lambda p: text):
             back = load("p.txt" if kind == "matrix" else "p.json", types="".join(dh.types) if kind == "matrix" else None)
         assert back.model.length_unit == "m"
         same(poe_fk(back.model, Q), f"POE {kind} ({form}) read back")
@@ -243,10 +243,31 @@ def test_zoo_chain(rel, tip, names, erd):
     assert not bad, bad
 
 
-@pytest.mark.skip(reason="TODO(issue 9): `poe2dh compare ORIG EXPORT --tip T` for each zoo chain, once compare "
-                         "takes --tip (being added on another branch)")
-def test_zoo_compare_original_and_export_todo():
-    raise AssertionError("not written yet")
+@pytest.mark.parametrize("rel,tip,names", CHAINS, ids=[f"{r}:{t}" for r, t, _ in CHAINS])
+def test_zoo_verify_and_compare_with_the_urdf_export(rel, tip, names, erd, tmp_path, capsys):
+    """What a user runs: `verify ORIG --tip T` passes, and `compare ORIG EXPORT --tip T` says SAME
+    for the D-H URDF export (whose first and last links carry the source's base and tip names)."""
+    from poe2dh import cli
+
+    if rel in KNOWN_FRONT_DOOR:
+        pytest.xfail(KNOWN_FRONT_DOOR[rel])
+    orig = str(erd / rel)
+    export = tmp_path / "export.urdf"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        rc = cli.main(["convert", orig, "--tip", tip, "--format", "urdf", "-o", str(export)])
+        assert rc == 0, capsys.readouterr().err
+        rc = cli.main(["verify", orig, "--tip", tip, "--samples", "30"])
+        out = capsys.readouterr()
+        assert rc == 0, out.out + out.err
+        # A table that had to snap a near-parallel pair is the same robot within its documented bound
+        # (verify says so); compare is then held to that bound, and to 1e-9 otherwise.
+        src = load(orig, tip=tip)
+        conv = convert_source(src, warn=False)
+        tol = max(1e-9, 2 * rotation_bound(conv), 2 * error_bound(conv) / length_scale(src.model))
+        rc = cli.main(["compare", orig, str(export), "--tip", tip, "--samples", "30", "--tolerance", f"{tol:.3g}"])
+        out = capsys.readouterr()
+    assert rc == 0 and "SAME" in out.out, out.out + out.err
 
 
 if __name__ == "__main__":  # survey: python tests/test_zoo.py
