@@ -23,10 +23,10 @@ import warnings
 
 import numpy as np
 
-from poe2dh.core._scalar import cos_sin, cross3, dot3, fma, norm3
+from poe2dh.core._scalar import cos_sin, cross3, dot3, norm3
 from poe2dh.core.dh import DHModel
-from poe2dh.core.joints import EPS, PRISMATIC, unit_twist
-from poe2dh.core.poe import POEModel, _normalised, length_scale
+from poe2dh.core.joints import EPS, HELICAL, PRISMATIC
+from poe2dh.core.poe import POEModel, _normalised_rows, length_scale
 from poe2dh.errors import ConditioningWarning
 
 __all__ = ['Step', 'Conversion', 'convert', 'poe_to_dh', 'dh_to_poe', 'joint_frames', 'error_bound', 'rotation_bound', 'limiting_steps', 'DEFAULT_TARGET']
@@ -206,9 +206,9 @@ def _tool_step(G, L: float, origin: float, tol_len: float):
 
 
 def _inv_apply(F, x):
-    """(w, v) = Ad(F^-1) x, with F^-1 = [[R^T, -R^T p], [0, 1]], as ``lie.adjoint_apply(lie.inv(F), x)``."""
+    """(w, v) = Ad(F^-1) x, with F^-1 = [[R^T, -R^T p], [0, 1]] (as ``lie.adjoint_apply(lie.inv(F), x)``)."""
     (r00, r01, r02, p0), (r10, r11, r12, p1), (r20, r21, r22, p2) = F
-    # einsum sums from +0: R^T p (a transposed view) in order, R^T x (rows of a copy) as (t0 + t2) + t1.
+    # Sums start from +0, so an exact zero is never -0.0 (whose atan2 would be -pi, not pi).
     q0 = -((0.0 + r00 * p0 + r10 * p1) + r20 * p2)
     q1 = -((0.0 + r01 * p0 + r11 * p1) + r21 * p2)
     q2 = -((0.0 + r02 * p0 + r12 * p1) + r22 * p2)
@@ -231,14 +231,23 @@ def _dh_rows(theta, d, alpha, a):
 
 
 def _mul_rows(F, B):
-    """Top 3x4 of [F; 0 0 0 1] @ [B; 0 0 0 1], rounded as BLAS's float64 ``@`` (fused, k = 0..3)."""
+    """Top 3x4 of [F; 0 0 0 1] @ [B; 0 0 0 1], both given as their top 3x4 rows."""
     (b00, b01, b02, b03), (b10, b11, b12, b13), (b20, b21, b22, b23) = B
+    # Each sum starts from +0 (as a BLAS product does), so an exact zero is never -0.0.
+    return tuple((0.0 + f0 * b00 + f1 * b10 + f2 * b20, 0.0 + f0 * b01 + f1 * b11 + f2 * b21,
+                  0.0 + f0 * b02 + f1 * b12 + f2 * b22, 0.0 + f0 * b03 + f1 * b13 + f2 * b23 + f3)
+                 for f0, f1, f2, f3 in F)
+
+
+def _mul_dh(F, theta, d, alpha, a):
+    """Top 3x4 of F @ dh_matrix(theta, d, alpha, a), F as its top 3x4 rows: Rz, Tz, Rx, Tx applied to F's columns."""
+    ct, st = cos_sin(theta)
+    ca, sa = cos_sin(alpha)
     out = []
     for f0, f1, f2, f3 in F:
-        out.append((fma(f2, b20, fma(f1, b10, fma(f0, b00, 0.0))) + f3 * 0.0,
-                    fma(f2, b21, fma(f1, b11, fma(f0, b01, 0.0))) + f3 * 0.0,
-                    fma(f2, b22, fma(f1, b12, fma(f0, b02, 0.0))) + f3 * 0.0,
-                    fma(f2, b23, fma(f1, b13, fma(f0, b03, 0.0))) + f3))
+        x = 0.0 + ct * f0 + st * f1  # from +0: an exact zero is never -0.0
+        y = 0.0 + ct * f1 - st * f0
+        out.append((x, 0.0 + ca * y + sa * f2, 0.0 + ca * f2 - sa * y, f3 + d * f2 + a * x))
     return out
 
 
@@ -258,10 +267,10 @@ def convert(model: POEModel, target: float = DEFAULT_TARGET, warn: bool = True) 
     """
     L = length_scale(model)
     tol_len = LENGTH_SNAP * L
-    xb, scale, pitch = _normalised(model, L)
+    xb, scale, pitch = _normalised_rows(model, L)
     F = ((1.0, 0.0, 0.0, 0.0), (0.0, 1.0, 0.0, 0.0), (0.0, 0.0, 1.0, 0.0))
     params, steps = [], []
-    for i, x in enumerate(xb.tolist()):
+    for i, x in enumerate(xb):
         w, v = _inv_apply(F, x)
         origin = norm3(F[0][3], F[1][3], F[2][3])
         if model.types[i] == PRISMATIC:
@@ -271,7 +280,7 @@ def convert(model: POEModel, target: float = DEFAULT_TARGET, warn: bool = True) 
         p = (_clean_angle(p[0]), _clean_length(p[1], tol_len), _clean_angle(p[2]), _clean_length(p[3], tol_len))
         steps.append(Step(i, *info, origin))
         params.append(p)
-        F = _mul_rows(F, _dh_rows(*p))
+        F = _mul_dh(F, *p)
     G = _mul_rows(_inv_rows(F), model.M[:3].tolist())
     origin = norm3(F[0][3], F[1][3], F[2][3])
     ln, ht, info = _tool_step(G, L, origin, tol_len)
@@ -281,10 +290,10 @@ def convert(model: POEModel, target: float = DEFAULT_TARGET, warn: bool = True) 
     tool = (_clean_angle(ht[0]), _clean_length(ht[1], tol_len))
     # |w| (or |v|) of a unit axis carried through a few rotations is 1 +- a few eps: a scale that close
     # to 1 is 1, so a unit-scale table read back (D-H -> POE -> D-H) keeps exactly 1.
-    scale = np.where(np.abs(scale - 1.0) <= ANGLE_SNAP, 1.0, scale)
+    scale = [1.0 if abs(s - 1.0) <= ANGLE_SNAP else s for s in scale]
     dh = DHModel(
         base=np.array(params[0]), joints=np.array(params[1:]).reshape(model.n, 4), tool=np.array(tool),
-        types=model.types, pitch=np.where(np.array(model.types) == "H", pitch, 0.0) + 0.0, scale=scale,
+        types=model.types, pitch=np.array([h + 0.0 for h in pitch]), scale=np.array(scale),
         names=model.names, robot=model.robot, base_link=model.base_link, tip_link=model.tip_link,
         length_unit=model.length_unit,
     )
@@ -312,9 +321,9 @@ def _frame_rows(dh: DHModel) -> list:
     out = []
     for row in dh.joints.tolist():
         out.append(F)
-        F = _mul_rows(F, _dh_rows(*row))
+        F = _mul_dh(F, *row)
     tt, dt = dh.tool.tolist()
-    out.append(_mul_rows(F, _dh_rows(tt, dt, 0.0, 0.0)))
+    out.append(_mul_dh(F, tt, dt, 0.0, 0.0))
     return out
 
 
@@ -335,7 +344,8 @@ def dh_to_poe(dh: DHModel) -> POEModel:
     frames = _frame_rows(dh)
     twists = []
     for F, t, h, s in zip(frames, dh.types, dh.pitch.tolist(), dh.scale.tolist()):
-        x0, x1, x2, x3, x4, x5 = unit_twist(t, h).tolist()
+        x0, x1, x2, x3, x4, x5 = (0.0, 0.0, 0.0, 0.0, 0.0, 1.0) if t == PRISMATIC else (
+            0.0, 0.0, 1.0, 0.0, 0.0, h if t == HELICAL else 0.0)
         (r00, r01, r02, p0), (r10, r11, r12, p1), (r20, r21, r22, p2) = F
         # Ad(F) x as lie.adjoint_apply: einsum sums each row from +0 as (t0 + t2) + t1.
         w0 = (0.0 + r00 * x0 + r02 * x2) + r01 * x1

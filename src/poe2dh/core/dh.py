@@ -9,13 +9,16 @@ angles in radians, lengths in the model's unit.
 from __future__ import annotations
 
 from dataclasses import dataclass
+import math
 
 import numpy as np
 
 from poe2dh.core import _soa
-from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE, TYPES, exact_scale
+from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE, SCALE_SNAP, TYPES, exact_scale
 from poe2dh.core.poe import check_q
 from poe2dh.errors import ModelError
+
+_TYPE_SET = frozenset(TYPES)
 
 __all__ = ['DHModel', 'ModifiedDHModel', 'fk', 'to_modified', 'to_standard', 'dh_matrix', 'jk']
 
@@ -24,8 +27,6 @@ def _arr(x, shape, label):
     x = np.asarray(x, dtype=float)
     if x.shape != shape:
         raise ModelError(f"D-H model: {label} must have shape {shape}, got {x.shape}")
-    if not np.all(np.isfinite(x)):
-        raise ModelError(f"D-H model: {label} has NaN or inf entries")
     return x
 
 
@@ -33,17 +34,11 @@ def _check_joint_meta(n, types, pitch, scale, names, label):
     types = tuple(types)
     if len(types) != n:
         raise ModelError(f"{label}: {len(types)} joint types for {n} joints")
-    for i, t in enumerate(types):
-        if t not in TYPES:
-            raise ModelError(f"{label}: joint {i + 1} has unknown type {t!r}")
+    if not set(types) <= _TYPE_SET:
+        i = next(i for i, t in enumerate(types) if t not in TYPES)
+        raise ModelError(f"{label}: joint {i + 1} has unknown type {types[i]!r}")
     pitch = _arr(np.zeros(n) if pitch is None else pitch, (n,), "pitch")
-    # A scale written within rounding of 1 (by an older writer, or by hand from a computed value) is 1.
-    scale = exact_scale(_arr(np.ones(n) if scale is None else scale, (n,), "scale"))
-    if np.any(scale <= 0):
-        raise ModelError(f"{label}: joint {int(np.argmax(scale <= 0)) + 1} has a non-positive scale")
-    for i, t in enumerate(types):
-        if t != HELICAL and pitch[i] != 0:
-            raise ModelError(f"{label}: joint {i + 1} is {t} but has pitch {pitch[i]}")
+    scale = _arr(np.ones(n) if scale is None else scale, (n,), "scale")
     names = tuple(names) if names else tuple(f"joint{i + 1}" for i in range(n))
     if len(names) != n:
         raise ModelError(f"{label}: {len(names)} joint names for {n} joints")
@@ -51,16 +46,33 @@ def _check_joint_meta(n, types, pitch, scale, names, label):
 
 
 def _validate(m, base_shape, tool_shape, label) -> None:
-    """Check and normalise a (frozen) D-H model's fields in place: shapes, finiteness, joint metadata."""
+    """Check and normalise a (frozen) D-H model's fields in place: shapes, finiteness, joint metadata.
+
+    One pass over Python floats per field (a numpy call per check costs more
+    than the check itself for a few joints); messages name the first bad field.
+    """
     joints = np.asarray(m.joints, dtype=float)
     if joints.ndim != 2 or joints.shape[1] != 4:
         raise ModelError(f"{label}: joints must have shape (n, 4), got {joints.shape}")
     n = joints.shape[0]
-    fields = dict(joints=_arr(joints, (n, 4), "joints"), base=_arr(m.base, base_shape, "base"),
-                  tool=_arr(m.tool, tool_shape, "tool"))
-    fields.update(zip(("types", "pitch", "scale", "names"),
-                      _check_joint_meta(n, m.types, m.pitch, m.scale, m.names, label)))
-    for k, v in fields.items():
+    base, tool = _arr(m.base, base_shape, "base"), _arr(m.tool, tool_shape, "tool")
+    types, pitch, scale, names = _check_joint_meta(n, m.types, m.pitch, m.scale, m.names, label)
+    sl, pl = scale.tolist(), pitch.tolist()
+    # sum of all: a NaN/inf anywhere makes it non-finite (or finite values overflow: then look field by field)
+    if not math.isfinite(sum(joints.ravel().tolist() + base.tolist() + tool.tolist() + pl + sl)):
+        for key, x in (("joints", joints), ("base", base), ("tool", tool), ("pitch", pitch), ("scale", scale)):
+            if not np.all(np.isfinite(x)):
+                raise ModelError(f"D-H model: {key} has NaN or inf entries")
+    # A scale written within rounding of 1 (by an older writer, or by hand from a computed value) is 1.
+    if any(s != 1.0 and abs(s - 1.0) <= SCALE_SNAP for s in sl):
+        scale = exact_scale(scale)
+    if sl and min(sl) <= 0:
+        raise ModelError(f"{label}: joint {int(np.argmax(scale <= 0)) + 1} has a non-positive scale")
+    for i, (t, h) in enumerate(zip(types, pl)):
+        if h != 0 and t != HELICAL:
+            raise ModelError(f"{label}: joint {i + 1} is {t} but has pitch {h}")
+    for k, v in (("joints", joints), ("base", base), ("tool", tool), ("types", types), ("pitch", pitch),
+                 ("scale", scale), ("names", names)):
         object.__setattr__(m, k, v)
 
 

@@ -7,12 +7,14 @@ pitch (length per radian).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from poe2dh.errors import ModelError
 
 
-EPS = np.finfo(float).eps
+EPS = float(np.finfo(float).eps)
 
 
 #: Types in the one-letter form the models use.
@@ -82,32 +84,43 @@ def normalise(xi: np.ndarray, jtype: str, length_scale: float, label: str = "joi
     the D-H model (which has no pitch for R) is exact; a larger pitch is an
     error, since silently dropping it would change the robot.
     """
-    xi = np.asarray(xi, dtype=float)
-    w, v = xi[:3], xi[3:]
-    nw, nv = float(np.linalg.norm(w)), float(np.linalg.norm(v))
-    if not np.all(np.isfinite(xi)):
+    row = [float(x) for x in np.asarray(xi, dtype=float).reshape(6)]
+    xb, s, h = normalise_row(row, jtype, length_scale, label)
+    return np.array(xb), s, h
+
+
+def normalise_row(xi, jtype: str, length_scale: float, label: str = "joint"):
+    """:func:`normalise` on six Python floats -> (xibar as a 6-tuple of floats, scale, pitch).
+
+    Plain float arithmetic: a per-joint loop pays microseconds for each numpy
+    call on a 3-vector, and this runs once per joint of every conversion.
+    """
+    w0, w1, w2, v0, v1, v2 = xi
+    if not all(map(math.isfinite, xi)):
         raise ModelError(f"{label}: twist has NaN or inf entries")
+    nw = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+    nv = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
     if jtype == PRISMATIC:
         if nv == 0.0:
             raise ModelError(f"{label}: prismatic twist has zero translation (v = 0)")
         if nw * length_scale > ROUNDING * nv:
             raise ModelError(f"{label}: declared prismatic but its twist rotates (|w| = {nw:.3g})")
-        return np.concatenate([np.zeros(3), v / nv]), exact_scale(nv), 0.0
+        return (0.0, 0.0, 0.0, v0 / nv, v1 / nv, v2 / nv), (1.0 if abs(nv - 1.0) <= SCALE_SNAP else nv), 0.0
     if jtype not in (REVOLUTE, HELICAL):
         raise ModelError(f"{label}: unknown joint type {jtype!r} (expected R, P or H)")
     if nw == 0.0:
         raise ModelError(f"{label}: declared {TYPE_NAMES[jtype]} but its twist has w = 0")
-    wb, vb = w / nw, v / nw
-    h = float(wb @ vb)
+    w0, w1, w2, v0, v1, v2 = w0 / nw, w1 / nw, w2 / nw, v0 / nw, v1 / nw, v2 / nw
+    h = w0 * v0 + w1 * v1 + w2 * v2
     if jtype == REVOLUTE:
-        if abs(h) > ROUNDING * (length_scale + float(np.linalg.norm(vb))):
+        if abs(h) > ROUNDING * (length_scale + math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)):
             raise ModelError(
                 f"{label}: declared revolute but its twist has pitch {h:.6g} per rad "
                 "(w.v/|w|^2); declare it H (helical) or correct the twist"
             )
-        vb = vb - h * wb
+        v0, v1, v2 = v0 - h * w0, v1 - h * w1, v2 - h * w2
         h = 0.0
-    return np.concatenate([wb, vb]), exact_scale(nw), h
+    return (w0, w1, w2, v0, v1, v2), (1.0 if abs(nw - 1.0) <= SCALE_SNAP else nw), h
 
 
 def unit_twist(jtype: str, pitch: float = 0.0) -> np.ndarray:

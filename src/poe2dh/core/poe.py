@@ -19,7 +19,7 @@ import numpy as np
 
 from poe2dh.core import _soa, lie
 from poe2dh.core._scalar import cross3, dot3, norm3
-from poe2dh.core.joints import PRISMATIC, ROUNDING, TYPES, normalise
+from poe2dh.core.joints import PRISMATIC, ROUNDING, TYPES, normalise_row
 from poe2dh.errors import InputError, ModelError
 
 __all__ = ['POEModel', 'ToolPOE', 'LocalPOE', 'fk', 'length_scale', 'normalised', 'to_tool', 'from_tool', 'to_local', 'from_local', 'check_transform', 'check_q', 'sample_configurations']
@@ -53,12 +53,12 @@ def _check_chain(twists, types, names, label):
     types = tuple(types)
     if len(types) != n:
         raise ModelError(f"{label}: {len(types)} joint types for {n} joints")
-    for i, t in enumerate(types):
-        if t not in TYPES:
-            raise ModelError(f"{label}: joint {i + 1} has unknown type {t!r} (expected R, P or H)")
-    for i in range(n):
-        if not np.any(twists[i]):
-            raise ModelError(f"{label}: joint {i + 1} has a zero twist")
+    if not set(types) <= set(TYPES):
+        i, t = next((i, t) for i, t in enumerate(types) if t not in TYPES)
+        raise ModelError(f"{label}: joint {i + 1} has unknown type {t!r} (expected R, P or H)")
+    zero = ~twists.any(axis=1)
+    if zero.any():
+        raise ModelError(f"{label}: joint {int(np.argmax(zero)) + 1} has a zero twist")
     names = tuple(names) if names else tuple(f"joint{i + 1}" for i in range(n))
     if len(names) != n:
         raise ModelError(f"{label}: {len(names)} joint names for {n} joints")
@@ -161,12 +161,23 @@ def normalised(model: POEModel):
 
 def _normalised(model: POEModel, L: float):
     """:func:`normalised` given the model's length scale L (so a caller needing both computes it once)."""
-    xb = np.empty_like(model.twists)
-    s = np.empty(model.n)
-    h = np.empty(model.n)
-    for i, (xi, t, name) in enumerate(zip(model.twists, model.types, model.names)):
-        xb[i], s[i], h[i] = normalise(xi, t, L, label=f"joint {i + 1} ({name})")
-    return xb, s, h
+    rows, s, h = _normalised_rows(model, L)
+    return np.array(rows).reshape(model.n, 6), np.array(s), np.array(h)
+
+
+def _normalised_rows(model: POEModel, L: float):
+    """:func:`_normalised` as Python floats: ([6-tuple per joint], [scale], [pitch])."""
+    rows, s, h = [], [], []
+    for i, (xi, t) in enumerate(zip(model.twists.tolist(), model.types)):
+        try:
+            r, si, hi = normalise_row(xi, t, L)
+        except ModelError:  # again with the joint's label, built only on failure (a format per joint costs)
+            normalise_row(xi, t, L, f"joint {i + 1} ({model.names[i]})")
+            raise
+        rows.append(r)
+        s.append(si)
+        h.append(hi)
+    return rows, s, h
 
 
 def check_q(q, n: int):
