@@ -71,9 +71,13 @@ def _origin(xyz, rpy) -> np.ndarray:
     """URDF <origin>: translation xyz, rotation Rz(yaw) Ry(pitch) Rx(roll) (fixed-axis roll-pitch-yaw)."""
     T = np.eye(4)
     if rpy is not None:
-        (cr, cp, cy), (sr, sp, sy) = np.cos(rpy), np.sin(rpy)
-        T[:3, :3] = [[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        r, p, y = (float(x) for x in rpy)
+        sr, sp, sy, cr, cp, cy = math.sin(r), math.sin(p), math.sin(y), math.cos(r), math.cos(p), math.cos(y)
+        # Products grouped as the usual static-xyz Euler formula, so the matrix is the one other URDF
+        # readers build from these angles to the last bit (they agree on every bundled and third-party file).
+        cc, cs, sc, ss = cr * cy, cr * sy, sr * cy, sr * sy
+        T[:3, :3] = [[cp * cy, sp * sc - cs, sp * cc + ss],
+                     [cp * sy, sp * ss + cc, sp * cs - sc],
                      [-sp, cp * sr, cp * cr]]
     if xyz is not None:
         T[:3, 3] = xyz
@@ -291,8 +295,15 @@ def _default_tip(base, joints, children, where):
 
 
 def load_chain(path: str, base: str | None = None, tip: str | None = None,
-               packages: dict | None = None, trust_xacro: bool = False) -> URDFChain:
-    """Read the serial chain base -> tip of a URDF (or xacro) file."""
+               packages: dict | None = None, trust_xacro: bool = False, strict: bool = False) -> URDFChain:
+    """Read the serial chain base -> tip of a URDF (or xacro) file.
+
+    The chain comes from this module's own XML pass.  ``strict`` also has
+    yourdfpy (an optional dependency) read the whole file, refusing what it
+    cannot parse (e.g. malformed numbers in inertial, geometry or dynamics
+    elements, which do not change the kinematics) and any joint origin or
+    axis it reads differently.
+    """
     text = repair(read_urdf_text(path, packages, trust_xacro), path)
     robot_name, links, joints, parent_of, children, roots, root = _structure(text, path)
     if base is None:
@@ -332,18 +343,13 @@ def load_chain(path: str, base: str | None = None, tip: str | None = None,
         raise InputError(f"{path}: no movable joint on the chain {base} -> {tip}")
 
     text = _fix_off_chain(text, root, joints, set(path_joints))
-    urdf = _yourdfpy(text, path)
-    yj = {j.name: j for j in urdf.robot.joints}
+    if strict:
+        _strict_check(text, path, joints, path_joints)
     H, eta, types, lower, upper, cont = [], [], [], [], [], []
     acc = np.eye(4)
     for jn in path_joints:
         info = joints[jn]
-        if jn in yj:
-            j = yj[jn]
-            origin = np.eye(4) if j.origin is None else np.asarray(j.origin, dtype=float)
-            axis = j.axis
-        else:  # a drake:joint, which yourdfpy does not see
-            origin, axis = info["origin"], info["axis"]
+        origin, axis = info["origin"], info["axis"]
         acc = acc @ origin
         if info["type"] not in MOVABLE:
             continue
@@ -418,6 +424,19 @@ def _yourdfpy(text: str, path: str):
     except Exception as e:  # yourdfpy raises assorted types on malformed files
         msg = str(e).splitlines()[0] if str(e) else type(e).__name__
         raise InputError(f"{path}: yourdfpy could not read the URDF: {msg}") from None
+
+
+def _strict_check(text: str, path: str, joints: dict, path_joints) -> None:
+    """yourdfpy reads the file, and reads each chain joint's origin and axis as our pass did (bit for bit)."""
+    yj = {j.name: j for j in _yourdfpy(text, path).robot.joints}
+    for jn in path_joints:
+        if jn not in yj:  # a drake:joint, which yourdfpy does not see
+            continue
+        j, info = yj[jn], joints[jn]
+        origin = np.eye(4) if j.origin is None else np.asarray(j.origin, dtype=float)
+        axis = np.array([1.0, 0.0, 0.0]) if info["axis"] is None else info["axis"]
+        if not (np.array_equal(origin, info["origin"]) and np.array_equal(np.asarray(j.axis, dtype=float), axis)):
+            raise InputError(f"{path}: joint {jn!r}: yourdfpy reads its origin or axis differently")
 
 
 def load_urdf(path: str, base: str | None = None, tip: str | None = None,
