@@ -10,7 +10,8 @@
    of the 100-joint chain: Pinocchio's Data for 1000 joints takes gigabytes).  Reported: time per joint, the conversion
    in FK calls (targets: <= 300 at n = 6), and t(1000) / t(100) (target < 12).
 2. ``python -X importtime -c "import poe2dh.cli"`` in a subprocess: the
-   cumulative import time of each top-level module, poe2dh's own share, and
+   cumulative import time of each module one level below poe2dh.cli (and below
+   the poe2dh package), poe2dh's own (self) share, and
    the whole-process wall time of ``poe2dh convert robots/ur5e.urdf`` (median
    of K runs) against ``python -c pass`` measured alongside (the interpreter's
    own start-up).
@@ -57,21 +58,39 @@ def bench_convert(repeat: int, rng) -> list[dict]:
     return rows
 
 
-def importtime() -> tuple[dict, float]:
-    """{top-level module: cumulative import s} of ``import poe2dh.cli``, and poe2dh's own (self) time."""
+def importtime() -> tuple[list, float, float]:
+    """``import poe2dh.cli`` by component: [(name, cumulative s, poe2dh's?)] one level below poe2dh.cli (and below
+    the poe2dh package it pulls in first), poe2dh's own self time, and the statement's total."""
     err = subprocess.run([sys.executable, "-X", "importtime", "-c", "import poe2dh.cli"], capture_output=True,
                          text=True, env=os.environ, check=True).stderr
-    top, own = {}, 0.0
+    rows, own = [], 0.0
     for line in err.splitlines():
         if not line.startswith("import time:") or "self [us]" in line:
             continue
         self_us, cum_us, name = line[len("import time:"):].split("|")
         name = name[1:].rstrip()  # importtime indents a nested import by two spaces per level
-        if name.strip().startswith("poe2dh"):
+        depth, mod = (len(name) - len(name.lstrip())) // 2, name.strip()
+        if mod.startswith("poe2dh"):
             own += int(self_us) / 1e6
-        if not name.startswith(" "):  # depth 0: a module imported directly by the statement's closure
-            top[name] = top.get(name, 0.0) + int(cum_us) / 1e6
-    return top, own
+        rows.append((depth, mod, int(cum_us) / 1e6))
+    # importtime lists a module after its imports: a module's parent is the first shallower row after it.
+    total = next(c for d, m, c in rows if d == 0 and m == "poe2dh.cli")
+    i_cli = max(i for i, (d, m, c) in enumerate(rows) if d == 0 and m == "poe2dh.cli")
+    comps, i = [], i_cli - 1
+    while i >= 0 and rows[i][0] >= 1:
+        d, m, c = rows[i]
+        parent = _parent(rows, i)
+        if (d == 1 and m != "poe2dh") or (d == 2 and parent == "poe2dh"):
+            comps.append((m, c))  # one level below poe2dh.cli (the poe2dh package being its first import)
+        elif not m.startswith("poe2dh") and parent.startswith("poe2dh") and d > 2:
+            comps.append((m + " (imported by " + parent + ")", c))  # a third-party package poe2dh pulls in
+        i -= 1
+    return comps, own, total
+
+
+def _parent(rows, i) -> str:
+    d = rows[i][0]
+    return next((m for dd, m, _ in rows[i + 1:] if dd < d), "")
 
 
 def process_time(repeat: int) -> dict:
@@ -102,12 +121,11 @@ def main(argv=None) -> int:
     by = {r["n"]: r["convert_s"] for r in rows}
     print(f"   t(1000)/t(100) = {by[1000] / by[100]:.2f} (target < 12); n = 6 in {rows[0]['fk_calls']:.0f} FK calls "
           "(target <= 300)")
-    top, own = importtime()
-    total = sum(top.values())
-    print("\n2. python -X importtime -c 'import poe2dh.cli': cumulative time per top-level import")
-    for k, v in sorted(top.items(), key=lambda kv: -kv[1])[:8]:
-        print(f"   {k:<24} {v * 1e3:8.1f} ms  {100 * v / total:5.1f}%")
-    print(f"   poe2dh's own modules (self time): {own * 1e3:.1f} ms of {total * 1e3:.1f} ms")
+    comps, own, total = importtime()
+    print("\n2. python -X importtime -c 'import poe2dh.cli': cumulative time of each import one level below it")
+    for k, v in sorted(comps, key=lambda kv: -kv[1])[:10]:
+        print(f"   {k:<28} {v * 1e3:8.1f} ms  {100 * v / total:5.1f}%")
+    print(f"   poe2dh's own modules (self time): {own * 1e3:.1f} ms of {total * 1e3:.1f} ms for poe2dh.cli")
     pt = process_time(args.repeat)
     base = pt["python -c pass"]
     for k, v in pt.items():

@@ -299,7 +299,7 @@ def load_chain(path: str, base: str | None = None, tip: str | None = None,
     """Read the serial chain base -> tip of a URDF (or xacro) file.
 
     The chain comes from this module's own XML pass.  ``strict`` also has
-    yourdfpy (an optional dependency) read the whole file, refusing what it
+    yourdfpy read the whole file, refusing what it
     cannot parse (e.g. malformed numbers in inertial, geometry or dynamics
     elements, which do not change the kinematics) and any joint origin or
     axis it reads differently.
