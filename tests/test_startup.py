@@ -59,11 +59,11 @@ def test_own_pass_reads_every_chain_as_yourdfpy():
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             try:
-                plain = load_chain(str(path))
-            except InputError:
-                continue  # several roots or no movable joint by default: not a chain to compare
-            strict = load_chain(str(path), strict=True)
-        assert np.array_equal(plain.model.twists, strict.model.twists) and np.array_equal(plain.model.M, strict.model.M)
+                load_chain(str(path), strict=True)
+            except InputError as e:
+                # several roots or no movable joint by default: not a chain to compare (never a mismatch)
+                assert "yourdfpy" not in str(e), e
+                continue
         checked += 1
     assert checked >= 10
 

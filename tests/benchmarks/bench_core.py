@@ -61,25 +61,29 @@ CHECK_TOLERANCE = 1e-9  # x reach (position) and rad (rotation), as `poe2dh veri
 # ---------------------------------------------------------------------------------------------- timing
 
 
-def best_of(fn, repeat: int, min_time: float = 0.0) -> dict:
-    """Best-of-``repeat`` seconds per call of fn(); each repeat runs fn ``number`` times, >= min_time s."""
+def best_of(fn, repeat: int, min_time: float = 0.0, clock=time.perf_counter) -> dict:
+    """Best-of-``repeat`` seconds per call of fn(); each repeat runs fn ``number`` times, >= min_time s.
+
+    ``clock``: wall time by default; ``time.process_time`` counts only this
+    process's CPU time, so a loaded machine's preemptions do not count.
+    """
     fn()  # warm-up (first-touch allocations, imports, caches)
     number = 1
     if min_time > 0:
         while True:
-            t0 = time.perf_counter()
+            t0 = clock()
             for _ in range(number):
                 fn()
-            dt = time.perf_counter() - t0
+            dt = clock() - t0
             if dt >= min_time:
                 break
             number = max(number * 2, int(number * 1.2 * min_time / max(dt, 1e-9)))
     times = []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = clock()
         for _ in range(number):
             fn()
-        times.append((time.perf_counter() - t0) / number)
+        times.append((clock() - t0) / number)
     return {"best": min(times), "median": float(np.median(times)), "repeat": repeat, "number": number,
             "all": times}
 

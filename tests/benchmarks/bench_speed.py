@@ -6,7 +6,7 @@
 1. ``poe2dh.convert(model, warn=False)`` on random R/P/H chains of n = 6, 100
    and 1000 joints (bench_core's chains), against ``pin.forwardKinematics`` on
    the Pinocchio model of the same chain (``verify.pinocchio_from_poe``), both
-   timed in this process, best of K (at n = 1000 the yardstick is 10 FK calls
+   timed in this process as CPU time (time.process_time), best of K (at n = 1000 the yardstick is 10 FK calls
    of the 100-joint chain: Pinocchio's Data for 1000 joints takes gigabytes).  Reported: time per joint, the conversion
    in FK calls (targets: <= 300 at n = 6), and t(1000) / t(100) (target < 12).
 2. ``python -X importtime -c "import poe2dh.cli"`` in a subprocess: the
@@ -39,17 +39,22 @@ from poe2dh.checks.verify import pinocchio_from_poe
 ROOT = Path(__file__).resolve().parents[2]
 
 
+#: Both sides are single-threaded: CPU time of this process, so other load on the machine (preempting a
+#: 50 ms repeat more often than a 1 ms one) does not skew the ratios.
+CLOCK = time.process_time
+
+
 def bench_convert(repeat: int, rng) -> list[dict]:
     import pinocchio as pin
 
     rows = []
     for n in (6, 100, 1000):
         model = random_chain(n, rng)
-        tc = best_of(lambda: poe2dh.convert(model, warn=False), repeat, 0.05)["best"]
+        tc = best_of(lambda: poe2dh.convert(model, warn=False), repeat, 0.05, CLOCK)["best"]
         if n <= 100:
             pm, _ = pinocchio_from_poe(model)
             data, q = pm.createData(), pin.neutral(pm)
-            tp = best_of(lambda: pin.forwardKinematics(pm, data, q), repeat, 0.05)["best"]
+            tp = best_of(lambda: pin.forwardKinematics(pm, data, q), repeat, 0.05, CLOCK)["best"]
             fk_n = n
         else:  # a 1000-joint pin.Data takes gigabytes (n x n blocks): FK of the 100-joint chain, x n/100
             tp = rows[-1]["pin_fk_s"] * n / fk_n

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
+from typing import NamedTuple
 import warnings
 
 import numpy as np
@@ -59,15 +60,14 @@ LENGTH_SNAP = 64 * EPS
 KEEP_COST = 4.0
 
 
-@dataclass(frozen=True)
-class Step:
+class Step(NamedTuple):
     """One D-H step of the walk: from the z-axis of F (the previous joint's axis, or the base z) to the next axis.
 
     index 0 is the base step Hb (to joint 1), i the step L_i from joint i to
     joint i+1, n the step L_n to the tool z-axis.  ``sine`` is the sine of the
     angle between the two axes, ``d_unsnapped`` |d| the un-snapped solution
     would have, ``cost`` the FK error (length) the chosen solution is
-    estimated to cost.
+    estimated to cost.  (A named tuple: one per joint is built in every conversion.)
     """
 
     index: int
@@ -216,10 +216,9 @@ def _inv_apply(F, x):
     w0 = (0.0 + r00 * x0 + r20 * x2) + r10 * x1
     w1 = (0.0 + r01 * x0 + r21 * x2) + r11 * x1
     w2 = (0.0 + r02 * x0 + r22 * x2) + r12 * x1
-    c0, c1, c2 = cross3(q0, q1, q2, w0, w1, w2)
-    v0 = ((0.0 + r00 * x3 + r20 * x5) + r10 * x4) + c0
-    v1 = ((0.0 + r01 * x3 + r21 * x5) + r11 * x4) + c1
-    v2 = ((0.0 + r02 * x3 + r22 * x5) + r12 * x4) + c2
+    v0 = ((0.0 + r00 * x3 + r20 * x5) + r10 * x4) + (q1 * w2 - q2 * w1)  # + q x w
+    v1 = ((0.0 + r01 * x3 + r21 * x5) + r11 * x4) + (q2 * w0 - q0 * w2)
+    v2 = ((0.0 + r02 * x3 + r22 * x5) + r12 * x4) + (q0 * w1 - q1 * w0)
     return (w0, w1, w2), (v0, v1, v2)
 
 
@@ -243,12 +242,13 @@ def _mul_dh(F, theta, d, alpha, a):
     """Top 3x4 of F @ dh_matrix(theta, d, alpha, a), F as its top 3x4 rows: Rz, Tz, Rx, Tx applied to F's columns."""
     ct, st = cos_sin(theta)
     ca, sa = cos_sin(alpha)
-    out = []
-    for f0, f1, f2, f3 in F:
-        x = 0.0 + ct * f0 + st * f1  # from +0: an exact zero is never -0.0
-        y = 0.0 + ct * f1 - st * f0
-        out.append((x, 0.0 + ca * y + sa * f2, 0.0 + ca * f2 - sa * y, f3 + d * f2 + a * x))
-    return out
+    (f00, f01, f02, f03), (f10, f11, f12, f13), (f20, f21, f22, f23) = F
+    # Sums start from +0, so an exact zero is never -0.0 (written out: this runs once per joint).
+    x0, x1, x2 = 0.0 + ct * f00 + st * f01, 0.0 + ct * f10 + st * f11, 0.0 + ct * f20 + st * f21
+    y0, y1, y2 = 0.0 + ct * f01 - st * f00, 0.0 + ct * f11 - st * f10, 0.0 + ct * f21 - st * f20
+    return ((x0, 0.0 + ca * y0 + sa * f02, 0.0 + ca * f02 - sa * y0, f03 + d * f02 + a * x0),
+            (x1, 0.0 + ca * y1 + sa * f12, 0.0 + ca * f12 - sa * y1, f13 + d * f12 + a * x1),
+            (x2, 0.0 + ca * y2 + sa * f22, 0.0 + ca * f22 - sa * y2, f23 + d * f22 + a * x2))
 
 
 def _inv_rows(F):
@@ -270,14 +270,16 @@ def convert(model: POEModel, target: float = DEFAULT_TARGET, warn: bool = True) 
     xb, scale, pitch = _normalised_rows(model, L)
     F = ((1.0, 0.0, 0.0, 0.0), (0.0, 1.0, 0.0, 0.0), (0.0, 0.0, 1.0, 0.0))
     params, steps = [], []
-    for i, x in enumerate(xb):
+    clean_angle, clean_length, sqrt = _clean_angle, _clean_length, math.sqrt
+    for i, (x, t) in enumerate(zip(xb, model.types)):
         w, v = _inv_apply(F, x)
-        origin = norm3(F[0][3], F[1][3], F[2][3])
-        if model.types[i] == PRISMATIC:
+        p0, p1, p2 = F[0][3], F[1][3], F[2][3]
+        origin = sqrt(p0 * p0 + p1 * p1 + p2 * p2)
+        if t == PRISMATIC:
             p, info = _prismatic_step(v)
         else:
             p, info = _screw_step(w, v, L, origin, tol_len)
-        p = (_clean_angle(p[0]), _clean_length(p[1], tol_len), _clean_angle(p[2]), _clean_length(p[3], tol_len))
+        p = (clean_angle(p[0]), clean_length(p[1], tol_len), clean_angle(p[2]), clean_length(p[3], tol_len))
         steps.append(Step(i, *info, origin))
         params.append(p)
         F = _mul_dh(F, *p)

@@ -8,7 +8,8 @@ from dataclasses import dataclass, replace
 
 from poe2dh.core.dh import DHModel
 from poe2dh.errors import InputError
-from poe2dh.formats._io import parse_json, read_text
+from poe2dh.formats import _io
+from poe2dh.formats._io import parse_json
 from poe2dh.formats._table import CONVENTIONS
 
 __all__ = ["FORMATS", "Format", "REGISTRY", "Source", "convert_source", "export", "load", "read_table"]
@@ -95,7 +96,7 @@ def load(path: str, types: str | None = None, unit: str | None = None, base: str
         return Source(_checked(chain.model, path), "xacro" if ext == ".xacro" else "urdf", path, chain)
     if base or tip:
         raise InputError("--base/--tip apply to URDF input only")
-    text = read_text(path)
+    text = _io.read_text(path)  # looked up on the module, so a test can substitute the one door
     if ext in (".yaml", ".yml") or (ext == ".csv" and _is_dh_csv(text)):
         return _load_table(text, path, ext, types, unit)
     if ext == ".json" or text.lstrip().startswith("{"):
