@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
@@ -163,6 +162,8 @@ def _no_helical(model: DHModel, why: str) -> None:
 # ---------------------------------------------------------------------------- URDF
 def _xattr(s: str, what: str) -> str:
     # Non-printables (U+0085, U+2028, bidi overrides) as character references: the same name to a parser.
+    from xml.sax.saxutils import quoteattr  # imports urllib.request: ~0.1 s of start-up, XML writers only
+
     return "".join(c if c.isprintable() else f"&#{ord(c)};" for c in quoteattr(escape.xml_attr_text(s, what)))
 
 
