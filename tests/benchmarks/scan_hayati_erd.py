@@ -44,7 +44,7 @@ for p in sorted(root.rglob("*.urdf")):
     L = poe.length_scale(m)
     Q = poe.sample_configurations(m, 300, np.random.default_rng(0), *src.limits)
     try:
-        Tref = verify._oracle_urdf(src.chain, Q) if HELICAL not in m.types else verify._oracle_from_poe(m, Q)
+        Tref = (verify._oracle_urdf(src.chain) if HELICAL not in m.types else verify._oracle_from_poe(m))(Q)
     except Exception as e:
         print(f"{rel}: oracle failed {e}", flush=True); continue
     e_dh = verify.fk_errors(dh.fk(conv.dh, Q), Tref, L)

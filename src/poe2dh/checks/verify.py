@@ -137,11 +137,20 @@ def _quiet_stderr():
         os.close(fd)
 
 
-def fk_errors(T: np.ndarray, T_ref: np.ndarray, reach: float) -> FKErrors:
-    """(N, 4, 4) vs (N, 4, 4) -> FKErrors."""
+#: Configurations per chunk in verify: memory is O(CHUNK x joints), not O(samples x joints).
+CHUNK = 1024
+
+
+def _pose_errors(T: np.ndarray, T_ref: np.ndarray):
+    """(N, 4, 4) vs (N, 4, 4) -> (position errors (N,), rotation errors (N,) rad)."""
     dp = np.linalg.norm(T[:, :3, 3] - T_ref[:, :3, 3], axis=1)
     R_err = np.einsum("nji,njk->nik", T_ref[:, :3, :3], T[:, :3, :3])
-    rot = np.linalg.norm(lie.log3(R_err), axis=1)
+    return dp, np.linalg.norm(lie.log3(R_err), axis=1)
+
+
+def fk_errors(T: np.ndarray, T_ref: np.ndarray, reach: float) -> FKErrors:
+    """(N, 4, 4) vs (N, 4, 4) -> FKErrors."""
+    dp, rot = _pose_errors(T, T_ref)
     return FKErrors(float(dp.max()), float(np.sqrt(np.mean(dp**2))), float(dp.max() / reach), float(rot.max()))
 
 
@@ -171,17 +180,89 @@ def pinocchio_from_poe(model: POEModel):
     return pm, s
 
 
-def _oracle_from_poe(model: POEModel, Q: np.ndarray) -> np.ndarray:
+def _oracle_from_poe(model: POEModel):
+    """A function (N, n) -> (N, 4, 4): the tool pose by Pinocchio's model built from the twists."""
+    pm, s = pinocchio_from_poe(model)
+    fid = pm.getFrameId("tool")
+    return lambda Q: _placements(pm, [fid], s * Q, None)[0]
+
+
+#: Chains longer than this are refused: Pinocchio's URDF parser recurses once per link (measured: it
+#: overflows an 8 MiB stack between 3000 and 4000 links; the parse runs on a 64 MiB stack here, so the
+#: limit keeps an 8x margin), and the oracle's time grows as joints x samples.
+MAX_ORACLE_JOINTS = 2000
+
+#: Up to this many joints Pinocchio's own Data and framesForwardKinematics are used; its Data grows as
+#: the cube of the joint count (measured: 200 joints 0.5 GB, 400 joints 4 GB), so longer chains compose
+#: Pinocchio's joint placements and joint transforms (JointModel.calc) along the chain, linear in n.
+DATA_JOINTS = 64
+
+_PARSE_STACK = 64 * 1024 * 1024
+
+
+def _placements(pm, fids, Qp, slots):
+    """(Pinocchio model, frame ids, (N, n) joint values) -> (len(fids), N, 4, 4) frame placements in the world.
+
+    slots: (idx_q, nq) of each of our joints in Pinocchio's q (None: Qp is Pinocchio's q itself)."""
     import pinocchio as pin
 
-    pm, s = pinocchio_from_poe(model)
-    data = pm.createData()
-    fid = pm.getFrameId("tool")
-    out = np.empty((Q.shape[0], 4, 4))
-    for k in range(Q.shape[0]):
-        pin.framesForwardKinematics(pm, data, s * Q[k])
-        out[k] = data.oMf[fid].homogeneous
+    q0 = pin.neutral(pm)
+    out = np.empty((len(fids), Qp.shape[0], 4, 4))
+
+    def full(row):
+        if slots is None:
+            return row
+        qp = q0.copy()
+        for (iq, nq), x in zip(slots, row):
+            if nq == 2:  # continuous joints are (cos, sin) pairs in Pinocchio
+                qp[iq], qp[iq + 1] = math.cos(x), math.sin(x)
+            else:
+                qp[iq] = x
+        return qp
+
+    if pm.njoints - 1 <= DATA_JOINTS:
+        data = pm.createData()
+        for k in range(Qp.shape[0]):
+            pin.framesForwardKinematics(pm, data, full(Qp[k]))
+            for j, f in enumerate(fids):
+                out[j, k] = data.oMf[f].homogeneous
+        return out
+    jdata = [jm.createData() for jm in pm.joints]
+    for k in range(Qp.shape[0]):
+        qp = full(Qp[k])
+        oMi = [pin.SE3.Identity()]
+        for i in range(1, pm.njoints):
+            pm.joints[i].calc(jdata[i], qp)
+            oMi.append(oMi[pm.parents[i]] * pm.jointPlacements[i] * jdata[i].M)
+        for j, f in enumerate(fids):
+            fr = pm.frames[f]
+            out[j, k] = (oMi[fr.parentJoint] * fr.placement).homogeneous
     return out
+
+
+def _parse_urdf(text: str):
+    """Pinocchio's parse of the URDF on a thread with a large stack (its parser recurses once per link)."""
+    import threading
+
+    import pinocchio as pin
+
+    result = {}
+
+    def run():
+        try:
+            with _quiet_stderr():
+                result["model"] = pin.buildModelFromXML(text)
+        except Exception as e:  # Pinocchio raises ValueError/RuntimeError on what it cannot parse
+            result["error"] = e
+
+    old = threading.stack_size(_PARSE_STACK)
+    try:
+        t = threading.Thread(target=run, name="pinocchio-parse")
+        t.start()
+    finally:
+        threading.stack_size(old)
+    t.join()
+    return result
 
 
 def _link_frame(pm, link: str, where: str) -> int:
@@ -196,15 +277,13 @@ def _link_frame(pm, link: str, where: str) -> int:
     return ids[0]
 
 
-def _oracle_urdf(chain, Q: np.ndarray) -> np.ndarray:
-    import pinocchio as pin
-
-    try:
-        with _quiet_stderr():
-            pm = pin.buildModelFromXML(chain.urdf_text)
-    except Exception as e:  # Pinocchio raises ValueError/RuntimeError on what it cannot parse
-        raise VerificationError(f"{chain.path}: Pinocchio cannot parse this URDF: {str(e).splitlines()[0]}") from None
-    data = pm.createData()
+def _oracle_urdf(chain):
+    """A function (N, n) -> (N, 4, 4): the tip link in the base link by Pinocchio's parse of the URDF."""
+    parsed = _parse_urdf(chain.urdf_text)
+    if "error" in parsed:
+        e = parsed["error"]
+        raise VerificationError(f"{chain.path}: Pinocchio cannot parse this URDF: {(str(e).splitlines() or [''])[0]}")
+    pm = parsed["model"]
     fb, ft = (_link_frame(pm, link, chain.path) for link in (chain.base_link, chain.tip_link))
     slots = []
     for name in chain.model.names:
@@ -212,18 +291,11 @@ def _oracle_urdf(chain, Q: np.ndarray) -> np.ndarray:
             raise VerificationError(f"{chain.path}: Pinocchio's model has no joint {name!r}")
         jm = pm.joints[pm.getJointId(name)]
         slots.append((jm.idx_q, jm.nq))
-    q0 = pin.neutral(pm)
-    out = np.empty((Q.shape[0], 4, 4))
-    for k in range(Q.shape[0]):
-        qp = q0.copy()
-        for (iq, nq), x in zip(slots, Q[k]):
-            if nq == 2:  # continuous joints are (cos, sin) pairs in Pinocchio
-                qp[iq], qp[iq + 1] = math.cos(x), math.sin(x)
-            else:
-                qp[iq] = x
-        pin.framesForwardKinematics(pm, data, qp)
-        out[k] = (data.oMf[fb].actInv(data.oMf[ft])).homogeneous
-    return out
+
+    def oracle(Q):
+        base, tip = _placements(pm, [fb, ft], Q, slots)
+        return lie.inv(base) @ tip
+    return oracle
 
 
 def verify_source(src, conv, samples: int = 1000, seed: int = 0, tolerance: float | None = None) -> Report:
@@ -237,17 +309,30 @@ def verify_source(src, conv, samples: int = 1000, seed: int = 0, tolerance: floa
         raise InputError(f"--tolerance must be a positive number, got {tolerance}")
     model = src.model
     chain = src.chain
-    Q = sample_configurations(model, samples, np.random.default_rng(seed), *src.limits)
+    if model.n > MAX_ORACLE_JOINTS:
+        raise InputError(f"{src.path}: {model.n} joints; verify handles chains of at most {MAX_ORACLE_JOINTS} "
+                         "(Pinocchio's URDF parser recurses once per link)")
     if chain is not None and HELICAL not in model.types:
-        T_ref = _oracle_urdf(chain, Q)
+        oracle_fk = _oracle_urdf(chain)
         oracle = "pinocchio-urdf (Pinocchio's own parse of the URDF)"
     else:
-        T_ref = _oracle_from_poe(model, Q)
+        oracle_fk = _oracle_from_poe(model)
         oracle = "pinocchio-from-poe (Pinocchio model built from the POE twists" + (
             "; Pinocchio cannot parse URDF screw joints)" if chain is not None else ")")
     reach = length_scale(model)
-    e_dh = fk_errors(dh_mod.fk(conv.dh, Q), T_ref, reach)
-    e_poe = fk_errors(poe_mod.fk(model, Q), T_ref, reach)
+    rng = np.random.default_rng(seed)
+    acc = {"dh": [0.0, 0.0, 0.0], "poe": [0.0, 0.0, 0.0]}  # max position, sum of squares, max rotation
+    # In chunks of configurations, so memory stays bounded whatever --samples is (the draws are the
+    # same as one call: rng.random fills row by row).
+    for start in range(0, samples, CHUNK):
+        Q = sample_configurations(model, min(CHUNK, samples - start), rng, *src.limits)
+        T_ref = oracle_fk(Q)
+        for key, T in (("dh", dh_mod.fk(conv.dh, Q)), ("poe", poe_mod.fk(model, Q))):
+            dp, rot = _pose_errors(T, T_ref)
+            a_ = acc[key]
+            a_[0], a_[1], a_[2] = max(a_[0], float(dp.max())), a_[1] + float(np.sum(dp**2)), max(a_[2], float(rot.max()))
+    e_dh, e_poe = (FKErrors(a_[0], math.sqrt(a_[1] / samples), a_[0] / reach, a_[2])
+                   for a_ in (acc["dh"], acc["poe"]))
     return Report(src.path, oracle, model.robot, model.base_link, model.tip_link, "".join(model.types),
                   samples, seed, reach, model.length_unit, tol, e_dh, e_poe,
                   error_bound(conv) / reach, conv.warnings(), rotation_bound(conv), limiting_steps(conv, tol))
