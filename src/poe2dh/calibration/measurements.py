@@ -12,6 +12,7 @@ from poe2dh.calibration.jacobians import chart_point, poe_chart, unit_scales
 from poe2dh.core import lie
 from poe2dh.core.poe import POEModel, fk, length_scale
 from poe2dh.errors import InputError
+from poe2dh.formats._io import is_number
 
 __all__ = ['Measurements', 'quaternion_to_matrix', 'matrix_to_quaternion', 'measurements_csv', 'parse_measurements', 'read_measurements', 'perturb', 'simulate']
 
@@ -121,10 +122,9 @@ def parse_measurements(text: str, where: str, n: int) -> Measurements:
             raise InputError(f"{where}:{lineno}: {len(cells)} fields, the header has {len(header[0])}")
         vals = []
         for name, c in zip(header[0], cells):
-            try:
-                v = float(c)
-            except ValueError:
-                raise InputError(f"{where}:{lineno}: column {name!r}: not a number: {c!r}") from None
+            if not is_number(c):
+                raise InputError(f"{where}:{lineno}: column {name!r}: not a number: {c!r}")
+            v = float(c)
             if not math.isfinite(v):
                 raise InputError(f"{where}:{lineno}: column {name!r}: {c} is not finite")
             vals.append(v)

@@ -22,6 +22,22 @@ class _Parser(argparse.ArgumentParser):
         sys.exit(2)
 
 
+def decimal(text: str) -> float:
+    """An option's number: ASCII decimal only (float() would also take '1_000', '１' or 'inf')."""
+    from poe2dh.formats._io import is_number
+
+    if not is_number(text) or not abs(float(text)) < float("inf"):
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}")
+    return float(text)
+
+
+def integer(text: str) -> int:
+    """An option's integer: ASCII digits only, at most 18 of them."""
+    if not (text.lstrip("+-").isascii() and text.lstrip("+-").isdigit()) or len(text) > 19:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}")
+    return int(text)
+
+
 def _packages(items):
     from poe2dh.errors import InputError
 
@@ -72,16 +88,16 @@ def build_parser() -> argparse.ArgumentParser:
                         "Toolbox script), rtb (Robotics Toolbox for Python script), urdf (D-H frames as links)")
     c.add_argument("--convention", choices=["standard", "modified"], default="standard")
     c.add_argument("--angles", choices=["rad", "deg"], default="rad")
-    c.add_argument("--precision", type=int, default=None,
+    c.add_argument("--precision", type=integer, default=None,
                    help="significant digits (default: 6 in text/markdown/latex, full precision otherwise)")
     c.add_argument("--verify", action="store_true", help="check FK against Pinocchio first; exit 1 if it fails")
-    c.add_argument("--samples", type=int, default=1000, help="configurations for --verify (default 1000)")
-    c.add_argument("--tolerance", type=float, default=None, help="relative tolerance for --verify (default 1e-9)")
-    c.add_argument("--seed", type=int, default=0)
+    c.add_argument("--samples", type=integer, default=1000, help="configurations for --verify (default 1000)")
+    c.add_argument("--tolerance", type=decimal, default=None, help="relative tolerance for --verify (default 1e-9)")
+    c.add_argument("--seed", type=integer, default=0)
     c.add_argument("--as-revolute", action="store_true",
                    help="the nearest model without helical joints: each helical joint's pitch dropped (its axis "
                         "and scale kept); the FK change is reported on stderr")
-    c.add_argument("--max-pitch", type=float, default=None, metavar="P",
+    c.add_argument("--max-pitch", type=decimal, default=None, metavar="P",
                    help="implies --as-revolute: refuse (exit 2) when some |pitch| exceeds P (length unit per rad)")
     c.add_argument("--unit-scale", action="store_true",
                    help="set every joint scale to 1 (axes and pitches kept); the FK change is reported on stderr")
@@ -101,9 +117,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     v = sub.add_parser("verify", help="FK of the converted D-H table (and POE model) vs Pinocchio")
     _add_input(v)
-    v.add_argument("--samples", type=int, default=1000)
-    v.add_argument("--seed", type=int, default=0)
-    v.add_argument("--tolerance", type=float, default=None, help="max position error relative to reach (default 1e-9)")
+    v.add_argument("--samples", type=integer, default=1000)
+    v.add_argument("--seed", type=integer, default=0)
+    v.add_argument("--tolerance", type=decimal, default=None, help="max position error relative to reach (default 1e-9)")
     v.add_argument("--format", choices=["text", "json"], default="text")
 
     m = sub.add_parser("compare", help="are two models the same robot? FK of A vs B; exit 1 when they differ")
@@ -119,9 +135,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="xacro/URDF: resolve package://NAME to DIR (repeatable)")
     m.add_argument("--unit-a", help="length unit of A when its file does not say (e.g. mm)")
     m.add_argument("--unit-b", help="length unit of B when its file does not say")
-    m.add_argument("--samples", type=int, default=1000)
-    m.add_argument("--seed", type=int, default=0)
-    m.add_argument("--tolerance", type=float, default=None,
+    m.add_argument("--samples", type=integer, default=1000)
+    m.add_argument("--seed", type=integer, default=0)
+    m.add_argument("--tolerance", type=decimal, default=None,
                    help="max position difference relative to A's reach, and rotation in rad (default 1e-9)")
     m.add_argument("--format", choices=["text", "json"], default="text")
     _add_trust(m)
@@ -130,7 +146,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_input(s)
     s.add_argument("--convention", choices=["standard", "modified"], default="standard")
     s.add_argument("--angles", choices=["rad", "deg"], default="rad")
-    s.add_argument("--precision", type=int, default=None, help="significant digits (default 6)")
+    s.add_argument("--precision", type=integer, default=None, help="significant digits (default 6)")
 
     g = sub.add_parser("plot", help="picture of the D-H frames (png/svg/pdf; needs matplotlib)")
     _add_input(g)
@@ -142,21 +158,21 @@ def build_parser() -> argparse.ArgumentParser:
 
     i = sub.add_parser("identifiability", help="ranks of the POE and D-H identification Jacobians vs 5h+4r+2t+n+6")
     _add_input(i)
-    i.add_argument("--samples", type=int, default=100, help="random configurations (default 100)")
-    i.add_argument("--seed", type=int, default=0)
+    i.add_argument("--samples", type=integer, default=100, help="random configurations (default 100)")
+    i.add_argument("--seed", type=integer, default=0)
     i.add_argument("--format", choices=["text", "json"], default="text")
 
     sm = sub.add_parser("simulate", help="perturb a nominal model at random and write measured poses (CSV)")
     _add_input(sm)
-    sm.add_argument("--perturb", type=float, required=True, metavar="SIGMA",
+    sm.add_argument("--perturb", type=decimal, required=True, metavar="SIGMA",
                     help="std of each POE chart coordinate: rad, SIGMA x length scale for lengths, SIGMA for scales")
-    sm.add_argument("--noise", type=float, required=True, metavar="SIGMA",
+    sm.add_argument("--noise", type=decimal, required=True, metavar="SIGMA",
                     help="position noise std per axis, in the model's length unit")
-    sm.add_argument("--rotation-noise", type=float, default=None, metavar="RAD",
+    sm.add_argument("--rotation-noise", type=decimal, default=None, metavar="RAD",
                     help="rotation noise std per axis in rad (default: noise / length scale)")
-    sm.add_argument("--samples", type=int, default=100, help="measured poses (default 100)")
+    sm.add_argument("--samples", type=integer, default=100, help="measured poses (default 100)")
     sm.add_argument("--position-only", action="store_true", help="write positions only (no quaternion columns)")
-    sm.add_argument("--seed", type=int, default=0)
+    sm.add_argument("--seed", type=integer, default=0)
     sm.add_argument("-o", "--output", help="measurements CSV (default: stdout); written atomically")
     sm.add_argument("--truth", help="also write the perturbed robot as a D-H JSON table (poe2dh/general-dh/v1)")
     sm.add_argument("--force", action="store_true", help="replace existing output files")
@@ -173,13 +189,13 @@ def build_parser() -> argparse.ArgumentParser:
                          "Robotics Toolbox outputs need it")
     cb.add_argument("--loss", choices=["linear", "soft_l1", "huber"], default="linear",
                     help="linear: least squares (default); soft_l1, huber: robust to outliers (listed in the report)")
-    cb.add_argument("--holdout", type=float, default=0.0, metavar="FRACTION",
+    cb.add_argument("--holdout", type=decimal, default=0.0, metavar="FRACTION",
                     help="keep this fraction of the poses (random, --seed) out of the fit; report their residuals")
-    cb.add_argument("--seed", type=int, default=0, help="random choice of the --holdout poses (default 0)")
+    cb.add_argument("--seed", type=integer, default=0, help="random choice of the --holdout poses (default 0)")
     cb.add_argument("--urdf-output", metavar="URDF",
                     help="URDF input: also write it with the chain's joint origins calibrated (needs --fix-scale, "
                          "no helical joint)")
-    cb.add_argument("--rotation-weight", type=float, default=None, metavar="LENGTH_PER_RAD",
+    cb.add_argument("--rotation-weight", type=decimal, default=None, metavar="LENGTH_PER_RAD",
                     help="weight of rotation residuals (default: the model's length scale)")
     cb.add_argument("-o", "--output", required=True,
                     help="actual robot as a D-H JSON table; written atomically (-: stdout, the report to stderr)")

@@ -177,13 +177,15 @@ def _unique_keys(pairs):
 def parse_json(text: str, path: str):
     """Strict JSON: NaN/Infinity literals (which Python's json accepts) are refused."""
     try:
-        return json.loads(text, parse_constant=_no_constant, object_pairs_hook=_unique_keys)
+        return json.loads(text, parse_constant=_no_constant, object_pairs_hook=_unique_keys, parse_int=json_int)
     except json.JSONDecodeError as e:
         raise InputError(f"{path}:{e.lineno}: invalid JSON: {e.msg}") from None
     except InputError as e:
         raise InputError(f"{path}: {e}") from None
     except RecursionError:
         raise InputError(f"{path}: JSON nested too deeply") from None
+    except ValueError as e:  # Python's own limits (integer digits)
+        raise InputError(f"{path}: invalid JSON: {str(e).splitlines()[0]}") from None
 
 
 def _field(obj, key, where, kind=None):
@@ -265,3 +267,36 @@ def _refuse_entities(text: str, where: str) -> None:
     if _ENTITY.search(text) or _DOCTYPE.search(text):
         raise InputError(f"{where}: DOCTYPE with entity declarations or external references is refused "
                          "(a URDF never needs them)")
+
+
+#: The only numbers poe2dh reads from text: ASCII decimal, optional sign, fraction and exponent.  Python's
+#: float() also takes '1_000', '１', '١٢٣', 'inf', 'nan' and surrounding whitespace; urdfdom and C's strtod
+#: (what other tools read the same file with) do not, so neither do we.
+NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z")
+
+#: Integer literals (JSON, YAML) longer than this are refused: 309 digits already overflow a float.
+MAX_INT_DIGITS = 300
+
+
+def is_number(text: str) -> bool:
+    """True if text is an ASCII decimal number (NUMBER)."""
+    return isinstance(text, str) and NUMBER.match(text) is not None
+
+
+def number(text: str, where: str) -> float:
+    """ASCII decimal text (NUMBER) -> a finite float; InputError naming where on anything else."""
+    if not is_number(text):
+        shown = text if len(text) <= 60 else text[:60] + "..."
+        raise InputError(f"{where}: not a number: {shown!r}")
+    x = float(text)
+    if not math.isfinite(x):
+        raise InputError(f"{where}: {text if len(text) <= 60 else text[:60] + '...'} is beyond the float range")
+    return x
+
+
+def json_int(text: str):
+    """A JSON/YAML integer literal -> int; InputError if it has more than MAX_INT_DIGITS digits."""
+    digits = len(text.lstrip("+-"))
+    if digits > MAX_INT_DIGITS:
+        raise InputError(f"an integer of {digits} digits (beyond the float range)")
+    return int(text)

@@ -13,6 +13,7 @@ from poe2dh.core.dh import DHModel
 from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE, TYPE_FROM_NAME
 from poe2dh.errors import InputError
 from poe2dh.formats import _escape as escape
+from poe2dh.formats._io import is_number
 from poe2dh.formats._table import (
     CONVENTIONS,
     DH_SCHEMA,
@@ -69,7 +70,7 @@ META_KEYS = ("schema", "robot", "base_link", "tip_link", "convention", "length_u
 _HEAD = re.compile(r"^\s*([A-Za-z_]+)\s*(?:\[\s*([^\]]*?)\s*\])?\s*$")
 
 
-_PI = re.compile(r"^([+-]?)\s*(\d+(?:\.\d*)?(?:[eE][+-]?\d+)?|\.\d+)?\s*\*?\s*(?:pi|π)\s*(?:/\s*(\d+(?:\.\d*)?))?$")
+_PI = re.compile(r"(?a)^([+-]?)\s*(\d+(?:\.\d*)?(?:[eE][+-]?\d+)?|\.\d+)?\s*\*?\s*(?:pi|π)\s*(?:/\s*(\d+(?:\.\d*)?))?$")
 
 
 _TYPE_LETTER = {"r": REVOLUTE, "p": PRISMATIC, "h": HELICAL}
@@ -102,12 +103,12 @@ def is_dh_csv(text: str) -> bool:
 def _number(cell: str, where: str, angle: bool) -> float:
     """A float, or for angles a multiple of pi such as 'pi/2' or '-2*pi/3'."""
     s = cell.strip()
-    try:
+    if is_number(s):
         x = float(s)
-    except ValueError:
+    else:
         m = _PI.match(s) if angle else None
         if not m:
-            raise InputError(f"{where}: not a number: {cell!r}") from None
+            raise InputError(f"{where}: not a number: {cell!r}")
         sign = -1.0 if m.group(1) == "-" else 1.0
         coef = float(m.group(2)) if m.group(2) else 1.0
         den = float(m.group(3)) if m.group(3) else 1.0

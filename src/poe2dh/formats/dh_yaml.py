@@ -7,6 +7,7 @@ import re
 from poe2dh.core.dh import DHModel
 from poe2dh.errors import InputError
 from poe2dh.formats import _escape as escape
+from poe2dh.formats._io import is_number, json_int, number
 from poe2dh.formats._table import FIELDS, _header_line, _num, to_dict
 
 __all__ = ['yaml_text', 'load_yaml']
@@ -51,7 +52,8 @@ def yaml_text(model: DHModel, convention: str = "standard", angle_unit: str = "r
     return "\n".join(lines) + "\n"
 
 
-_FLOAT = re.compile(r"^[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?$")
+_YAML_INT = re.compile(r"^[-+]?[0-9]+$")
+_YAML_FLOAT = re.compile(r"^[-+]?(?:[0-9]+\.[0-9]*|\.[0-9]+|[0-9]+(?:\.[0-9]*)?[eE][-+]?[0-9]+)$")
 
 
 _NUMERIC_KEYS = ("theta", "d", "alpha", "a", "pitch", "scale")
@@ -63,8 +65,8 @@ def _coerce_numbers(doc):
         if isinstance(d, dict):
             for k in _NUMERIC_KEYS:
                 v = d.get(k)
-                if isinstance(v, str) and _FLOAT.match(v.strip()):
-                    d[k] = float(v)
+                if isinstance(v, str) and is_number(v.strip()):
+                    d[k] = number(v.strip(), k)
 
     if isinstance(doc, dict):
         for key in ("base", "tool"):
@@ -95,14 +97,30 @@ def load_yaml(text: str, where: str) -> dict:
             seen = set()
             for key_node, _ in node.value:
                 key = self.construct_object(key_node, deep=deep)
+                if not isinstance(key, (str, int, float)) or isinstance(key, bool):
+                    raise yaml.constructor.ConstructorError(None, None, "keys must be plain words",
+                                                            key_node.start_mark)
                 if key in seen:
                     raise yaml.constructor.ConstructorError(None, None, f"key {key!r} appears twice",
                                                             key_node.start_mark)
                 seen.add(key)
             return super().construct_mapping(node, deep=deep)
 
+    # YAML 1.1 (PyYAML) reads 010 as 8, 1:30 as 90, 0x10 as 16 and 1_000 as 1000; here only ASCII
+    # decimal text is a number (as YAML 1.2 reads 010), anything else stays a string and is refused
+    # where a number is needed.
+    NoAliases.yaml_implicit_resolvers = {
+        k: [(tag, rx) for tag, rx in v if tag not in ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float")]
+        for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+    NoAliases.add_implicit_resolver("tag:yaml.org,2002:int", _YAML_INT, list("-+0123456789"))
+    NoAliases.add_implicit_resolver("tag:yaml.org,2002:float", _YAML_FLOAT, list("-+0123456789."))
+    NoAliases.add_constructor("tag:yaml.org,2002:int", lambda loader, node: json_int(loader.construct_scalar(node)))
+    NoAliases.add_constructor("tag:yaml.org,2002:float",
+                              lambda loader, node: number(loader.construct_scalar(node), "a YAML number"))
     try:
         doc = yaml.load(text, Loader=NoAliases)  # noqa: S506 (a SafeLoader subclass)
+    except InputError as e:
+        raise InputError(f"{where}: {e}") from None
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         at = f":{mark.line + 1}" if mark is not None else ""

@@ -10,6 +10,7 @@ from poe2dh.core import lie
 from poe2dh.core.joints import infer_type, parse_types
 from poe2dh.core.poe import POEModel, ToolPOE, from_tool, length_scale
 from poe2dh.errors import InputError, ModelError
+from poe2dh.formats._io import is_number
 from poe2dh.formats.poe_json import MATRIX_FORMS, _matrix_text, _stash
 
 # One header line each; [ \t]* (not \s*) so an empty value never takes the next line's text.
@@ -29,11 +30,10 @@ def parse_matrix(text: str, where: str) -> np.ndarray:
         line = line.split("#", 1)[0].replace(",", " ").strip()
         if not line:
             continue
-        try:
-            rows.append([float(tok) for tok in line.split()])
-        except ValueError:
-            bad = next(t for t in line.split() if not _is_float(t))
-            raise InputError(f"{where}:{lineno}: not a number: {bad!r}") from None
+        bad = next((t for t in line.split() if not is_number(t)), None)
+        if bad is not None:
+            raise InputError(f"{where}:{lineno}: not a number: {bad!r}")
+        rows.append([float(tok) for tok in line.split()])
     if not rows:
         raise InputError(f"{where}: no matrix found (expected 6 rows of n+1 numbers)")
     widths = {len(r) for r in rows}
@@ -46,14 +46,6 @@ def parse_matrix(text: str, where: str) -> np.ndarray:
         r, c = np.argwhere(~np.isfinite(A))[0]
         raise InputError(f"{where}: entry at row {r + 1}, column {c + 1} is {A[r, c]}")
     return A
-
-
-def _is_float(tok: str) -> bool:
-    try:
-        float(tok)
-        return True
-    except ValueError:
-        return False
 
 
 def model_from_matrix(A: np.ndarray, types: str | None, where: str, unit: str = "", robot: str = "",

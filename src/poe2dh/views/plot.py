@@ -21,6 +21,7 @@ import numpy as np
 
 from poe2dh.core.dh import DHModel, dh_matrix, jk
 from poe2dh.errors import InputError
+from poe2dh.formats._io import is_number
 
 __all__ = ['Frames', 'frames_at', 'render', 'IMAGE_FORMATS']
 
@@ -67,22 +68,15 @@ def frames_at(model: DHModel, q=None) -> Frames:
 def parse_q(values, n: int) -> np.ndarray:
     """--q as numbers (space- or comma-separated, several arguments allowed) -> (n,) array."""
     toks = [t for v in values for t in str(v).replace(",", " ").split()]
-    try:
-        q = np.array([float(t) for t in toks])
-    except ValueError:
-        bad = next(t for t in toks if not _is_float(t))
-        raise InputError(f"--q: not a number: {bad!r}") from None
+    bad = next((t for t in toks if not is_number(t)), None)
+    if bad is not None:
+        raise InputError(f"--q: not a number: {bad!r}")
+    q = np.array([float(t) for t in toks])
+    if not np.all(np.isfinite(q)):
+        raise InputError("--q: a value is beyond the float range")
     if q.shape != (n,):
         raise InputError(f"--q needs {n} values (one per joint, in joint order), got {q.size}")
     return q
-
-
-def _is_float(t):
-    try:
-        float(t)
-        return True
-    except ValueError:
-        return False
 
 
 def _groups(origins: np.ndarray, labels: list, tol: float):

@@ -14,6 +14,7 @@ import numpy as np
 from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE
 from poe2dh.core.poe import LocalPOE, POEModel, from_local
 from poe2dh.errors import InputError
+from poe2dh.formats._io import is_number
 from poe2dh.formats.xacro import read_urdf_text
 
 __all__ = ['URDFChain', 'load_chain', 'load_urdf', 'InputNote', 'DRAKE_NS']
@@ -56,10 +57,10 @@ def _excerpt(s: str, limit: int = 60) -> str:
 def _floats(s: str | None, n: int, where: str) -> np.ndarray | None:
     if s is None:
         return None
-    try:
-        vals = [float(x) for x in s.split()]
-    except ValueError:
-        raise InputError(f"{where}: not numbers: {_excerpt(s)}") from None
+    toks = s.split()
+    if not all(map(is_number, toks)):
+        raise InputError(f"{where}: not numbers: {_excerpt(s)}")
+    vals = [float(x) for x in toks]
     if len(vals) != n:
         raise InputError(f"{where}: expected {n} numbers, got {len(vals)}: {_excerpt(s)}")
     if not all(math.isfinite(v) for v in vals):
