@@ -132,7 +132,7 @@ class TestMeasurementsFile:
         ("q1,q2,x,y,z,t\n1,2,3,4,5,6\n", "unknown column 't'"),
         ("q1,q2,x,y,z\n1,2,3,4\n", "m.csv:2: 4 fields, the header has 5"),
         ("q1,q2,x,y,z\n1,2,3,four,5\n", "m.csv:2: column 'y': not a number: 'four'"),
-        ("q1,q2,x,y,z\n1,2,3,nan,5\n", "m.csv:2: column 'y': nan is not finite"),
+        ("q1,q2,x,y,z\n1,2,3,nan,5\n", "m.csv:2: column 'y': not a number: 'nan'"),
         ("q1,q2,x,y,z,qw,qx,qy,qz\n1,2,3,4,5,1,0.1,0,0\n", "m.csv:2: quaternion (qw, qx, qy, qz) has norm"),
         ("q1,q2,x,y,z,qw,qx\n1,2,3,4,5,1,0\n", "quaternion needs all of qw, qx, qy, qz"),
         ("# length_unit: m\nq1,q2,x [mm],y [mm],z [mm]\n1,2,3,4,5\n", "length unit 'mm' contradicts 'm'"),

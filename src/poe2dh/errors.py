@@ -25,3 +25,11 @@ class VerificationError(Poe2dhError):
 
 class ConditioningWarning(UserWarning):
     """A near-parallel axis pair costs more FK accuracy than the target."""
+
+
+def expect(value, kinds, what: str):
+    """value if it is one of kinds (a type or tuple of types), else InputError naming what was passed."""
+    if not isinstance(value, kinds):
+        names = " or ".join(k.__name__ for k in (kinds if isinstance(kinds, tuple) else (kinds,)))
+        raise InputError(f"{what}: expected a {names}, got {type(value).__name__}")
+    return value

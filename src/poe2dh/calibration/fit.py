@@ -397,6 +397,11 @@ def calibrate(nominal: POEModel, meas: Measurements, position_only: bool = False
 
     before = residual_stats(nominal, meas, position_only)
     x = np.zeros(chart.size)
+    r0 = res_u(x).reshape(len(meas), -1)
+    if not np.all(np.isfinite(r0)):
+        k = int(np.argwhere(~np.all(np.isfinite(r0), axis=1))[0][0])
+        raise InputError(f"{meas.source or 'measurements'}: pose {int(fit_index[k]) + 1}: its residual is not "
+                         "finite (joint values or pose out of range)")
     free, held_combos = identifiable(jac_u(x))
     iterations = evaluations = 0
     t0 = time.perf_counter()

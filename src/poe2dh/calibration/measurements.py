@@ -10,6 +10,7 @@ import numpy as np
 
 from poe2dh.calibration.jacobians import chart_point, poe_chart, unit_scales
 from poe2dh.core import lie
+from poe2dh.core.joints import MAX_MAGNITUDE
 from poe2dh.core.poe import POEModel, fk, length_scale
 from poe2dh.errors import InputError
 from poe2dh.formats._io import is_number
@@ -127,6 +128,9 @@ def parse_measurements(text: str, where: str, n: int) -> Measurements:
             v = float(c)
             if not math.isfinite(v):
                 raise InputError(f"{where}:{lineno}: column {name!r}: {c} is not finite")
+            # Squared in every residual: beyond this the fit's sums overflow (no pose or joint value is this big).
+            if abs(v) > MAX_MAGNITUDE:
+                raise InputError(f"{where}:{lineno}: column {name!r}: {c} is out of range (at most {MAX_MAGNITUDE:g})")
             vals.append(v)
         rows.append((lineno, vals))
     if header is None:

@@ -7,10 +7,10 @@ line each on stderr.  Each command imports only what it needs.
 """
 
 import os
+import signal
 import sys
 import warnings
 
-from poe2dh.cli.commands import COMMANDS
 from poe2dh.cli.parser import PROG, _check_options, build_parser
 
 __all__ = ["main", "build_parser", "COMMANDS", "PROG"]
@@ -24,6 +24,32 @@ def _one_line(e: BaseException, limit: int = 400) -> str:
     return line if len(line) <= limit else line[:limit] + "..."
 
 
+def __getattr__(name):
+    if name == "COMMANDS":  # imported on use: main installs its signal handlers first
+        from poe2dh.cli.commands import COMMANDS
+
+        return COMMANDS
+    raise AttributeError(f"module 'poe2dh.cli' has no attribute {name!r}")
+
+
+_SIGNALS = {signal.SIGINT: ("interrupted", 130), signal.SIGTERM: ("terminated", 143)}
+
+
+def _on_signal(signum, frame):
+    """SIGINT/SIGTERM: remove our temporary files, one line on stderr, exit 128 + signal at once.
+
+    Exiting here (not by raising KeyboardInterrupt) means no library's except clause can swallow
+    the interrupt and no traceback is printed, whenever it arrives (during the imports too)."""
+    io = sys.modules.get("poe2dh.formats._io")
+    if io is not None:
+        io.remove_temporaries()
+    word, code = _SIGNALS.get(signum, ("stopped", 128 + signum))
+    try:
+        os.write(2, f"{PROG}: {word}\n".encode())
+    finally:
+        os._exit(code)
+
+
 def _silence_stdout() -> None:
     """After EPIPE, point stdout at devnull so the interpreter's final flush does not fail again."""
     try:
@@ -34,6 +60,24 @@ def _silence_stdout() -> None:
 
 
 def main(argv=None) -> int:
+    old = {}
+    for sig in _SIGNALS:
+        if signal.getsignal(sig) == signal.SIG_IGN:  # nohup, or a background job: stay ignored
+            continue
+        try:
+            old[sig] = signal.signal(sig, _on_signal)
+        except ValueError:  # not the main thread (a library caller's worker): leave its handlers
+            pass
+    try:
+        return _main(argv)
+    finally:
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
+
+
+def _main(argv) -> int:
+    from poe2dh.cli.commands import COMMANDS
+
     args = build_parser().parse_args(argv)
 
     def show_warning(message, category, filename, lineno, file=None, line=None):

@@ -27,7 +27,7 @@ from poe2dh.core._scalar import cos_sin, cross3, dot3, fma, norm3
 from poe2dh.core.dh import DHModel
 from poe2dh.core.joints import EPS, PRISMATIC, unit_twist
 from poe2dh.core.poe import POEModel, _normalised, length_scale
-from poe2dh.errors import ConditioningWarning
+from poe2dh.errors import ConditioningWarning, InputError, expect
 
 __all__ = ['Step', 'Conversion', 'convert', 'poe_to_dh', 'dh_to_poe', 'joint_frames', 'error_bound', 'rotation_bound', 'limiting_steps', 'DEFAULT_TARGET']
 
@@ -256,6 +256,9 @@ def convert(model: POEModel, target: float = DEFAULT_TARGET, warn: bool = True) 
     Emits a :class:`ConditioningWarning` per step whose estimated FK cost
     exceeds ``target`` times the model's length scale (when ``warn``).
     """
+    expect(model, POEModel, "convert")
+    if not (isinstance(target, (int, float)) and target > 0):
+        raise InputError(f"convert: target must be a positive number, got {target!r}")
     L = length_scale(model)
     tol_len = LENGTH_SNAP * L
     xb, scale, pitch = _normalised(model, L)
@@ -329,7 +332,9 @@ def _frames(dh: DHModel) -> np.ndarray:
 def dh_to_poe(dh: DHModel) -> POEModel:
     """Standard general D-H -> base-form POE: xi_i = s_i Ad(F_i) (e_z, h_i e_z) or s_i Ad(F_i) (0, e_z); M = F_n L_n Ht."""
     if not isinstance(dh, DHModel):
-        from poe2dh.core.dh import to_standard
+        from poe2dh.core.dh import ModifiedDHModel, to_standard
+
+        expect(dh, (DHModel, ModifiedDHModel), "dh_to_poe")
 
         dh = to_standard(dh)
     frames = _frame_rows(dh)
@@ -365,6 +370,7 @@ def error_bound(conv: Conversion) -> float:
     from the pivot by <= 2 delta times that); plus, per kept step, twice its
     estimated cost KEEP_COST eps |d|.
     """
+    expect(conv, Conversion, "error_bound")
     dh = conv.dh
     travel = sum(math.pi * (1.0 if t == PRISMATIC else abs(h)) for t, h in zip(dh.types, dh.pitch))
     R = float(np.abs(dh.joints[:, [1, 3]]).sum() + np.abs(dh.base[[1, 3]]).sum() + abs(dh.tool[1])) + travel

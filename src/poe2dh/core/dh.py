@@ -13,24 +13,22 @@ from dataclasses import dataclass
 import numpy as np
 
 from poe2dh.core import _soa
-from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE, TYPES, exact_scale
+from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE, TYPES, as_floats, as_tuple, check_text_fields, exact_scale
 from poe2dh.core.poe import check_q
-from poe2dh.errors import ModelError
+from poe2dh.errors import ModelError, expect
 
 __all__ = ['DHModel', 'ModifiedDHModel', 'fk', 'to_modified', 'to_standard', 'dh_matrix', 'jk']
 
 
 def _arr(x, shape, label):
-    x = np.asarray(x, dtype=float)
+    x = as_floats(x, f"D-H model: {label}")
     if x.shape != shape:
         raise ModelError(f"D-H model: {label} must have shape {shape}, got {x.shape}")
-    if not np.all(np.isfinite(x)):
-        raise ModelError(f"D-H model: {label} has NaN or inf entries")
     return x
 
 
 def _check_joint_meta(n, types, pitch, scale, names, label):
-    types = tuple(types)
+    types = as_tuple(types, f"{label}: types")
     if len(types) != n:
         raise ModelError(f"{label}: {len(types)} joint types for {n} joints")
     for i, t in enumerate(types):
@@ -44,15 +42,18 @@ def _check_joint_meta(n, types, pitch, scale, names, label):
     for i, t in enumerate(types):
         if t != HELICAL and pitch[i] != 0:
             raise ModelError(f"{label}: joint {i + 1} is {t} but has pitch {pitch[i]}")
-    names = tuple(names) if names else tuple(f"joint{i + 1}" for i in range(n))
+    names = as_tuple(names, f"{label}: names") or tuple(f"joint{i + 1}" for i in range(n))
     if len(names) != n:
         raise ModelError(f"{label}: {len(names)} joint names for {n} joints")
+    if not all(isinstance(x, str) for x in names):
+        raise ModelError(f"{label}: joint names must be strings")
     return types, pitch, scale, names
 
 
 def _validate(m, base_shape, tool_shape, label) -> None:
     """Check and normalise a (frozen) D-H model's fields in place: shapes, finiteness, joint metadata."""
-    joints = np.asarray(m.joints, dtype=float)
+    check_text_fields(m, label)
+    joints = as_floats(m.joints, f"{label}: joints")
     if joints.ndim != 2 or joints.shape[1] != 4:
         raise ModelError(f"{label}: joints must have shape (n, 4), got {joints.shape}")
     n = joints.shape[0]
@@ -119,6 +120,7 @@ def _meta(m) -> dict:
 
 def to_modified(m: DHModel) -> ModifiedDHModel:
     """Standard -> modified: the same product regrouped (alpha'_(i+1) = alpha_i, a'_(i+1) = a_i)."""
+    expect(m, DHModel, "to_modified")
     tb, db, ab, aab = m.base
     joints = np.empty((m.n, 4))
     alphas = np.concatenate([[ab], m.joints[:, 2]])
@@ -133,6 +135,7 @@ def to_modified(m: DHModel) -> ModifiedDHModel:
 
 def to_standard(m: ModifiedDHModel) -> DHModel:
     """Modified -> standard: the inverse regrouping of :func:`to_modified`."""
+    expect(m, ModifiedDHModel, "to_standard")
     alphas = np.concatenate([m.joints[:, 0], [m.tool[0]]])
     lengths = np.concatenate([m.joints[:, 1], [m.tool[1]]])
     base = np.array([m.base[0], m.base[1], alphas[0], lengths[0]])
@@ -179,6 +182,7 @@ def dh_matrix(theta, d, alpha, a) -> np.ndarray:
 
 def fk(model: DHModel | ModifiedDHModel, q) -> np.ndarray:
     """D-H FK: q (n,) -> (4, 4) or (N, n) -> (N, 4, 4), tool pose in the base frame."""
+    expect(model, (DHModel, ModifiedDHModel), "fk")
     if isinstance(model, ModifiedDHModel):
         model = to_standard(model)
     Q, batched = check_q(q, model.n)

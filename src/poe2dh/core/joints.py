@@ -35,6 +35,39 @@ TYPE_FROM_NAME = {v: k for k, v in TYPE_NAMES.items()}
 #: geometry a designer means.
 ROUNDING = 1024 * EPS
 
+#: Model numbers beyond this magnitude are refused: norms, products and FK of a model square its
+#: lengths (1e154 squared is already inf), and no robot is 1e100 of any unit across.
+MAX_MAGNITUDE = 1e100
+
+
+def as_tuple(x, label: str) -> tuple:
+    """Joint types or names as a tuple: a string (one letter per joint), a list or tuple, or None; ModelError otherwise."""
+    if x is None:
+        return ()
+    if not isinstance(x, (str, list, tuple)):
+        raise ModelError(f"{label}: expected a string, list or tuple, got {type(x).__name__}")
+    return tuple(x)
+
+
+def check_text_fields(m, label: str) -> None:
+    """A model's robot, base_link, tip_link and length_unit must be strings."""
+    for k in ("robot", "base_link", "tip_link", "length_unit"):
+        if not isinstance(getattr(m, k), str):
+            raise ModelError(f"{label}: {k} must be a string, got {type(getattr(m, k)).__name__}")
+
+
+def as_floats(x, label: str) -> np.ndarray:
+    """x as a float array, every entry finite and at most MAX_MAGNITUDE in size; ModelError naming label."""
+    try:
+        a = np.asarray(x, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise ModelError(f"{label}: expected numbers, got {type(x).__name__}") from None
+    if not np.all(np.isfinite(a)):
+        raise ModelError(f"{label}: NaN or inf entries")
+    if a.size and np.abs(a).max() > MAX_MAGNITUDE:
+        raise ModelError(f"{label}: a number of size {np.abs(a).max():.3g}, beyond the {MAX_MAGNITUDE:g} poe2dh accepts")
+    return a
+
 
 #: A scale within this of 1 is exactly 1 (16 eps = 3.6e-15).  A URDF axis is
 #: a unit vector, but its norm after the chain's float64 rotations

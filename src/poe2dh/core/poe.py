@@ -19,19 +19,17 @@ import numpy as np
 
 from poe2dh.core import _soa, lie
 from poe2dh.core._scalar import cross3, dot3, norm3
-from poe2dh.core.joints import PRISMATIC, ROUNDING, TYPES, normalise
-from poe2dh.errors import InputError, ModelError
+from poe2dh.core.joints import PRISMATIC, ROUNDING, TYPES, as_floats, as_tuple, check_text_fields, normalise
+from poe2dh.errors import InputError, ModelError, expect
 
 __all__ = ['POEModel', 'ToolPOE', 'LocalPOE', 'fk', 'length_scale', 'normalised', 'to_tool', 'from_tool', 'to_local', 'from_local', 'check_transform', 'check_q', 'sample_configurations']
 
 
 def check_transform(T, label: str) -> np.ndarray:
     """A finite 4x4 rigid transform (orthonormal rotation to 1e-9, det +1), else ModelError."""
-    T = np.asarray(T, dtype=float)
+    T = as_floats(T, label)
     if T.shape != (4, 4):
         raise ModelError(f"{label}: expected a 4x4 transform, got shape {T.shape}")
-    if not np.all(np.isfinite(T)):
-        raise ModelError(f"{label}: transform has NaN or inf entries")
     R = T[:3, :3]
     if np.abs(R.T @ R - np.eye(3)).max() > 1e-9 or np.linalg.det(R) < 0:
         raise ModelError(f"{label}: rotation part is not a proper rotation matrix")
@@ -41,16 +39,13 @@ def check_transform(T, label: str) -> np.ndarray:
 
 
 def _check_chain(twists, types, names, label):
-    twists = np.asarray(twists, dtype=float)
+    twists = as_floats(twists, f"{label}: twists")
     if twists.ndim != 2 or twists.shape[1] != 6:
         raise ModelError(f"{label}: twists must have shape (n, 6), got {twists.shape}")
-    if not np.all(np.isfinite(twists)):
-        bad = int(np.argwhere(~np.isfinite(twists))[0][0])
-        raise ModelError(f"{label}: twist of joint {bad + 1} has NaN or inf entries")
     n = twists.shape[0]
     if n == 0:
         raise ModelError(f"{label}: a model needs at least one joint")
-    types = tuple(types)
+    types = as_tuple(types, f"{label}: types")
     if len(types) != n:
         raise ModelError(f"{label}: {len(types)} joint types for {n} joints")
     for i, t in enumerate(types):
@@ -59,9 +54,11 @@ def _check_chain(twists, types, names, label):
     for i in range(n):
         if not np.any(twists[i]):
             raise ModelError(f"{label}: joint {i + 1} has a zero twist")
-    names = tuple(names) if names else tuple(f"joint{i + 1}" for i in range(n))
+    names = as_tuple(names, f"{label}: names") or tuple(f"joint{i + 1}" for i in range(n))
     if len(names) != n:
         raise ModelError(f"{label}: {len(names)} joint names for {n} joints")
+    if not all(isinstance(x, str) for x in names):
+        raise ModelError(f"{label}: joint names must be strings")
     if len(set(names)) != n:
         raise ModelError(f"{label}: duplicate joint names")
     return twists, types, names
@@ -90,6 +87,7 @@ class POEModel:
 
     def __post_init__(self):
         _set_chain(self, "POE model")
+        check_text_fields(self, "POE model")
         object.__setattr__(self, "M", check_transform(self.M, "POE model tool pose M"))
 
     @property
@@ -122,7 +120,7 @@ class LocalPOE:
 
     def __post_init__(self):
         tw = _set_chain(self, "local-form POE model")
-        H = np.asarray(self.H, dtype=float)
+        H = as_floats(self.H, "local-form POE model: H")
         if H.shape != (tw.shape[0] + 1, 4, 4):
             raise ModelError(f"local-form POE model: H must have shape (n+1, 4, 4), got {H.shape}")
         for i, Hi in enumerate(H):
@@ -171,7 +169,10 @@ def _normalised(model: POEModel, L: float):
 
 def check_q(q, n: int):
     """q of shape (n,) or (N, n) -> ((N, n) array, batched?)."""
-    q = np.asarray(q, dtype=float)
+    try:
+        q = np.asarray(q, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise InputError(f"q must be numbers, got {type(q).__name__}") from None
     batched = q.ndim == 2
     if q.ndim not in (1, 2) or q.shape[-1] != n:
         raise InputError(f"q must have shape ({n},) or (N, {n}), got {q.shape}")
@@ -194,6 +195,7 @@ def sample_configurations(model: POEModel, samples: int, rng: np.random.Generato
 
 def fk(model: POEModel, q) -> np.ndarray:
     """Base-form FK: q (n,) -> (4, 4) or (N, n) -> (N, 4, 4), tool pose in the base frame."""
+    expect(model, POEModel, "fk")
     Q, batched = check_q(q, model.n)
     xb, s, h = normalised(model)
     F = _soa.from_matrix(np.eye(4))
@@ -211,18 +213,21 @@ def fk(model: POEModel, q) -> np.ndarray:
 
 def to_tool(model: POEModel) -> ToolPOE:
     """Base form -> tool form: B_i = Ad(M^-1) xi_i."""
+    expect(model, POEModel, "to_tool")
     B = lie.adjoint_apply(lie.inv(model.M)[None], model.twists)
     return ToolPOE(B, model.M.copy(), model.types, model.names)
 
 
 def from_tool(tool: ToolPOE, **meta) -> POEModel:
     """Tool form -> base form: xi_i = Ad(M) B_i."""
+    expect(tool, ToolPOE, "from_tool")
     xi = lie.adjoint_apply(tool.M[None], tool.twists)
     return POEModel(xi, tool.M.copy(), tool.types, tool.names, **meta)
 
 
 def from_local(local: LocalPOE, **meta) -> POEModel:
     """Local form -> base form: xi_i = Ad(H_1 ... H_i) eta_i, M = H_1 ... H_(n+1)."""
+    expect(local, LocalPOE, "from_local")
     F = np.eye(4)
     xi = np.empty_like(local.twists)
     for i in range(local.twists.shape[0]):
@@ -238,6 +243,7 @@ def to_local(model: POEModel, frames: np.ndarray) -> LocalPOE:
     With the D-H frames of :func:`poe2dh.conversion.joint_frames` (z along each
     axis), eta_i = s_i (e_z, h_i e_z) or s_i (0, e_z): the canonical local form.
     """
+    expect(model, POEModel, "to_local")
     frames = np.asarray(frames, dtype=float)
     n = model.n
     if frames.shape != (n, 4, 4):

@@ -16,10 +16,45 @@ from poe2dh.errors import InputError
 
 
 def _stdout(text: str) -> None:
-    """Text to stdout with non-printable characters escaped (names from a file must not drive the terminal)."""
+    """Text to stdout with non-printable characters escaped (names from a file must not drive the terminal).
+
+    Flushed here, so a full disk or a closed stdout is an InputError now (BrokenPipeError, the reader
+    going away, is left to the caller: a quiet exit), not a failure of the interpreter's final flush."""
     from poe2dh.formats._escape import terminal
 
-    sys.stdout.write(terminal(text))
+    if sys.stdout is None:
+        raise InputError("stdout: cannot write: it is closed")
+    try:
+        sys.stdout.write(terminal(text))
+        sys.stdout.flush()
+    except BrokenPipeError:
+        raise
+    except (OSError, ValueError) as e:  # ValueError: a closed file object
+        silence_stdout()
+        raise InputError(f"stdout: cannot write: {getattr(e, 'strerror', None) or e}") from None
+
+
+def silence_stdout() -> None:
+    """Point stdout at devnull (what is buffered is dropped) so the interpreter's final flush cannot fail again."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):  # stdout is not a real file (captured in tests)
+        pass
+
+
+#: Temporary files write_output has created and not yet renamed: removed on SIGINT/SIGTERM.
+_TEMPORARIES: set = set()
+
+
+def remove_temporaries() -> None:
+    """Unlink every temporary file still pending (from a signal handler: no exceptions)."""
+    for tmp in list(_TEMPORARIES):
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        _TEMPORARIES.discard(tmp)
 
 
 def check_output(path: str, inputs: tuple = (), force: bool = False) -> tuple[str, str]:
@@ -98,6 +133,7 @@ def write_output(path: str | None, text: str, inputs: tuple = (), force: bool = 
         return
     try:
         fd, tmp = tempfile.mkstemp(prefix=".poe2dh-", dir=folder)
+        _TEMPORARIES.add(tmp)
     except OSError as e:
         raise InputError(f"{path}: cannot write: {e.strerror or e}") from None
     try:
@@ -109,9 +145,11 @@ def write_output(path: str | None, text: str, inputs: tuple = (), force: bool = 
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, target)
+        _TEMPORARIES.discard(tmp)
     except BaseException as e:
         if os.path.exists(tmp):
             os.unlink(tmp)
+        _TEMPORARIES.discard(tmp)
         if isinstance(e, OSError):  # disk full, permissions: the user's environment, not a bug
             raise InputError(f"{path}: cannot write: {e.strerror or e}") from None
         raise

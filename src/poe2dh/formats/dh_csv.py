@@ -132,6 +132,9 @@ def _metadata(text: str, where: str) -> dict:
             value = value.strip()
             if key in ("convention", "angle_unit"):
                 value = value.split()[0].lower() if value.split() else ""
+            # Two '# convention:' lines: which one the writer meant is unknown, so refuse.
+            if key in meta:
+                raise InputError(f"{where}:{k}: a second '# {key}:' line (the first is {meta[key]!r})")
             meta[key] = value
     return meta
 

@@ -7,7 +7,7 @@ import os
 from dataclasses import dataclass, replace
 
 from poe2dh.core.dh import DHModel
-from poe2dh.errors import InputError
+from poe2dh.errors import InputError, expect
 from poe2dh.formats._io import parse_json, read_text
 from poe2dh.formats._table import CONVENTIONS
 
@@ -52,12 +52,14 @@ FORMATS = tuple(REGISTRY)
 def export(model: DHModel, fmt: str, convention: str = "standard", angle_unit: str = "rad",
            precision: int | None = None, limits: dict | None = None) -> str:
     """Standard D-H model -> text of the given format (FORMATS) in the given convention and angle unit."""
-    f = REGISTRY.get(fmt)
+    expect(model, DHModel, "export")
+    f = REGISTRY.get(fmt) if isinstance(fmt, str) else None
     if f is None:
         raise InputError(f"unknown format {fmt!r} (expected one of {', '.join(FORMATS)})")
     if convention not in CONVENTIONS:
         raise InputError(f"unknown convention {convention!r} (expected standard or modified)")
-    if precision is not None and not 1 <= precision <= 17:
+    if precision is not None and (not isinstance(precision, int) or isinstance(precision, bool)
+                                  or not 1 <= precision <= 17):
         raise InputError(f"--precision must be between 1 and 17 significant digits, got {precision}")
     if f.readable and precision is None:
         precision = 6
@@ -85,6 +87,11 @@ class Source:
 def load(path: str, types: str | None = None, unit: str | None = None, base: str | None = None,
          tip: str | None = None, packages: dict | None = None, trust_xacro: bool = False) -> Source:
     """Read a model file -> Source with a base-form POEModel (trust_xacro: let xacro run its Python)."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise InputError(f"load: expected a file path, got {type(path).__name__}")
+    path = os.fspath(path)
+    if not isinstance(path, str):
+        raise InputError("load: expected a file path as text")
     ext = os.path.splitext(path)[1].lower()
     if ext in (".urdf", ".xacro"):
         if types:
