@@ -133,6 +133,8 @@ def _metadata(text: str, where: str) -> dict:
             if key in ("convention", "angle_unit"):
                 value = value.split()[0].lower() if value.split() else ""
             # Two '# convention:' lines: which one the writer meant is unknown, so refuse.
+            if len(value) > 256:
+                raise InputError(f"{where}:{k}: '# {key}:' is {len(value)} characters long (at most 256)")
             if key in meta:
                 raise InputError(f"{where}:{k}: a second '# {key}:' line (the first is {meta[key]!r})")
             meta[key] = value

@@ -82,7 +82,7 @@ def from_dict(doc: dict, where: str) -> DHModel:
     for i, j in enumerate(jl):
         jw = f"{where}: joints[{i}]"
         tname = _field(j, "type", jw)
-        if tname not in TYPE_FROM_NAME:
+        if not isinstance(tname, str) or tname not in TYPE_FROM_NAME:
             raise InputError(f"{jw}: unknown type {tname!r} (expected revolute, prismatic or helical)")
         t = TYPE_FROM_NAME[tname]
         types.append(t)

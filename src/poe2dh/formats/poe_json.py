@@ -140,7 +140,7 @@ def poe_from_json_dict(doc: dict, where: str) -> POEModel:
         _field(j, "name", jw, str)
         names.append(text_field(j, "name", jw, ""))
         tname = _field(j, "type", jw, str)
-        if tname not in TYPE_FROM_NAME:
+        if not isinstance(tname, str) or tname not in TYPE_FROM_NAME:
             raise InputError(f"{jw}: unknown type {tname!r} (expected revolute, prismatic or helical)")
         types.append(TYPE_FROM_NAME[tname])
         twists.append(_numbers(_field(j, "twist", jw), (6,), f"{jw}.twist"))

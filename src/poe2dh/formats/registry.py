@@ -92,6 +92,15 @@ def load(path: str, types: str | None = None, unit: str | None = None, base: str
     path = os.fspath(path)
     if not isinstance(path, str):
         raise InputError("load: expected a file path as text")
+    try:
+        return _load(path, types, unit, base, tip, packages, trust_xacro)
+    except InputError as e:  # a model's own check (ModelError) does not know the file: name it
+        if str(e).startswith(path):
+            raise
+        raise type(e)(f"{path}: {e}") from None
+
+
+def _load(path, types, unit, base, tip, packages, trust_xacro) -> Source:
     ext = os.path.splitext(path)[1].lower()
     if ext in (".urdf", ".xacro"):
         if types:

@@ -137,7 +137,7 @@ def render(model: DHModel, path_or_format: str, q=None, convention: str = "stand
         axis_tags.append((seg[1] + 0.04 * L * z, f"J{i + 1}"))
     # Axes that coincide at this q (a PUMA's 4 and 6 at q = 0) get one label, not two on top of each other.
     for p, labs in _groups(np.array([p for p, _ in axis_tags]).reshape(-1, 3), [t for _, t in axis_tags], 0.08 * L):
-        ax.text(*p, ", ".join(labs), color="#555555", fontsize=8, ha="center", va="center")
+        ax.text(*p, ", ".join(labs), color="#555555", fontsize=8, ha="center", va="center", parse_math=False)
 
     # Common normals: base foot -> F_0, and G_i -> F_i (length a_i); drawn where a is not zero.
     normals = [(fr.base_foot[:3, 3], fr.standard[0][:3, 3])]
@@ -166,7 +166,7 @@ def render(model: DHModel, path_or_format: str, q=None, convention: str = "stand
     names = [f"{convention[0].upper()}{lab}" for lab in labels] + ["base", "tool"]
     offset = 0.05 * L * np.array([1.0, 1.0, 1.0]) / math.sqrt(3)
     for p, labs in _groups(origins, names, 1e-6 * L):
-        ax.text(*(p + offset), ", ".join(labs), fontsize=9, color="black", zorder=5,
+        ax.text(*(p + offset), ", ".join(labs), fontsize=9, parse_math=False, color="black", zorder=5,
                 bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.7))
 
     # Equal scale on all three axes, but a box shaped like the robot (a cube wastes most of the picture
@@ -192,7 +192,9 @@ def render(model: DHModel, path_or_format: str, q=None, convention: str = "stand
     ax.set_zlabel(f"z{unit}")
     ax.view_init(elev=22, azim=-60)
     qtext = "q = 0" if q is None or not np.any(q) else "q = (" + ", ".join(f"{x:.3g}" for x in q) + ")"
-    fig.suptitle(title or f"{model.robot or 'robot'}: {convention} D-H frames at {qtext}", fontsize=11, y=0.97)
+    # parse_math=False: a name such as '$\\frac{a}{$' is text, not a formula matplotlib fails to parse.
+    fig.suptitle(title or f"{model.robot or 'robot'}: {convention} D-H frames at {qtext}", fontsize=11, y=0.97,
+                 parse_math=False)
     frame_label = {"standard": "S_i: standard frame i (z on axis i+1)",
                    "modified": "M_i: modified frame i (z on axis i)"}[convention]
     handles = [Line2D([], [], color="0.35", lw=3, label="links (D-H skeleton)"),
