@@ -316,3 +316,34 @@ def test_package_face_is_complete_and_lazy():
                        capture_output=True, text=True, env=_env(), timeout=60)
     assert p.returncode == 0, p.stderr
     assert "POEModel" in p.stdout and "convert" in p.stdout and "load" in p.stdout
+
+
+# --------------------------------------------------------------------------- 6. more resources
+
+
+def test_100000_empty_links_in_linear_time(tmp_path):
+    """A list.count per link made 1e5 empty links take 182 s; the limit here is 30 s of CPU."""
+    lines = ['<robot name="e">', '<link name="l0"/>'] + [f'<link name="e{i}"/>' for i in range(100000)]
+    lines += ['<link name="l1"/>', '<joint name="j" type="revolute"><parent link="l0"/><child link="l1"/>'
+              '<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>', "</robot>"]
+    f = tmp_path / "empty.urdf"
+    f.write_text("\n".join(lines))
+    rc, out, err, _ = run_cli(["convert", f, "--base", "l0"], timeout=120, preexec_fn=_limits(cpu_s=30))
+    assert rc == 0 and out, err
+    rc, out, err, _ = run_cli(["convert", f], timeout=120, preexec_fn=_limits(cpu_s=30))
+    problems = one_line_error_problems(rc, out, err, expect_in_line=["several root links", "100001 in all"])
+    assert not problems and len(err) < 400, report(problems, out, err)
+
+
+def test_computed_include_of_a_20_MB_file_is_refused_unparsed(tmp_path):
+    """filename="${f}" escapes the pre-pass over literal include names; the include hook reads through the
+    size limit (and the entity guard) itself."""
+    (tmp_path / "big.urdf").write_text('<?xml version="1.0"?>\n<!DOCTYPE r [<!ENTITY e "x">]>\n<robot name="b">'
+                                       + " " * (20 << 20) + "</robot>\n")
+    (tmp_path / "m.xacro").write_text('<robot xmlns:xacro="http://www.ros.org/wiki/xacro" name="m">'
+                                      '<xacro:property name="f" value="big.urdf"/><xacro:include filename="${f}"/>'
+                                      '</robot>\n')
+    rc, out, err, _ = run_cli(["convert", tmp_path / "m.xacro", "-o", tmp_path / "o.json"], timeout=120,
+                              preexec_fn=_limits())
+    problems = one_line_error_problems(rc, out, err, expect_in_line=["byte limit"])
+    assert not problems and not (tmp_path / "o.json").exists(), report(problems, out, err)

@@ -39,6 +39,11 @@ MAX_BITS = 4096
 
 MAX_EXPR = 10_000
 
+#: Macro calls one expansion may make: a macro calling another twice, 30 deep, is 2^30 calls from a 2 KB
+#: file (minutes, then all memory); a real robot description makes hundreds (measured: 20000 calls of this
+#: bomb take about a second, as long as expanding a small arm).
+MAX_MACRO_CALLS = 20_000
+
 
 _BUILTINS = (abs, min, max, round, int, float, str, bool, len, sorted, list, dict, tuple)
 
@@ -398,7 +403,15 @@ def guard(path: str, packages: dict | None = None, trusted: bool = False, label:
                    "(pass --package NAME=DIR for it, or --trust-xacro)")
 
     orig = {"safe_eval": xacro.safe_eval, "get_include_files": xacro.get_include_files,
-            "eval_extension": xacro.eval_extension, "_eval": sa._eval}
+            "eval_extension": xacro.eval_extension, "_eval": sa._eval, "handle_macro_call": xacro.handle_macro_call}
+    calls = [0]
+
+    def handle_macro_call(node, macros, symbols):
+        # Bounded whether trusted or not: this is about time and memory, not code.
+        calls[0] += 1
+        if calls[0] > MAX_MACRO_CALLS:
+            refuse(f"more than {MAX_MACRO_CALLS} macro calls (a macro expanding into copies of itself?)")
+        return orig["handle_macro_call"](node, macros, symbols)
     gsyms = xacro._global_symbols
     orig_load_yaml = xacro.load_yaml
 
@@ -465,7 +478,7 @@ def guard(path: str, packages: dict | None = None, trusted: bool = False, label:
         except Refused as e:
             refuse(f"xacro substitution '$(eval {s})' uses {e}; refused unless --trust-xacro")
 
-    xacro.get_include_files = include_files
+    xacro.get_include_files, xacro.handle_macro_call = include_files, handle_macro_call
     if not trusted:
         xacro.safe_eval, xacro.eval_extension, sa._eval = safe_eval, eval_extension, eval_subst
     try:
@@ -477,3 +490,4 @@ def guard(path: str, packages: dict | None = None, trusted: bool = False, label:
     finally:
         xacro.safe_eval, xacro.get_include_files = orig["safe_eval"], orig["get_include_files"]
         xacro.eval_extension, sa._eval = orig["eval_extension"], orig["_eval"]
+        xacro.handle_macro_call = orig["handle_macro_call"]

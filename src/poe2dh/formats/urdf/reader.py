@@ -7,6 +7,7 @@ import math
 import os
 import re
 import warnings
+from collections import Counter
 from dataclasses import dataclass
 
 import numpy as np
@@ -161,7 +162,7 @@ def _structure(text: str, where: str):
         if not name:
             raise InputError(f"{where}: a <link> has no name")
         links.append(name)
-    dup = {x for x in links if links.count(x) > 1}
+    dup = {x for x, k in Counter(links).items() if k > 1}  # Counter: list.count per link is quadratic
     if dup:
         raise InputError(f"{where}: duplicate link name {sorted(dup)[0]!r}")
     joints = {}
@@ -298,7 +299,8 @@ def load_chain(path: str, base: str | None = None, tip: str | None = None,
     robot_name, links, joints, parent_of, children, roots, root = _structure(text, path)
     if base is None:
         if len(roots) > 1:
-            raise InputError(f"{path}: several root links ({', '.join(roots)}); pass --base LINK")
+            shown = ', '.join(roots[:8]) + (f', ... ({len(roots)} in all)' if len(roots) > 8 else '')
+            raise InputError(f"{path}: several root links ({shown}); pass --base LINK")
         base = roots[0]
     elif base not in links:
         raise InputError(f"{path}: --base {base!r} is not a link of this URDF")
