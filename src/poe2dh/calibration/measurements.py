@@ -10,8 +10,10 @@ import numpy as np
 
 from poe2dh.calibration.jacobians import chart_point, poe_chart, unit_scales
 from poe2dh.core import lie
+from poe2dh.core.joints import MAX_MAGNITUDE
 from poe2dh.core.poe import POEModel, fk, length_scale
 from poe2dh.errors import InputError
+from poe2dh.formats._io import is_number
 
 __all__ = ['Measurements', 'quaternion_to_matrix', 'matrix_to_quaternion', 'measurements_csv', 'parse_measurements', 'read_measurements', 'perturb', 'simulate']
 
@@ -121,12 +123,14 @@ def parse_measurements(text: str, where: str, n: int) -> Measurements:
             raise InputError(f"{where}:{lineno}: {len(cells)} fields, the header has {len(header[0])}")
         vals = []
         for name, c in zip(header[0], cells):
-            try:
-                v = float(c)
-            except ValueError:
-                raise InputError(f"{where}:{lineno}: column {name!r}: not a number: {c!r}") from None
+            if not is_number(c):
+                raise InputError(f"{where}:{lineno}: column {name!r}: not a number: {c!r}")
+            v = float(c)
             if not math.isfinite(v):
                 raise InputError(f"{where}:{lineno}: column {name!r}: {c} is not finite")
+            # Squared in every residual: beyond this the fit's sums overflow (no pose or joint value is this big).
+            if abs(v) > MAX_MAGNITUDE:
+                raise InputError(f"{where}:{lineno}: column {name!r}: {c} is out of range (at most {MAX_MAGNITUDE:g})")
             vals.append(v)
         rows.append((lineno, vals))
     if header is None:

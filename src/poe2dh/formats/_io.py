@@ -16,10 +16,45 @@ from poe2dh.errors import InputError
 
 
 def _stdout(text: str) -> None:
-    """Text to stdout with non-printable characters escaped (names from a file must not drive the terminal)."""
+    """Text to stdout with non-printable characters escaped (names from a file must not drive the terminal).
+
+    Flushed here, so a full disk or a closed stdout is an InputError now (BrokenPipeError, the reader
+    going away, is left to the caller: a quiet exit), not a failure of the interpreter's final flush."""
     from poe2dh.formats._escape import terminal
 
-    sys.stdout.write(terminal(text))
+    if sys.stdout is None:
+        raise InputError("stdout: cannot write: it is closed")
+    try:
+        sys.stdout.write(terminal(text))
+        sys.stdout.flush()
+    except BrokenPipeError:
+        raise
+    except (OSError, ValueError) as e:  # ValueError: a closed file object
+        silence_stdout()
+        raise InputError(f"stdout: cannot write: {getattr(e, 'strerror', None) or e}") from None
+
+
+def silence_stdout() -> None:
+    """Point stdout at devnull (what is buffered is dropped) so the interpreter's final flush cannot fail again."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):  # stdout is not a real file (captured in tests)
+        pass
+
+
+#: Temporary files write_output has created and not yet renamed: removed on SIGINT/SIGTERM.
+_TEMPORARIES: set = set()
+
+
+def remove_temporaries() -> None:
+    """Unlink every temporary file still pending (from a signal handler: no exceptions)."""
+    for tmp in list(_TEMPORARIES):
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        _TEMPORARIES.discard(tmp)
 
 
 def check_output(path: str, inputs: tuple = (), force: bool = False) -> tuple[str, str]:
@@ -98,6 +133,7 @@ def write_output(path: str | None, text: str, inputs: tuple = (), force: bool = 
         return
     try:
         fd, tmp = tempfile.mkstemp(prefix=".poe2dh-", dir=folder)
+        _TEMPORARIES.add(tmp)
     except OSError as e:
         raise InputError(f"{path}: cannot write: {e.strerror or e}") from None
     try:
@@ -109,9 +145,11 @@ def write_output(path: str | None, text: str, inputs: tuple = (), force: bool = 
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, target)
+        _TEMPORARIES.discard(tmp)
     except BaseException as e:
         if os.path.exists(tmp):
             os.unlink(tmp)
+        _TEMPORARIES.discard(tmp)
         if isinstance(e, OSError):  # disk full, permissions: the user's environment, not a bug
             raise InputError(f"{path}: cannot write: {e.strerror or e}") from None
         raise
@@ -177,13 +215,15 @@ def _unique_keys(pairs):
 def parse_json(text: str, path: str):
     """Strict JSON: NaN/Infinity literals (which Python's json accepts) are refused."""
     try:
-        return json.loads(text, parse_constant=_no_constant, object_pairs_hook=_unique_keys)
+        return json.loads(text, parse_constant=_no_constant, object_pairs_hook=_unique_keys, parse_int=json_int)
     except json.JSONDecodeError as e:
         raise InputError(f"{path}:{e.lineno}: invalid JSON: {e.msg}") from None
     except InputError as e:
         raise InputError(f"{path}: {e}") from None
     except RecursionError:
         raise InputError(f"{path}: JSON nested too deeply") from None
+    except ValueError as e:  # Python's own limits (integer digits)
+        raise InputError(f"{path}: invalid JSON: {str(e).splitlines()[0]}") from None
 
 
 def _field(obj, key, where, kind=None):
@@ -265,3 +305,36 @@ def _refuse_entities(text: str, where: str) -> None:
     if _ENTITY.search(text) or _DOCTYPE.search(text):
         raise InputError(f"{where}: DOCTYPE with entity declarations or external references is refused "
                          "(a URDF never needs them)")
+
+
+#: The only numbers poe2dh reads from text: ASCII decimal, optional sign, fraction and exponent.  Python's
+#: float() also takes '1_000', '１', '١٢٣', 'inf', 'nan' and surrounding whitespace; urdfdom and C's strtod
+#: (what other tools read the same file with) do not, so neither do we.
+NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z")
+
+#: Integer literals (JSON, YAML) longer than this are refused: 309 digits already overflow a float.
+MAX_INT_DIGITS = 300
+
+
+def is_number(text: str) -> bool:
+    """True if text is an ASCII decimal number (NUMBER)."""
+    return isinstance(text, str) and NUMBER.match(text) is not None
+
+
+def number(text: str, where: str) -> float:
+    """ASCII decimal text (NUMBER) -> a finite float; InputError naming where on anything else."""
+    if not is_number(text):
+        shown = text if len(text) <= 60 else text[:60] + "..."
+        raise InputError(f"{where}: not a number: {shown!r}")
+    x = float(text)
+    if not math.isfinite(x):
+        raise InputError(f"{where}: {text if len(text) <= 60 else text[:60] + '...'} is beyond the float range")
+    return x
+
+
+def json_int(text: str):
+    """A JSON/YAML integer literal -> int; InputError if it has more than MAX_INT_DIGITS digits."""
+    digits = len(text.lstrip("+-"))
+    if digits > MAX_INT_DIGITS:
+        raise InputError(f"an integer of {digits} digits (beyond the float range)")
+    return int(text)

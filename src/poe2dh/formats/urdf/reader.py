@@ -7,6 +7,7 @@ import math
 import os
 import re
 import warnings
+from collections import Counter
 from dataclasses import dataclass
 
 import numpy as np
@@ -14,6 +15,7 @@ import numpy as np
 from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE
 from poe2dh.core.poe import LocalPOE, POEModel, from_local
 from poe2dh.errors import InputError
+from poe2dh.formats._io import is_number
 from poe2dh.formats.xacro import read_urdf_text
 
 __all__ = ['URDFChain', 'load_chain', 'load_urdf', 'InputNote', 'DRAKE_NS']
@@ -56,10 +58,10 @@ def _excerpt(s: str, limit: int = 60) -> str:
 def _floats(s: str | None, n: int, where: str) -> np.ndarray | None:
     if s is None:
         return None
-    try:
-        vals = [float(x) for x in s.split()]
-    except ValueError:
-        raise InputError(f"{where}: not numbers: {_excerpt(s)}") from None
+    toks = s.split()
+    if not all(map(is_number, toks)):
+        raise InputError(f"{where}: not numbers: {_excerpt(s)}")
+    vals = [float(x) for x in toks]
     if len(vals) != n:
         raise InputError(f"{where}: expected {n} numbers, got {len(vals)}: {_excerpt(s)}")
     if not all(math.isfinite(v) for v in vals):
@@ -164,7 +166,7 @@ def _structure(text: str, where: str):
         if not name:
             raise InputError(f"{where}: a <link> has no name")
         links.append(name)
-    dup = {x for x in links if links.count(x) > 1}
+    dup = {x for x, k in Counter(links).items() if k > 1}  # Counter: list.count per link is quadratic
     if dup:
         raise InputError(f"{where}: duplicate link name {sorted(dup)[0]!r}")
     joints = {}
@@ -308,7 +310,8 @@ def load_chain(path: str, base: str | None = None, tip: str | None = None,
     robot_name, links, joints, parent_of, children, roots, root = _structure(text, path)
     if base is None:
         if len(roots) > 1:
-            raise InputError(f"{path}: several root links ({', '.join(roots)}); pass --base LINK")
+            shown = ', '.join(roots[:8]) + (f', ... ({len(roots)} in all)' if len(roots) > 8 else '')
+            raise InputError(f"{path}: several root links ({shown}); pass --base LINK")
         base = roots[0]
     elif base not in links:
         raise InputError(f"{path}: --base {base!r} is not a link of this URDF")
