@@ -2,12 +2,110 @@
 
 The model core (:mod:`poe2dh.core`) is plain data; conversions (:mod:`poe2dh.conversion`), file
 formats (:mod:`poe2dh.formats`), checks, calibration and views are free functions over it.
+
+In a notebook, four functions cover the command line's work::
+
+    src = poe2dh.load("robots/ur5e.urdf")      # any model file -> Source (src.model: the POE model)
+    conv = poe2dh.convert(src)                 # -> Conversion (conv.dh: the D-H table); print(conv)
+    text = poe2dh.export(conv, "json")         # any export format, as text
+    report = poe2dh.verify("robots/ur5e.urdf") # FK against Pinocchio; report.ok
+
+Models print as their aligned table, show as a table in Jupyter, and ``model.to_dataframe()``
+gives the table as a pandas DataFrame (``pip install "poe2dh[pandas]"``).
 """
 
-from poe2dh.conversion import Conversion, convert, dh_to_poe, error_bound, poe_to_dh
+from __future__ import annotations
+
+import os
+
+from poe2dh.conversion import Conversion, dh_to_poe, error_bound, poe_to_dh
+from poe2dh.conversion import convert as _convert_model
 from poe2dh.core.dh import DHModel, ModifiedDHModel, to_modified, to_standard
+from poe2dh.core.hayati import HayatiModel
 from poe2dh.core.poe import LocalPOE, POEModel, ToolPOE, from_local, from_tool, to_local, to_tool
 from poe2dh.errors import ConditioningWarning, InputError, ModelError, Poe2dhError, VerificationError
-from poe2dh.formats import export, load
+from poe2dh.formats import Source
+from poe2dh.formats import export as _export_table
+from poe2dh.formats import load as _load_file
+from poe2dh.formats.registry import convert_source
 
 __version__ = "0.1.0"
+
+__all__ = ["Conversion", "ConditioningWarning", "DHModel", "HayatiModel", "InputError", "LocalPOE", "ModelError",
+           "ModifiedDHModel", "POEModel", "Poe2dhError", "Source", "ToolPOE", "VerificationError", "__version__",
+           "convert", "dh_to_poe", "error_bound", "export", "from_local", "from_tool", "load", "poe_to_dh",
+           "to_local", "to_modified", "to_standard", "to_tool", "verify"]
+
+
+def load(path, base: str | None = None, tip: str | None = None, types: str | None = None,
+         unit: str | None = None, *, packages: dict | None = None, trust_xacro: bool = False) -> Source:
+    """Any model file (URDF, xacro, MJCF, POE matrix/JSON/YAML, D-H JSON/CSV/YAML) -> Source.
+
+    ``src.model`` is the base-form POEModel, ``src.dh`` the D-H table as read (table input),
+    ``src.limits`` the joint limits (URDF); base/tip select a URDF chain, types and unit describe a
+    POE matrix file.  trust_xacro lets xacro run its Python (only for files you trust).
+    """
+    return _load_file(os.fspath(path), types=types, unit=unit, base=base, tip=tip, packages=packages,
+                      trust_xacro=trust_xacro)
+
+
+def convert(model, warn: bool = True) -> Conversion:
+    """POEModel or Source -> Conversion (``.dh`` the standard D-H table, with its diagnostics).
+
+    A Source read from a D-H table keeps the table as read (its diagnostics are still computed);
+    warn=False silences the near-parallel ConditioningWarning (``conv.warnings()`` keeps them).
+    """
+    if isinstance(model, Source):
+        return convert_source(model, warn=warn)
+    if isinstance(model, POEModel):
+        return _convert_model(model, warn=warn)
+    if isinstance(model, (DHModel, ModifiedDHModel)):
+        raise InputError(f"convert takes a POE model or a loaded Source, got a {type(model).__name__} "
+                         "(already a D-H table: export it, or dh_to_poe() for its POE model)")
+    raise InputError(f"convert takes a POE model or a loaded Source, got {type(model).__name__}")
+
+
+def _table(table) -> tuple[DHModel, dict | None]:
+    """The standard D-H table of whatever export() was given, and the URDF joint limits it carries."""
+    limits = None
+    if isinstance(table, Source):
+        if table.chain is not None:
+            from poe2dh.formats.urdf.writer import urdf_limits
+
+            limits = urdf_limits(table.chain.urdf_text)
+        table = convert(table)
+    if isinstance(table, POEModel):
+        table = convert(table)
+    if isinstance(table, Conversion):
+        table = table.dh
+    if isinstance(table, ModifiedDHModel):
+        table = to_standard(table)
+    if not isinstance(table, DHModel):
+        raise InputError(f"export takes a D-H table, a Conversion, a POE model or a Source, got {type(table).__name__}")
+    return table, limits
+
+
+def export(table, format: str = "text", *, convention: str = "standard", angle_unit: str = "rad",
+           precision: int | None = None, limits: dict | None = None) -> str:
+    """A D-H table (or a Conversion, POE model or Source, converted first) -> text of the format.
+
+    format: text, json, csv, yaml, markdown, latex, matlab, rtb, urdf (``poe2dh.formats.FORMATS``);
+    convention standard or modified; angle_unit rad or deg; precision in significant digits
+    (default 6 for text, markdown and latex, full precision otherwise).  A Source from a URDF gives
+    the URDF writer its joint limits unless limits is given.
+    """
+    dh, own = _table(table)
+    return _export_table(dh, format, convention, angle_unit, precision, own if limits is None else limits)
+
+
+def verify(path, samples: int = 1000, seed: int = 0, tolerance: float | None = None, **load_options):
+    """Load a model file, convert it, and check FK against Pinocchio -> checks.verify.Report.
+
+    ``report.ok``: the POE model within tolerance (default 1e-9 of the reach) of the oracle and the
+    D-H table within it or its documented bound; print(report) for the text the CLI prints.
+    load_options are those of :func:`load` (base, tip, types, unit, packages, trust_xacro).
+    """
+    from poe2dh.checks.verify import verify_source  # imports Pinocchio: only when verifying
+
+    src = path if isinstance(path, Source) else load(path, **load_options)
+    return verify_source(src, convert(src, warn=False), samples=samples, seed=seed, tolerance=tolerance)

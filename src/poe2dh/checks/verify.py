@@ -94,6 +94,9 @@ class Report:
         d["ok"] = self.ok
         return json.dumps(d, indent=2) + "\n"
 
+    def __str__(self) -> str:
+        return self.to_text().rstrip("\n")
+
     def to_text(self) -> str:
         u = self.length_unit or "length"
         lines = [

@@ -154,7 +154,7 @@ def cmd_plot(args) -> int:
     src = _load(args)
     dh = convert(src.model).dh
     q = parse_q(args.q, dh.n) if args.q else None
-    image = render(dh, args.output, q, args.convention)
+    image = render(dh, args.output, q, args.convention, view=args.view, dpi=args.dpi)
     write_output(args.output, image, inputs=(args.input,), force=args.force)
     return 0
 

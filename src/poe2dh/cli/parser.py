@@ -61,23 +61,43 @@ def _trust(args, *paths) -> bool:
     return False
 
 
+CONVENTION_HELP = "D-H convention of the table: standard (Rz Tz Rx Tx per row) or modified (Craig: Rx Tx Rz Tz)"
+ANGLES_HELP = "angle unit of the table: rad (default) or deg"
+REPORT_HELP = "report as text (default) or json"
+
+
+def _version() -> str:
+    """The installed distribution's version; the package's own when it runs from a source tree."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("poe2dh")
+    except PackageNotFoundError:
+        from poe2dh import __version__
+
+        return __version__
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog=PROG, description="Exact POE <-> general D-H conversion, verified against Pinocchio.")
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    p.add_argument("--version", action="version", version=f"{PROG} {_version()}",
+                   help="print the installed version and exit")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser,
+                           help="what to do (poe2dh COMMAND --help for its options)")
 
     c = sub.add_parser("convert", help="model -> general D-H table")
     _add_input(c)
     c.add_argument("--format", choices=CONVERT_FORMATS, default="text",
                    help="text, json (poe2dh/general-dh/v1), csv, yaml, markdown, latex, matlab (Robotics System "
                         "Toolbox script), rtb (Robotics Toolbox for Python script), urdf (D-H frames as links)")
-    c.add_argument("--convention", choices=["standard", "modified"], default="standard")
-    c.add_argument("--angles", choices=["rad", "deg"], default="rad")
+    c.add_argument("--convention", choices=["standard", "modified"], default="standard", help=CONVENTION_HELP)
+    c.add_argument("--angles", choices=["rad", "deg"], default="rad", help=ANGLES_HELP)
     c.add_argument("--precision", type=int, default=None,
                    help="significant digits (default: 6 in text/markdown/latex, full precision otherwise)")
     c.add_argument("--verify", action="store_true", help="check FK against Pinocchio first; exit 1 if it fails")
     c.add_argument("--samples", type=int, default=1000, help="configurations for --verify (default 1000)")
     c.add_argument("--tolerance", type=float, default=None, help="relative tolerance for --verify (default 1e-9)")
-    c.add_argument("--seed", type=int, default=0)
+    c.add_argument("--seed", type=int, default=0, help="random seed of the --verify configurations (default 0)")
     c.add_argument("--as-revolute", action="store_true",
                    help="the nearest model without helical joints: each helical joint's pitch dropped (its axis "
                         "and scale kept); the FK change is reported on stderr")
@@ -93,7 +113,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     d = sub.add_parser("dh2poe", help="D-H table (JSON, CSV or YAML) -> POE model")
     d.add_argument("input", help="D-H table: JSON (poe2dh/general-dh/v1), CSV or YAML")
-    d.add_argument("--form", choices=["base", "tool", "local"], default="base")
+    d.add_argument("--form", choices=["base", "tool", "local"], default="base",
+                   help="POE form written: base (space) twists, tool (body) twists, or local frames and twists "
+                        "(default base)")
     d.add_argument("--format", choices=["text", "json", "txt"], default="text",
                    help="text: readable; json: poe2dh/poe/v1; txt: the 6 x (n+1) POE matrix")
     d.add_argument("-o", "--output", help="output file (default: stdout); written atomically")
@@ -101,10 +123,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     v = sub.add_parser("verify", help="FK of the converted D-H table (and POE model) vs Pinocchio")
     _add_input(v)
-    v.add_argument("--samples", type=int, default=1000)
-    v.add_argument("--seed", type=int, default=0)
+    v.add_argument("--samples", type=int, default=1000, help="random configurations checked (default 1000)")
+    v.add_argument("--seed", type=int, default=0, help="random seed of the configurations (default 0)")
     v.add_argument("--tolerance", type=float, default=None, help="max position error relative to reach (default 1e-9)")
-    v.add_argument("--format", choices=["text", "json"], default="text")
+    v.add_argument("--format", choices=["text", "json"], default="text", help=REPORT_HELP)
 
     m = sub.add_parser("compare", help="are two models the same robot? FK of A vs B; exit 1 when they differ")
     m.add_argument("a", help="model A: URDF, POE (matrix/JSON/YAML) or D-H table (JSON/CSV/YAML)")
@@ -119,17 +141,17 @@ def build_parser() -> argparse.ArgumentParser:
                    help="xacro/URDF: resolve package://NAME to DIR (repeatable)")
     m.add_argument("--unit-a", help="length unit of A when its file does not say (e.g. mm)")
     m.add_argument("--unit-b", help="length unit of B when its file does not say")
-    m.add_argument("--samples", type=int, default=1000)
-    m.add_argument("--seed", type=int, default=0)
+    m.add_argument("--samples", type=int, default=1000, help="random configurations compared (default 1000)")
+    m.add_argument("--seed", type=int, default=0, help="random seed of the configurations (default 0)")
     m.add_argument("--tolerance", type=float, default=None,
                    help="max position difference relative to A's reach, and rotation in rad (default 1e-9)")
-    m.add_argument("--format", choices=["text", "json"], default="text")
+    m.add_argument("--format", choices=["text", "json"], default="text", help=REPORT_HELP)
     _add_trust(m)
 
     s = sub.add_parser("show", help="the three POE forms and the D-H table, side by side per joint")
     _add_input(s)
-    s.add_argument("--convention", choices=["standard", "modified"], default="standard")
-    s.add_argument("--angles", choices=["rad", "deg"], default="rad")
+    s.add_argument("--convention", choices=["standard", "modified"], default="standard", help=CONVENTION_HELP)
+    s.add_argument("--angles", choices=["rad", "deg"], default="rad", help=ANGLES_HELP)
     s.add_argument("--precision", type=int, default=None, help="significant digits (default 6)")
 
     g = sub.add_parser("plot", help="picture of the D-H frames (png/svg/pdf; needs matplotlib)")
@@ -138,13 +160,18 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--q", nargs="+", metavar="Q", help="configuration, one value per joint (default 0)")
     g.add_argument("--convention", choices=["standard", "modified"], default="standard",
                    help="which D-H frames get triads (default standard)")
+    g.add_argument("--view", default="iso", metavar="VIEW",
+                   help="camera: iso (default), front (x-z plane), side (y-z plane), top (x-y plane), or "
+                        "ELEV,AZIM in degrees, e.g. 30,-45")
+    g.add_argument("--dpi", type=int, default=None,
+                   help="resolution of a .png in dots per inch (default 110; 1 to 1200)")
     g.add_argument("--force", action="store_true", help="replace an existing output file")
 
     i = sub.add_parser("identifiability", help="ranks of the POE and D-H identification Jacobians vs 5h+4r+2t+n+6")
     _add_input(i)
     i.add_argument("--samples", type=int, default=100, help="random configurations (default 100)")
-    i.add_argument("--seed", type=int, default=0)
-    i.add_argument("--format", choices=["text", "json"], default="text")
+    i.add_argument("--seed", type=int, default=0, help="random seed of the configurations (default 0)")
+    i.add_argument("--format", choices=["text", "json"], default="text", help=REPORT_HELP)
 
     sm = sub.add_parser("simulate", help="perturb a nominal model at random and write measured poses (CSV)")
     _add_input(sm)
@@ -156,7 +183,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="rotation noise std per axis in rad (default: noise / length scale)")
     sm.add_argument("--samples", type=int, default=100, help="measured poses (default 100)")
     sm.add_argument("--position-only", action="store_true", help="write positions only (no quaternion columns)")
-    sm.add_argument("--seed", type=int, default=0)
+    sm.add_argument("--seed", type=int, default=0, help="random seed of the perturbation, poses and noise (default 0)")
     sm.add_argument("-o", "--output", help="measurements CSV (default: stdout); written atomically")
     sm.add_argument("--truth", help="also write the perturbed robot as a D-H JSON table (poe2dh/general-dh/v1)")
     sm.add_argument("--force", action="store_true", help="replace existing output files")
@@ -184,8 +211,8 @@ def build_parser() -> argparse.ArgumentParser:
     cb.add_argument("-o", "--output", required=True,
                     help="actual robot as a D-H JSON table; written atomically (-: stdout, the report to stderr)")
     cb.add_argument("--poe-output", help="also write the actual POE model (.json: poe2dh/poe/v1; .txt: 6 x (n+1) matrix)")
-    cb.add_argument("--convention", choices=["standard", "modified"], default="standard")
-    cb.add_argument("--angles", choices=["rad", "deg"], default="rad")
+    cb.add_argument("--convention", choices=["standard", "modified"], default="standard", help=CONVENTION_HELP)
+    cb.add_argument("--angles", choices=["rad", "deg"], default="rad", help=ANGLES_HELP)
     cb.add_argument("--format", choices=["text", "json"], default="text", help="format of the report on stdout")
     cb.add_argument("--force", action="store_true", help="replace existing output files")
     return p

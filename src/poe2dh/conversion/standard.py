@@ -23,6 +23,7 @@ import warnings
 
 import numpy as np
 
+from poe2dh.core._render import Shown
 from poe2dh.core._scalar import cos_sin, cross3, dot3, fma, norm3
 from poe2dh.core.dh import DHModel
 from poe2dh.core.joints import EPS, PRISMATIC, unit_twist
@@ -78,8 +79,8 @@ class Step:
     origin_distance: float
 
 
-@dataclass(frozen=True, eq=False)
-class Conversion:
+@dataclass(frozen=True, eq=False, repr=False)
+class Conversion(Shown):
     """Result of :func:`convert`: the D-H table and the diagnostics of each step."""
 
     dh: DHModel

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from poe2dh.core import _soa
+from poe2dh.core._render import Shown
 from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE, TYPES, exact_scale
 from poe2dh.core.poe import check_q
 from poe2dh.errors import ModelError
@@ -64,8 +65,8 @@ def _validate(m, base_shape, tool_shape, label) -> None:
         object.__setattr__(m, k, v)
 
 
-@dataclass(frozen=True, eq=False)
-class DHModel:
+@dataclass(frozen=True, eq=False, repr=False)
+class DHModel(Shown):
     """Standard general D-H: base (4,) = theta, d, alpha, a; joints (n, 4) = theta, d, alpha, a; tool (2,) = theta, d."""
 
     base: np.ndarray
@@ -88,8 +89,8 @@ class DHModel:
         return self.joints.shape[0]
 
 
-@dataclass(frozen=True, eq=False)
-class ModifiedDHModel:
+@dataclass(frozen=True, eq=False, repr=False)
+class ModifiedDHModel(Shown):
     """Modified (Craig) D-H: base (2,) = theta, d; joints (n, 4) = alpha, a, theta, d; tool (4,) = alpha, a, theta, d."""
 
     base: np.ndarray

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from poe2dh.core import _soa
+from poe2dh.core._render import Shown
 from poe2dh.core.dh import _validate, cos_sin, dh_matrix, jk
 from poe2dh.core.poe import check_q
 from poe2dh.errors import ModelError
@@ -47,8 +48,8 @@ PARAMETERS = {DH_STEP: ("theta", "d", "alpha", "a"), HAYATI_STEP: ("theta", "a",
 TOOL_PARAMETERS = ("theta", "d")
 
 
-@dataclass(frozen=True, eq=False)
-class HayatiModel:
+@dataclass(frozen=True, eq=False, repr=False)
+class HayatiModel(Shown):
     """Mixed table: base (4,), joints (n, 4), tool (2,) = theta, d; kinds[0] is Hb's kind, kinds[i] L_i's.
 
     A row's four numbers are (theta, d, alpha, a) for a ``"dh"`` step and

@@ -18,6 +18,7 @@ import math
 import numpy as np
 
 from poe2dh.core import _soa, lie
+from poe2dh.core._render import Shown
 from poe2dh.core._scalar import cross3, dot3, norm3
 from poe2dh.core.joints import PRISMATIC, ROUNDING, TYPES, normalise
 from poe2dh.errors import InputError, ModelError
@@ -75,8 +76,8 @@ def _set_chain(m, label) -> np.ndarray:
     return tw
 
 
-@dataclass(frozen=True, eq=False)
-class POEModel:
+@dataclass(frozen=True, eq=False, repr=False)
+class POEModel(Shown):
     """Base (space) form: T(q) = exp([xi_1] q_1) ... exp([xi_n] q_n) M; twists (n, 6) in the base frame."""
 
     twists: np.ndarray

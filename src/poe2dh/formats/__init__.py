@@ -5,6 +5,7 @@
 write goes through :mod:`poe2dh.formats._io` (size bound, strict JSON and XML, atomic writes).
 """
 
+from poe2dh.formats import display  # noqa: F401  (fills the core's renderer table: print(model))
 from poe2dh.formats.registry import (
     FORMATS,
     REGISTRY,

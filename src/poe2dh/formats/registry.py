@@ -81,6 +81,9 @@ class Source:
         """(lower, upper) joint limits of a URDF source, else (None, None): the samplers' defaults."""
         return (self.chain.lower, self.chain.upper) if self.chain is not None else (None, None)
 
+    def __repr__(self) -> str:  # the dataclass repr would dump the URDF chain and every array
+        return f"<Source {self.kind} {self.path!r}: {self.model!r}>"
+
 
 def load(path: str, types: str | None = None, unit: str | None = None, base: str | None = None,
          tip: str | None = None, packages: dict | None = None, trust_xacro: bool = False) -> Source:

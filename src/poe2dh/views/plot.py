@@ -22,7 +22,7 @@ import numpy as np
 from poe2dh.core.dh import DHModel, dh_matrix, jk
 from poe2dh.errors import InputError
 
-__all__ = ['Frames', 'frames_at', 'render', 'IMAGE_FORMATS']
+__all__ = ['Frames', 'VIEWS', 'figure', 'frames_at', 'parse_view', 'render', 'IMAGE_FORMATS']
 
 
 IMAGE_FORMATS = ("png", "svg", "pdf")
@@ -98,12 +98,83 @@ def _groups(origins: np.ndarray, labels: list, tol: float):
     return out
 
 
+#: Named camera directions (elevation, azimuth in degrees): iso the default three-quarter view,
+#: front looks along +y (the x-z plane), side along -x (the y-z plane), top down the z-axis (x-y plane).
+VIEWS = {"iso": (22.0, -60.0), "front": (0.0, -90.0), "side": (0.0, 0.0), "top": (90.0, -90.0)}
+
+
+#: Largest --dpi accepted: an 8-inch figure at 1200 dpi is already a 10k-pixel image.
+MAX_DPI = 1200
+
+
+def parse_view(view) -> tuple[float, float]:
+    """A view name (VIEWS), 'ELEV,AZIM' in degrees or an (elev, azim) pair -> (elev, azim)."""
+    if view is None:
+        return VIEWS["iso"]
+    if isinstance(view, str):
+        name = view.strip().lower()
+        if name in VIEWS:
+            return VIEWS[name]
+        parts = [t for t in name.replace(",", " ").split()]
+        if len(parts) != 2 or not all(_is_float(t) for t in parts):
+            raise InputError(f"--view: expected {', '.join(VIEWS)} or ELEV,AZIM in degrees, got {view!r}")
+        view = parts
+    try:
+        elev, azim = (float(x) for x in view)
+    except (TypeError, ValueError):
+        raise InputError(f"view: expected a name ({', '.join(VIEWS)}) or (elev, azim) in degrees, got {view!r}") from None
+    if not (math.isfinite(elev) and math.isfinite(azim)):
+        raise InputError(f"--view: elevation and azimuth must be finite, got {view!r}")
+    return elev, azim
+
+
+def _standard_table(table) -> DHModel:
+    """The standard D-H table of a DHModel, ModifiedDHModel, Conversion, POEModel or loaded Source."""
+    from poe2dh.conversion.standard import Conversion, convert
+    from poe2dh.core.dh import ModifiedDHModel, to_standard
+    from poe2dh.core.poe import POEModel
+    from poe2dh.formats.registry import Source, convert_source
+
+    if isinstance(table, Source):
+        table = convert_source(table, warn=False)
+    if isinstance(table, POEModel):
+        table = convert(table, warn=False)
+    if isinstance(table, Conversion):
+        table = table.dh
+    if isinstance(table, ModifiedDHModel):
+        table = to_standard(table)
+    if not isinstance(table, DHModel):
+        raise InputError(f"plot: expected a D-H table, Conversion, POE model or Source, got {type(table).__name__}")
+    return table
+
+
 def render(model: DHModel, path_or_format: str, q=None, convention: str = "standard",
-           title: str | None = None) -> bytes:
+           title: str | None = None, view=None, dpi: int | None = None) -> bytes:
     """Image bytes (png, svg or pdf, from the extension or the name) of the robot's D-H frames at q."""
     fmt = os.path.splitext(path_or_format)[1].lower().lstrip(".") or path_or_format.lower()
     if fmt not in IMAGE_FORMATS:
         raise InputError(f"{path_or_format}: unknown image format (expected .png, .svg or .pdf)")
+    if dpi is not None and not (isinstance(dpi, int) and 1 <= dpi <= MAX_DPI):
+        raise InputError(f"--dpi must be an integer from 1 to {MAX_DPI}, got {dpi}")
+    fig = figure(model, q, convention, title, view)
+    buf = io.BytesIO()
+    # No timestamps: the same robot gives the same file.
+    meta = {"png": {"Software": None}, "svg": {"Date": None}, "pdf": {"CreationDate": None}}[fmt]
+    fig.savefig(buf, format=fmt, metadata=meta, bbox_inches="tight", **({} if dpi is None else {"dpi": dpi}))
+    return buf.getvalue()
+
+
+def figure(table, q=None, convention: str = "standard", title: str | None = None, view=None):
+    """matplotlib Figure of the robot's D-H frames at q (default 0); table: D-H table, Conversion, POE model or Source.
+
+    convention: which frames get triads (standard F_i or modified G_i); view: a name in VIEWS
+    ('iso', 'front', 'side', 'top') or (elevation, azimuth) in degrees.  No pyplot: the figure is
+    shown by Jupyter as it is, or saved with ``fig.savefig(path)``.
+    """
+    model = _standard_table(table)
+    if convention not in ("standard", "modified"):
+        raise InputError(f"unknown convention {convention!r} (expected standard or modified)")
+    elev, azim = parse_view(view)
     try:
         from matplotlib.figure import Figure
         from matplotlib.lines import Line2D
@@ -196,7 +267,7 @@ def render(model: DHModel, path_or_format: str, q=None, convention: str = "stand
     ax.set_xlabel(f"x{unit}")
     ax.set_ylabel(f"y{unit}")
     ax.set_zlabel(f"z{unit}")
-    ax.view_init(elev=22, azim=-60)
+    ax.view_init(elev=elev, azim=azim)
     qtext = "q = 0" if q is None or not np.any(q) else "q = (" + ", ".join(f"{x:.3g}" for x in q) + ")"
     fig.suptitle(title or f"{model.robot or 'robot'}: {convention} D-H frames at {qtext}", fontsize=11, y=0.97)
     frame_label = {"standard": "S_i: standard frame i (z on axis i+1)",
@@ -211,8 +282,4 @@ def render(model: DHModel, path_or_format: str, q=None, convention: str = "stand
                Line2D([], [], color="none", label="base, tool: the model's frames (larger)")]
     # Below the axes, not inside them: inside, it hides whatever part of the robot is up there.
     fig.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 0.0), ncol=3, fontsize=8, frameon=False)
-    buf = io.BytesIO()
-    # No timestamps: the same robot gives the same file.
-    meta = {"png": {"Software": None}, "svg": {"Date": None}, "pdf": {"CreationDate": None}}[fmt]
-    fig.savefig(buf, format=fmt, metadata=meta, bbox_inches="tight")
-    return buf.getvalue()
+    return fig
