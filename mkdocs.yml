@@ -31,6 +31,7 @@ plugins:
 nav:
   - Home: index.md
   - Getting started: getting-started.md
+  - In a notebook: notebook.md
   - Conventions: conventions.md
   - File formats: formats.md
   - Numerics and the error bound: numerics.md

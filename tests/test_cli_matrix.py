@@ -108,6 +108,8 @@ SAMPLE_VALUES = {
     "--holdout": "0.2",
     "--max-pitch": "1e-3",
     "--like": str(ROBOTS.parent / "tests" / "data" / "vendor" / "ur5e_dh.csv"),
+    "--view": "30,-45",
+    "--dpi": "40",
 }
 
 #: Options that are expensive at their defaults get the sample value in every case of the

@@ -33,14 +33,19 @@ def render(obj, kind: str):
     return None if fn is None else fn(obj)
 
 
+def _printable(s) -> str:
+    # A name from a file may hold a newline or a terminal escape: the repr stays one visible line.
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in str(s))
+
+
 def short_repr(obj) -> str:
     """'<DHModel ur5e: base_link -> tool0, 6 joints (RRRRRR), m>': what it is, never its arrays."""
     m = getattr(obj, "dh", obj)  # a Conversion describes its table
-    unit = f", {m.length_unit}" if getattr(m, "length_unit", "") else ""
-    robot = f" {m.robot}" if m.robot else ""
+    unit = f", {_printable(m.length_unit)}" if getattr(m, "length_unit", "") else ""
+    robot = f" {_printable(m.robot)}" if m.robot else ""
     n = len(m.types)
-    return (f"<{type(obj).__name__}{robot}: {m.base_link} -> {m.tip_link}, {n} joint{'s' if n != 1 else ''} "
-            f"({''.join(m.types)}){unit}>")
+    return (f"<{type(obj).__name__}{robot}: {_printable(m.base_link)} -> {_printable(m.tip_link)}, "
+            f"{n} joint{'s' if n != 1 else ''} ({''.join(m.types)}){unit}>")
 
 
 class Shown:
