@@ -84,6 +84,8 @@ def test_convert_takes_a_source_or_a_model_and_keeps_a_table_as_read(ur5e, tmp_p
     table = poe2dh.load(path)
     assert table.kind == "dh-json"
     assert poe2dh.convert(table).dh is table.dh  # a table read in is not re-derived
+    assert poe2dh.convert(src, target=1e-3).target == 1e-3 == poe2dh.convert(src.model, 1e-3).target
+    assert poe2dh.convert(src).target == poe2dh.conversion.standard.DEFAULT_TARGET
     with pytest.raises(InputError, match="DHModel"):
         poe2dh.convert(conv.dh)
     with pytest.raises(InputError):

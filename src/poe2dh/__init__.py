@@ -49,16 +49,17 @@ def load(path, base: str | None = None, tip: str | None = None, types: str | Non
                       trust_xacro=trust_xacro)
 
 
-def convert(model, warn: bool = True) -> Conversion:
+def convert(model, target: float | None = None, warn: bool = True) -> Conversion:
     """POEModel or Source -> Conversion (``.dh`` the standard D-H table, with its diagnostics).
 
     A Source read from a D-H table keeps the table as read (its diagnostics are still computed);
+    target is :func:`poe2dh.conversion.convert`'s warning threshold (relative to the length scale);
     warn=False silences the near-parallel ConditioningWarning (``conv.warnings()`` keeps them).
     """
     if isinstance(model, Source):
-        return convert_source(model, warn=warn)
+        return convert_source(model, warn=warn, target=target)
     if isinstance(model, POEModel):
-        return _convert_model(model, warn=warn)
+        return _convert_model(model, **({} if target is None else {"target": target}), warn=warn)
     if isinstance(model, (DHModel, ModifiedDHModel)):
         raise InputError(f"convert takes a POE model or a loaded Source, got a {type(model).__name__} "
                          "(already a D-H table: export it, or dh_to_poe() for its POE model)")

@@ -192,7 +192,7 @@ def _load_table(text: str, path: str, ext: str, types, unit) -> Source:
     return Source(_checked(model, path), kind, path, dh=table)
 
 
-def convert_source(src: Source, warn: bool = True):
+def convert_source(src: Source, warn: bool = True, target: float | None = None):
     """The D-H table of a source with its diagnostics: converted from the POE model, or the table as read.
 
     A D-H table read from a file is kept as it is (re-deriving it through its
@@ -205,7 +205,7 @@ def convert_source(src: Source, warn: bool = True):
 
     from poe2dh.conversion.standard import convert
 
-    conv = convert(src.model, warn=warn and src.dh is None)
+    conv = convert(src.model, **({} if target is None else {"target": target}), warn=warn and src.dh is None)
     return conv if src.dh is None else replace(conv, dh=src.dh)
 
 
