@@ -162,7 +162,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="which D-H frames get triads (default standard)")
     g.add_argument("--view", default="iso", metavar="VIEW",
                    help="camera: iso (default), front (x-z plane), side (y-z plane), top (x-y plane), or "
-                        "ELEV,AZIM in degrees, e.g. 30,-45")
+                        "ELEV,AZIM in degrees, e.g. 30,-45 (a negative elevation: --view=-10,30)")
     g.add_argument("--dpi", type=int, default=None,
                    help="resolution of a .png in dots per inch (default 110; 1 to 1200)")
     g.add_argument("--force", action="store_true", help="replace an existing output file")
