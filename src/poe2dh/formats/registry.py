@@ -84,6 +84,9 @@ class Source:
         """(lower, upper) joint limits of a URDF source, else (None, None): the samplers' defaults."""
         return (self.chain.lower, self.chain.upper) if self.chain is not None else (None, None)
 
+    def __repr__(self) -> str:  # the dataclass repr would dump the URDF chain and every array
+        return f"<Source {self.kind} {self.path!r}: {self.model!r}>"
+
 
 def load(path: str, types: str | None = None, unit: str | None = None, base: str | None = None,
          tip: str | None = None, packages: dict | None = None, trust_xacro: bool = False) -> Source:
@@ -206,7 +209,7 @@ def _load_table(text: str, path: str, ext: str, types, unit) -> Source:
     return Source(_checked(model, path), kind, path, dh=table)
 
 
-def convert_source(src: Source, warn: bool = True):
+def convert_source(src: Source, warn: bool = True, target: float | None = None):
     """The D-H table of a source with its diagnostics: converted from the POE model, or the table as read.
 
     A D-H table read from a file is kept as it is (re-deriving it through its
@@ -219,7 +222,7 @@ def convert_source(src: Source, warn: bool = True):
 
     from poe2dh.conversion.standard import convert
 
-    conv = convert(src.model, warn=warn and src.dh is None)
+    conv = convert(src.model, **({} if target is None else {"target": target}), warn=warn and src.dh is None)
     return conv if src.dh is None else replace(conv, dh=src.dh)
 
 
