@@ -16,7 +16,8 @@ __all__ = ['ExportNote']
 
 
 #: The row expression of each convention, for headers.
-ROW_FORM = {"standard": "Rz(theta) Tz(d) Rx(alpha) Tx(a)", "modified": "Rx(alpha) Tx(a) Rz(theta) Tz(d)"}
+ROW_FORM = {"standard": "Rz(theta) Tz(d) Rx(alpha) Tx(a)", "modified": "Rx(alpha) Tx(a) Rz(theta) Tz(d)",
+            "hayati": "Rz(theta) Tz(d) Rx(alpha) Tx(a) for a dh step, Rz(theta) Tx(a) Rx(alpha) Ry(beta) for a hayati step"}
 
 
 class ExportNote(UserWarning):
@@ -45,19 +46,21 @@ def _rows(model: DHModel, convention: str, angle_unit: str) -> list[dict]:
     """
     doc = to_dict(model, convention, angle_unit)
     fields = FIELDS[convention]["joint"]
-    rows = [dict(label="base", name=model.base_link, type="", kind=None,
+    # step: "dh"/"hayati" per row of a hayati table (None for the tool row and the other conventions)
+    steps = list(model.kinds) + [None] if convention == "hayati" else [None] * (model.n + 2)
+    rows = [dict(label="base", name=model.base_link, type="", kind=None, step=steps[0],
                  values={k: doc["base"].get(k) for k in fields})]
     for i, j in enumerate(doc["joints"]):
         rows.append(dict(label=str(i + 1), name=j["name"], type=j["type"], kind=model.types[i], index=i + 1,
-                         pitch=j["pitch"], scale=j["scale"], values={k: j[k] for k in fields}))
-    rows.append(dict(label="tool", name=model.tip_link, type="", kind=None,
+                         pitch=j["pitch"], scale=j["scale"], step=steps[i + 1], values={k: j.get(k) for k in fields}))
+    rows.append(dict(label="tool", name=model.tip_link, type="", kind=None, step=None,
                      values={k: doc["tool"].get(k) for k in fields}))
     return rows
 
 
 def _units(model: DHModel, angle_unit: str) -> dict:
     lu = model.length_unit or "length"
-    return {"theta": angle_unit, "alpha": angle_unit, "d": lu, "a": lu}
+    return {"theta": angle_unit, "alpha": angle_unit, "beta": angle_unit, "d": lu, "a": lu}
 
 
 def _variable(kind: str) -> str:
@@ -97,9 +100,10 @@ def _one_line(s) -> str:
 def _header_line(model: DHModel, convention: str, angle_unit: str) -> str:
     """One line naming robot, links, convention and units (names flattened: it goes into comments)."""
     lu = _one_line(model.length_unit) or "unspecified units"
+    name = "parallel-safe (hayati)" if convention == "hayati" else convention
     return (f"{_one_line(model.robot) or 'robot'}: {_one_line(model.base_link)} -> {_one_line(model.tip_link)}, "
             f"{model.n} joints, "
-            f"{convention} D-H (row = {ROW_FORM[convention]}), lengths in {lu}, angles in {angle_unit}")
+            f"{name} D-H (row = {ROW_FORM[convention]}), lengths in {lu}, angles in {angle_unit}")
 
 
 def _meta_lines(model: DHModel, convention: str, angle_unit: str) -> list[tuple[str, str]]:
@@ -118,12 +122,16 @@ def _cells(model: DHModel, convention: str, angle_unit: str, precision: int | No
         terms = _q_terms(r, angle_unit, precision) if r["kind"] else {}
         for k in fields:
             v = r["values"][k]
-            if v is None:
+            if v is None and k in terms:  # a hayati step has no d: a prismatic variable is d = q alone
+                cells.append(_expression(0.0, terms[k], q_fmt(r["index"]), precision))
+            elif v is None:
                 cells.append(dash)
             elif k in terms:
                 cells.append(_expression(v, terms[k], q_fmt(r["index"]), precision))
             else:
                 cells.append(_num(v, precision))
+        if convention == "hayati":  # the step kind leads the row's cells
+            cells.insert(0, r["step"] or dash)
         out.append((r["label"], r["name"], r["type"] or "fixed", cells))
     return out
 
@@ -172,6 +180,10 @@ DH_SCHEMA = "poe2dh/general-dh/v1"
 CONVENTIONS = ("standard", "modified")
 
 
+#: Every table convention: the D-H ones and the parallel-safe mixed table (a HayatiModel, not a DHModel).
+TABLE_CONVENTIONS = CONVENTIONS + ("hayati",)
+
+
 ANGLE_UNITS = ("rad", "deg")
 
 
@@ -179,10 +191,13 @@ ANGLE_UNITS = ("rad", "deg")
 FIELDS = {
     "standard": {"base": ("theta", "d", "alpha", "a"), "joint": ("theta", "d", "alpha", "a"), "tool": ("theta", "d")},
     "modified": {"base": ("theta", "d"), "joint": ("alpha", "a", "theta", "d"), "tool": ("alpha", "a", "theta", "d")},
+    # hayati: the columns of both step kinds; a dh row leaves beta empty, a hayati row d.
+    "hayati": {"base": ("theta", "d", "alpha", "a", "beta"), "joint": ("theta", "d", "alpha", "a", "beta"),
+               "tool": ("theta", "d")},
 }
 
 
-ANGLES = {"theta", "alpha"}
+ANGLES = {"theta", "alpha", "beta"}
 
 
 _DEG_PER_RAD = math.degrees(1.0)
@@ -207,7 +222,9 @@ def _conv(x: float, name: str, angle_unit: str) -> float:
 
 
 def to_dict(model: DHModel, convention: str = "standard", angle_unit: str = "rad") -> dict:
-    """Standard D-H model -> JSON document in the given convention and angle unit."""
+    """Standard D-H model (or HayatiModel, convention "hayati") -> JSON document in the convention and angle unit."""
+    if convention == "hayati":
+        return _hayati_dict(model, angle_unit)
     if convention not in CONVENTIONS:
         raise InputError(f"unknown convention {convention!r} (expected standard or modified)")
     if angle_unit not in ANGLE_UNITS:
@@ -231,9 +248,47 @@ def to_dict(model: DHModel, convention: str = "standard", angle_unit: str = "rad
     }
 
 
-def build(convention: str, base, rows, tool, meta: dict, where: str) -> DHModel:
-    """Rows of either convention (angles in rad) -> standard DHModel; model errors name the file."""
+def _hayati_dict(table, angle_unit: str) -> dict:
+    """HayatiModel -> JSON document: a hayati row has theta, a, alpha, beta; a dh row theta, d, alpha, a."""
+    from poe2dh.core.hayati import PARAMETERS, HayatiModel
+
+    if not isinstance(table, HayatiModel):
+        raise InputError("the hayati convention writes a HayatiModel (poe2dh.conversion.hayati.poe_to_hayati)")
+    if angle_unit not in ANGLE_UNITS:
+        raise InputError(f"unknown angle unit {angle_unit!r} (expected rad or deg)")
+
+    def row(kind, values):
+        return {k: _conv(v, k, angle_unit) for k, v in zip(PARAMETERS[kind], values)}
+
+    joints = []
+    for i in range(table.n):
+        j = {"name": table.names[i], "type": TYPE_NAMES[table.types[i]], "pitch": float(table.pitch[i]) + 0.0,
+             "scale": float(table.scale[i]) + 0.0}
+        j.update(row(table.kinds[i + 1], table.joints[i]))
+        joints.append(j)
+    return {
+        "schema": DH_SCHEMA, "robot": table.robot, "base_link": table.base_link, "tip_link": table.tip_link,
+        "convention": "hayati", "length_unit": table.length_unit, "angle_unit": angle_unit,
+        "base": row(table.kinds[0], table.base), "joints": joints,
+        "tool": {k: _conv(v, k, angle_unit) for k, v in zip(("theta", "d"), table.tool)},
+    }
+
+
+def hayati_fields(row_has_beta: bool) -> tuple:
+    """The fields of one row of a hayati table, by the reading rule: a row with beta is a hayati step."""
+    from poe2dh.core.hayati import DH_STEP, HAYATI_STEP, PARAMETERS
+
+    return PARAMETERS[HAYATI_STEP if row_has_beta else DH_STEP]
+
+
+def build(convention: str, base, rows, tool, meta: dict, where: str, kinds: tuple = ()):
+    """Rows of a convention (angles in rad) -> standard DHModel, or HayatiModel (kinds: base's, then each row's)."""
     try:
+        if convention == "hayati":
+            from poe2dh.core.hayati import HayatiModel
+
+            return HayatiModel(np.array(base, dtype=float), np.array(rows, dtype=float).reshape(len(rows), 4),
+                               np.array(tool, dtype=float), kinds=tuple(kinds), **meta)
         if convention == "standard":
             return DHModel(np.array(base), np.array(rows), np.array(tool), **meta)
         return to_standard(ModifiedDHModel(np.array(base), np.array(rows), np.array(tool), **meta))

@@ -14,7 +14,7 @@ from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE, TYPE_FROM_NAME
 from poe2dh.errors import InputError
 from poe2dh.formats import _escape as escape
 from poe2dh.formats._table import (
-    CONVENTIONS,
+    ANGLES,
     DH_SCHEMA,
     FIELDS,
     ROW_FORM,
@@ -23,7 +23,9 @@ from poe2dh.formats._table import (
     _rows,
     _units,
     _variable,
+    TABLE_CONVENTIONS,
     build,
+    hayati_fields,
     rad_from_deg,
 )
 
@@ -36,7 +38,10 @@ def csv_text(model: DHModel, convention: str = "standard", angle_unit: str = "ra
 
     Columns: row, name, type, variable (the column the joint variable adds
     to), the convention's four fields in its order, pitch, scale.  Fields a
-    base or tool row does not have are empty.
+    base or tool row does not have are empty.  Convention "hayati" takes a
+    HayatiModel and adds a 'step' column (dh or hayati) after 'variable'; the
+    columns are then theta, d, alpha, a, beta, a row leaving empty what its
+    step does not have (beta of a dh step, d of a hayati step).
     """
     fields = FIELDS[convention]["joint"]
     unit = _units(model, angle_unit)
@@ -47,10 +52,12 @@ def csv_text(model: DHModel, convention: str = "standard", angle_unit: str = "ra
             v = f"{v}  (row = {ROW_FORM[convention]}; the joint variable adds to the column named in 'variable')"
         out.write(f"# {k}: {v}\n")
     w = csv.writer(out, lineterminator="\n")
-    w.writerow(["row", "name", "type", "variable"] + [f"{k} [{unit[k]}]" for k in fields] +
+    step = ["step"] if convention == "hayati" else []
+    w.writerow(["row", "name", "type", "variable"] + step + [f"{k} [{unit[k]}]" for k in fields] +
                [f"pitch [{lu}/rad]", "scale"])
     for r in _rows(model, convention, angle_unit):
         cells = [r["label"], escape.visible(r["name"]), r["type"], _variable(r["kind"]) if r["kind"] else ""]
+        cells += [r["step"] or ""] if step else []
         cells += ["" if r["values"][k] is None else _num(r["values"][k], precision) for k in fields]
         if r["kind"]:
             cells += [_num(r["pitch"], precision), _num(r["scale"], precision)]
@@ -60,7 +67,7 @@ def csv_text(model: DHModel, convention: str = "standard", angle_unit: str = "ra
     return out.getvalue()
 
 
-COLUMNS = ("row", "name", "type", "variable", "theta", "d", "alpha", "a", "pitch", "scale")
+COLUMNS = ("row", "name", "type", "variable", "step", "theta", "d", "alpha", "a", "beta", "pitch", "scale")
 
 
 META_KEYS = ("schema", "robot", "base_link", "tip_link", "convention", "length_unit", "angle_unit")
@@ -135,8 +142,12 @@ def _metadata(text: str, where: str) -> dict:
     return meta
 
 
-def dh_from_csv(text: str, where: str) -> DHModel:
-    """D-H CSV table (either convention) -> standard DHModel; InputError naming file and line on anything wrong."""
+def dh_from_csv(text: str, where: str):
+    """D-H CSV table -> standard DHModel (HayatiModel for convention hayati); InputError naming file and line.
+
+    In a hayati table a row's step is its 'step' cell, or without that column
+    'hayati' exactly when its beta cell is filled.
+    """
     meta = _metadata(text, where)
     if "schema" in meta and meta["schema"] != DH_SCHEMA:
         raise InputError(f"{where}: unknown schema {meta['schema']!r} (expected {DH_SCHEMA!r})")
@@ -164,9 +175,12 @@ def dh_from_csv(text: str, where: str) -> DHModel:
     if convention is None:
         raise InputError(f"{where}: no '# convention: standard' (or modified) line; a D-H table is ambiguous "
                          "without it")
-    if convention not in CONVENTIONS:
-        raise InputError(f"{where}: unknown convention {convention!r} (expected standard or modified)")
-    angle_units = {units[k].lower() for k in ("theta", "alpha") if k in units}
+    if convention not in TABLE_CONVENTIONS:
+        raise InputError(f"{where}: unknown convention {convention!r} (expected standard, modified or hayati)")
+    if convention != "hayati" and ("beta" in cols or "step" in cols):
+        raise InputError(f"{where}:{head_no}: a {convention} D-H table has no "
+                         f"{'beta' if 'beta' in cols else 'step'} column (it belongs to the hayati convention)")
+    angle_units = {units[k].lower() for k in ("theta", "alpha", "beta") if k in units}
     if meta.get("angle_unit"):
         angle_units.add(meta["angle_unit"])
     if len(angle_units) > 1:
@@ -185,7 +199,23 @@ def dh_from_csv(text: str, where: str) -> DHModel:
         raise InputError(f"{where}: length unit {lu!r} in the header but {meta['length_unit']!r} in the metadata")
     lu = lu or meta.get("length_unit", "")
 
-    f = FIELDS[convention]
+    f = dict(FIELDS[convention])
+    kinds = []
+
+    def step_fields(cell, lw, label):
+        """A hayati table's row fields (its step's), the kind appended to kinds; the convention's otherwise."""
+        if convention != "hayati":
+            return f[label]
+        kind = (cell.get("step") or ("hayati" if cell.get("beta") else "dh")).lower()
+        if kind not in ("dh", "hayati"):
+            raise InputError(f"{lw}: unknown step {cell['step']!r} (expected dh or hayati)")
+        if kind == "hayati" and cell.get("d") and _number(cell["d"], f"{lw}: d", False) != 0:
+            raise InputError(f"{lw}: a hayati step has no d (its row form is Rz(theta) Tx(a) Rx(alpha) Ry(beta))")
+        if kind == "dh" and cell.get("beta") and _number(cell["beta"], f"{lw}: beta", True) != 0:
+            raise InputError(f"{lw}: a dh step has no beta (write step 'hayati' for a hayati step)")
+        kinds.append(kind)
+        return hayati_fields(kind == "hayati")
+
     base = tool = None
     end_names = {}
     rows, types, pitch, scale, names = [], [], [], [], []
@@ -198,12 +228,14 @@ def dh_from_csv(text: str, where: str) -> DHModel:
         cell = dict(zip(cols, cells))
         label = cell.get("row", "").lower()
         if label in ("base", "tool"):
-            fields = f[label]
+            fields = step_fields(cell, lw, label) if label == "base" else f[label]
             values = {}
-            for k in ("theta", "d", "alpha", "a"):
+            for k in ("theta", "d", "alpha", "a", "beta"):
+                if k not in cell:
+                    continue
                 if k in fields:
-                    values[k] = _number(cell[k], f"{lw}: {k}", k in ("theta", "alpha")) if cell[k] else 0.0
-                elif cell[k] and _number(cell[k], f"{lw}: {k}", k in ("theta", "alpha")) != 0:
+                    values[k] = _number(cell[k], f"{lw}: {k}", k in ANGLES) if cell[k] else 0.0
+                elif cell[k] and _number(cell[k], f"{lw}: {k}", k in ANGLES) != 0:
                     owner = "joint 1's row" if label == "base" else "the tool row of the other convention"
                     raise InputError(f"{lw}: the {convention} {label} row has no {k} (it belongs to {owner})")
             vec = [values[k] for k in fields]
@@ -234,10 +266,11 @@ def dh_from_csv(text: str, where: str) -> DHModel:
         else:
             raise InputError(f"{lw}: unknown joint type {cell['type']!r} (expected revolute, prismatic or helical)")
         vals = []
-        for k in f["joint"]:
-            if not cell[k]:
+        jfields = step_fields(cell, lw, "joint")
+        for k in jfields:
+            if not cell.get(k):
                 raise InputError(f"{lw}: joint {i} has no {k}")
-            vals.append(_number(cell[k], f"{lw}: {k}", k in ("theta", "alpha")))
+            vals.append(_number(cell[k], f"{lw}: {k}", k in ANGLES))
         if t == HELICAL and not cell.get("pitch"):
             raise InputError(f"{lw}: helical joint {i} needs a pitch")
         p = _number(cell["pitch"], f"{lw}: pitch", False) if cell.get("pitch") else 0.0
@@ -245,7 +278,7 @@ def dh_from_csv(text: str, where: str) -> DHModel:
             raise InputError(f"{lw}: joint {i} is {'revolute' if t == REVOLUTE else 'prismatic'} but has pitch {p}")
         sc = _number(cell["scale"], f"{lw}: scale", False) if cell.get("scale") else 1.0
         if au == "deg":
-            vals = [rad_from_deg(v) if k in ("theta", "alpha") else v for k, v in zip(f["joint"], vals)]
+            vals = [rad_from_deg(v) if k in ANGLES else v for k, v in zip(jfields, vals)]
         rows.append(vals)
         types.append(t)
         pitch.append(p)
@@ -258,11 +291,15 @@ def dh_from_csv(text: str, where: str) -> DHModel:
         raise InputError(f"{where}: duplicate joint name {dup!r}")
 
     def radians(vec, keys):
-        return [rad_from_deg(v) if au == "deg" and k in ("theta", "alpha") else v for k, v in zip(keys, vec)]
+        return [rad_from_deg(v) if au == "deg" and k in ANGLES else v for k, v in zip(keys, vec)]
 
+    if convention == "hayati":
+        if base is None:  # no base row: the identity, a dh step of zeros
+            kinds.insert(0, "dh")
+        f["base"] = hayati_fields(kinds[0] == "hayati")
     base = radians(base, f["base"]) if base is not None else [0.0] * len(f["base"])
     tool = radians(tool, f["tool"]) if tool is not None else [0.0] * len(f["tool"])
     kw = dict(types=tuple(types), pitch=np.array(pitch), scale=np.array(scale), names=tuple(names),
               robot=meta.get("robot", ""), base_link=meta.get("base_link") or end_names.get("base", "base"),
               tip_link=meta.get("tip_link") or end_names.get("tool", "tool"), length_unit=lu)
-    return build(convention, base, rows, tool, kw, where)
+    return build(convention, base, rows, tool, kw, where, tuple(kinds))

@@ -14,11 +14,12 @@ from poe2dh.formats._io import _field, dumps, text_field
 from poe2dh.formats._table import (
     ANGLE_UNITS,
     ANGLES,
-    CONVENTIONS,
     DH_SCHEMA,
     FIELDS,
+    TABLE_CONVENTIONS,
     _round,
     build,
+    hayati_fields,
     rad_from_deg,
     to_dict,
 )
@@ -59,21 +60,40 @@ def _num(obj, key, where, angle_unit=None):
     return val
 
 
-def from_dict(doc: dict, where: str) -> DHModel:
-    """JSON document (either convention, either angle unit) -> standard DHModel."""
+def from_dict(doc: dict, where: str):
+    """JSON document (any convention, either angle unit) -> standard DHModel, or HayatiModel for "hayati".
+
+    In a hayati table a row (base or joint) with "beta" is a hayati step
+    (theta, a, alpha, beta), a row without it a D-H step (theta, d, alpha, a).
+    """
     if not isinstance(doc, dict):
         raise InputError(f"{where}: top level must be a JSON object")
     schema = _field(doc, "schema", where)
     if schema != DH_SCHEMA:
         raise InputError(f"{where}: unknown schema {schema!r} (expected {DH_SCHEMA!r})")
     convention = _field(doc, "convention", where)
-    if convention not in CONVENTIONS:
-        raise InputError(f"{where}: unknown convention {convention!r} (expected standard or modified)")
+    if convention not in TABLE_CONVENTIONS:
+        raise InputError(f"{where}: unknown convention {convention!r} (expected standard, modified or hayati)")
     au = doc.get("angle_unit", "rad")
     if au not in ANGLE_UNITS:
         raise InputError(f"{where}: unknown angle_unit {au!r} (expected rad or deg)")
     f = FIELDS[convention]
-    base = [_num(_field(doc, "base", where), k, f"{where}: base", au) for k in f["base"]]
+    hayati = convention == "hayati"
+    kinds = []
+
+    def fields(obj, part):
+        """The row's fields: fixed by the convention, or in a hayati table by whether the row has beta."""
+        if not hayati or part == "tool":
+            return f[part]
+        has_beta = isinstance(obj, dict) and "beta" in obj
+        if has_beta and "d" in obj:
+            raise InputError(f"{where}: {'base' if part == 'base' else 'joints[' + str(len(kinds) - 1) + ']'}: "
+                             "a hayati step (a row with 'beta') has no 'd'")
+        kinds.append("hayati" if has_beta else "dh")
+        return hayati_fields(has_beta)
+
+    bobj = _field(doc, "base", where)
+    base = [_num(bobj, k, f"{where}: base", au) for k in fields(bobj, "base")]
     tool = [_num(_field(doc, "tool", where), k, f"{where}: tool", au) for k in f["tool"]]
     jl = _field(doc, "joints", where)
     if not isinstance(jl, list) or not jl:
@@ -89,11 +109,11 @@ def from_dict(doc: dict, where: str) -> DHModel:
         names.append(text_field(j, "name", jw, f"joint{i + 1}"))
         pitch.append(_num(j, "pitch", jw) if (t == HELICAL or "pitch" in j) else 0.0)
         scale.append(_num(j, "scale", jw) if "scale" in j else 1.0)
-        rows.append([_num(j, k, jw, au) for k in f["joint"]])
+        rows.append([_num(j, k, jw, au) for k in fields(j, "joint")])
     if len(set(names)) != len(names):
         raise InputError(f"{where}: duplicate joint names")
     meta = dict(types=tuple(types), pitch=np.array(pitch), scale=np.array(scale), names=tuple(names),
                 robot=text_field(doc, "robot", where, ""), base_link=text_field(doc, "base_link", where, "base"),
                 tip_link=text_field(doc, "tip_link", where, "tool"),
                 length_unit=text_field(doc, "length_unit", where, ""))
-    return build(convention, base, rows, tool, meta, where)
+    return build(convention, base, rows, tool, meta, where, tuple(kinds))

@@ -28,13 +28,16 @@ def _yaml_str(s: str) -> str:
 
 def yaml_text(model: DHModel, convention: str = "standard", angle_unit: str = "rad",
               precision: int | None = None) -> str:
-    """The poe2dh/general-dh/v1 document as YAML (same keys), one flow mapping per row; readable by any YAML parser."""
+    """The poe2dh/general-dh/v1 document as YAML (same keys), one flow mapping per row; readable by any YAML parser.
+
+    Convention "hayati" takes a HayatiModel: each row has its step's keys (beta for a hayati step, d for a dh step).
+    """
     doc = to_dict(model, convention, angle_unit)
     f = FIELDS[convention]
 
     def flow(d, keys):
         parts = []
-        for k in keys:
+        for k in (k for k in keys if k in d):  # a hayati table's row has d or beta, not both
             v = d[k]
             parts.append(f"{k}: {_yaml_num(v, precision) if isinstance(v, float) else _yaml_str(v)}")
         return "{" + ", ".join(parts) + "}"
@@ -54,7 +57,7 @@ def yaml_text(model: DHModel, convention: str = "standard", angle_unit: str = "r
 _FLOAT = re.compile(r"^[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?$")
 
 
-_NUMERIC_KEYS = ("theta", "d", "alpha", "a", "pitch", "scale")
+_NUMERIC_KEYS = ("theta", "d", "alpha", "a", "beta", "pitch", "scale")
 
 
 def _coerce_numbers(doc):

@@ -11,20 +11,24 @@ __all__ = ['markdown_text']
 
 def markdown_text(model: DHModel, convention: str = "standard", angle_unit: str = "rad",
                   precision: int | None = 6) -> str:
-    """GitHub-flavoured Markdown: a caption line (convention, units) and a table; variable cells read 'q1 + offset'."""
-    sym = {"theta": "θ", "d": "d", "alpha": "α", "a": "a"}
+    """GitHub-flavoured Markdown: a caption line (convention, units) and a table; variable cells read 'q1 + offset'.
+
+    Convention "hayati" (a HayatiModel) adds a 'step' column (dh / hayati) and a β column.
+    """
+    sym = {"theta": "θ", "d": "d", "alpha": "α", "a": "a", "beta": "β"}
     fields = FIELDS[convention]["joint"]
     unit = _units(model, angle_unit)
-    form = ROW_FORM[convention].replace("theta", "θ").replace("alpha", "α")
+    form = ROW_FORM[convention].replace("theta", "θ").replace("alpha", "α").replace("beta", "β")
+    step = ["step"] if convention == "hayati" else []
 
     def esc(s, code=True):
         return escape.markdown(s, code)
 
     lines = [f"**{esc(model.robot or 'robot', False)}** (`{esc(model.base_link)}` → `{esc(model.tip_link)}`), "
-             f"{convention} D-H: row i = {form}; lengths in {model.length_unit or 'unspecified units'}, "
+             f"{'parallel-safe (hayati)' if step else convention} D-H: row i = {form}; lengths in {model.length_unit or 'unspecified units'}, "
              f"angles in {angle_unit}; qi is joint i's variable ({_q_units(model, angle_unit)}).", ""]
-    lines.append("| row | name | type | " + " | ".join(f"{sym[k]} [{unit[k]}]" for k in fields) + " |")
-    lines.append("|---|---|---|" + "---:|" * len(fields))
+    lines.append("| row | name | type | " + " | ".join(step + [f"{sym[k]} [{unit[k]}]" for k in fields]) + " |")
+    lines.append("|---|---|---|" + "---|" * len(step) + "---:|" * len(fields))
     for label, name, typ, cells in _cells(model, convention, angle_unit, precision, lambda i: f"q{i}", "–"):
         lines.append(f"| {label} | `{esc(name)}` | {typ} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"

@@ -9,9 +9,10 @@ from dataclasses import dataclass, replace
 from poe2dh.core.dh import DHModel
 from poe2dh.errors import InputError
 from poe2dh.formats._io import parse_json, read_text
-from poe2dh.formats._table import CONVENTIONS
+from poe2dh.formats._table import TABLE_CONVENTIONS
 
-__all__ = ["FORMATS", "Format", "REGISTRY", "Source", "convert_source", "export", "load", "read_table"]
+__all__ = ["FORMATS", "Format", "REGISTRY", "Source", "convert_source", "export", "hayati_source", "load",
+           "read_table"]
 
 
 @dataclass(frozen=True)
@@ -49,14 +50,34 @@ REGISTRY = {f.name: f for f in (
 FORMATS = tuple(REGISTRY)
 
 
-def export(model: DHModel, fmt: str, convention: str = "standard", angle_unit: str = "rad",
+def export(model, fmt: str, convention: str = "standard", angle_unit: str = "rad",
            precision: int | None = None, limits: dict | None = None) -> str:
-    """Standard D-H model -> text of the given format (FORMATS) in the given convention and angle unit."""
+    """A table -> text of the given format (FORMATS) in the given convention and angle unit.
+
+    ``model`` is a standard DHModel or a HayatiModel (the parallel-safe table).
+    Convention "standard" or "modified" writes a DHModel (a HayatiModel is first
+    converted to standard D-H, ill-conditioned where its axes are near-parallel).
+    Convention "hayati" writes a HayatiModel as it is; a DHModel is first turned
+    into the canonical hayati table of the same robot (through its POE model:
+    exact, as the D-H table is its own robot).  So ``export(table, "json",
+    "hayati")`` works for either; pass the HayatiModel built from the POE model
+    (``poe_to_hayati``) to avoid the standard table's ill-conditioning entirely.
+    """
+    from poe2dh.core.hayati import HayatiModel
+
     f = REGISTRY.get(fmt)
     if f is None:
         raise InputError(f"unknown format {fmt!r} (expected one of {', '.join(FORMATS)})")
-    if convention not in CONVENTIONS:
-        raise InputError(f"unknown convention {convention!r} (expected standard or modified)")
+    if convention not in TABLE_CONVENTIONS:
+        raise InputError(f"unknown convention {convention!r} (expected standard, modified or hayati)")
+    if convention == "hayati" and not isinstance(model, HayatiModel):
+        from poe2dh.conversion.hayati import hayati_from_dh
+
+        model = hayati_from_dh(model)
+    elif convention != "hayati" and isinstance(model, HayatiModel):
+        from poe2dh.conversion.hayati import hayati_to_dh
+
+        model = hayati_to_dh(model)
     if precision is not None and not 1 <= precision <= 17:
         raise InputError(f"--precision must be between 1 and 17 significant digits, got {precision}")
     if f.readable and precision is None:
@@ -75,6 +96,7 @@ class Source:
     path: str
     chain: object = None  # URDFChain for URDF/xacro input (limits, the URDF text for Pinocchio)
     dh: object = None  # the D-H table as read, for D-H table input (kinds 'dh-json', 'dh-csv', 'dh-yaml')
+    hayati: object = None  # the HayatiModel as read, for a hayati table (same kinds; dh is then None)
 
     @property
     def limits(self):
@@ -110,10 +132,8 @@ def load(path: str, types: str | None = None, unit: str | None = None, base: str
             model = poe_from_json_dict(doc, path)
             kind = "poe-json"
         elif schema == DH_SCHEMA:
-            from poe2dh.conversion.standard import dh_to_poe
-
             table = from_dict(doc, path)
-            model = dh_to_poe(table)
+            model = _table_poe(table)
             kind = "dh-json"
         else:
             raise InputError(f"{path}: unknown schema {schema!r} (expected {POE_SCHEMA!r} or {DH_SCHEMA!r})")
@@ -121,7 +141,7 @@ def load(path: str, types: str | None = None, unit: str | None = None, base: str
             raise InputError("--types applies to POE matrix files only; JSON declares its joint types")
         if unit:
             model, table = _with_unit(model, unit), None if table is None else _with_unit(table, unit)
-        return Source(_checked(model, path), kind, path, dh=table)
+        return _table_source(_checked(model, path), kind, path, table)
     if text.lstrip().startswith("<"):
         raise InputError(f"{path}: looks like XML; name it .urdf (or .xacro) to load it as a URDF")
     from poe2dh.formats.poe_json import matrix_form
@@ -159,8 +179,6 @@ def _is_dh_csv(text: str) -> bool:
 
 def _load_table(text: str, path: str, ext: str, types, unit) -> Source:
     """D-H CSV table, or YAML (D-H table or POE document, by its schema) -> Source (kinds 'dh-csv', 'dh-yaml', 'poe-yaml')."""
-    from poe2dh.conversion.standard import dh_to_poe
-
     if types:
         raise InputError(f"--types applies to POE matrix files only; {path} declares its joint types")
     table = None
@@ -168,7 +186,7 @@ def _load_table(text: str, path: str, ext: str, types, unit) -> Source:
         from poe2dh.formats.dh_csv import dh_from_csv
 
         table = dh_from_csv(text, path)
-        model, kind = dh_to_poe(table), "dh-csv"
+        model, kind = _table_poe(table), "dh-csv"
     else:
         from poe2dh.formats._table import DH_SCHEMA
         from poe2dh.formats.dh_json import from_dict
@@ -179,14 +197,45 @@ def _load_table(text: str, path: str, ext: str, types, unit) -> Source:
         schema = doc.get("schema")
         if schema == DH_SCHEMA:
             table = from_dict(doc, path)
-            model, kind = dh_to_poe(table), "dh-yaml"
+            model, kind = _table_poe(table), "dh-yaml"
         elif schema == POE_SCHEMA:
             model, kind = poe_from_json_dict(doc, path), "poe-yaml"
         else:
             raise InputError(f"{path}: unknown schema {schema!r} (expected {DH_SCHEMA!r} or {POE_SCHEMA!r})")
     if unit:
         model, table = _with_unit(model, unit), None if table is None else _with_unit(table, unit)
-    return Source(_checked(model, path), kind, path, dh=table)
+    return _table_source(_checked(model, path), kind, path, table)
+
+
+def _table_poe(table):
+    """The POE model of a table as read: D-H or hayati."""
+    from poe2dh.core.hayati import HayatiModel
+
+    if isinstance(table, HayatiModel):
+        from poe2dh.conversion.hayati import hayati_to_poe
+
+        return hayati_to_poe(table)
+    from poe2dh.conversion.standard import dh_to_poe
+
+    return dh_to_poe(table)
+
+
+def _table_source(model, kind: str, path: str, table) -> Source:
+    """Source keeping the table as read: a D-H table in .dh, a hayati table in .hayati."""
+    from poe2dh.core.hayati import HayatiModel
+
+    if isinstance(table, HayatiModel):
+        return Source(model, kind, path, hayati=table)
+    return Source(model, kind, path, dh=table)
+
+
+def hayati_source(src: Source):
+    """The hayati table of a source: the table as read (kept byte for byte), or the canonical one of its POE model."""
+    if src.hayati is not None:
+        return src.hayati
+    from poe2dh.conversion.hayati import poe_to_hayati
+
+    return poe_to_hayati(src.model)
 
 
 def convert_source(src: Source, warn: bool = True):
@@ -207,7 +256,18 @@ def convert_source(src: Source, warn: bool = True):
 
 
 def read_table(path: str) -> DHModel:
-    """A D-H table file (JSON, CSV or YAML, either convention) -> standard DHModel."""
+    """A D-H table file (JSON, CSV or YAML, any convention) -> standard DHModel (a hayati table converted)."""
+    from poe2dh.core.hayati import HayatiModel
+
+    table = _read_table(path)
+    if isinstance(table, HayatiModel):
+        from poe2dh.conversion.hayati import hayati_to_dh
+
+        return hayati_to_dh(table)
+    return table
+
+
+def _read_table(path: str):
     from poe2dh.formats._io import parse_json, read_text
     from poe2dh.formats.dh_json import from_dict
 

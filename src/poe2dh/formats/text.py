@@ -5,7 +5,7 @@ from __future__ import annotations
 from poe2dh.core.dh import DHModel, to_modified
 from poe2dh.core.joints import HELICAL, PRISMATIC, TYPE_NAMES
 from poe2dh.formats._escape import visible
-from poe2dh.formats._table import FIELDS, _conv
+from poe2dh.formats._table import FIELDS, ROW_FORM, _conv, _rows, _units
 
 
 def _fmt(x: float, digits: int | None) -> str:
@@ -17,7 +17,13 @@ def _fmt(x: float, digits: int | None) -> str:
 
 def text_table(model: DHModel, convention: str = "standard", angle_unit: str = "rad",
                digits: int | None = 6) -> str:
-    """Aligned table: header with robot, links, convention and units; base row, joint rows, tool row."""
+    """Aligned table: header with robot, links, convention and units; base row, joint rows, tool row.
+
+    Convention "hayati" takes a HayatiModel: a 'step' column says dh or hayati per row, and each row fills
+    the columns of its step (theta d alpha a, or theta a alpha beta).
+    """
+    if convention == "hayati":
+        return _hayati_table(model, angle_unit, digits)
     m = model if convention == "standard" else to_modified(model)
     f = FIELDS[convention]
     lu = model.length_unit or "length"
@@ -47,4 +53,30 @@ def text_table(model: DHModel, convention: str = "standard", angle_unit: str = "
     lines = [head, "  ".join(c.ljust(w) for c, w in zip(cols, widths)).rstrip()]
     for r in body:
         lines.append("  ".join(c.ljust(w) if k < 4 else c.rjust(w) for k, (c, w) in enumerate(zip(r, widths))).rstrip())
+    return "\n".join(lines) + "\n"
+
+
+def _hayati_table(table, angle_unit: str, digits: int | None) -> str:
+    fields = FIELDS["hayati"]["joint"]
+    lu = table.length_unit or "length"
+    unit = _units(table, angle_unit)
+    cols = ["row", "name", "type", "variable", "step"] + [f"{k} [{unit[k]}]" for k in fields] + \
+        [f"pitch [{lu}/rad]", "scale"]
+    body = []
+    for r in _rows(table, "hayati", angle_unit):
+        cells = ["-" if r["values"][k] is None else _fmt(r["values"][k], digits) for k in fields]
+        if r["kind"]:
+            t = r["kind"]
+            body.append([r["label"], visible(r["name"]), TYPE_NAMES[t], {"R": "theta", "P": "d", "H": "theta, d"}[t],
+                         r["step"]] + cells + [_fmt(r["pitch"], digits) if t == HELICAL else "0" if t != PRISMATIC
+                                               else "-", _fmt(r["scale"], digits)])
+        else:
+            body.append([r["label"], visible(r["name"]), "-", "-", r["step"] or "-"] + cells + ["-", "-"])
+    widths = [max(len(r[c]) for r in [cols] + body) for c in range(len(cols))]
+    head = (f"# {visible(table.robot or 'robot')}: {visible(table.base_link)} -> {visible(table.tip_link)}, "
+            f"{table.n} joints, parallel-safe (hayati) table ({ROW_FORM['hayati']}), lengths in {lu}, angles in "
+            f"{angle_unit}; the joint variable moves the 'variable' column of its own row (a hayati row's d is 0)")
+    lines = [head, "  ".join(c.ljust(w) for c, w in zip(cols, widths)).rstrip()]
+    for r in body:
+        lines.append("  ".join(c.ljust(w) if k < 5 else c.rjust(w) for k, (c, w) in enumerate(zip(r, widths))).rstrip())
     return "\n".join(lines) + "\n"
