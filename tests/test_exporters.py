@@ -393,6 +393,8 @@ def matlab_tree_fk(script: str, tip: str, Q) -> np.ndarray:
             cur.update(joint=m.group(1), type=m.group(2))
         elif m := re.fullmatch(r"setFixedTransform\(joint, \[(.*)\], '(dh|mdh)'\);", line):
             cur.update(params=[_matlab_value(t) for t in m.group(1).split()], mode=m.group(2))
+        elif m := re.fullmatch(r"setFixedTransform\(joint, \[(.*)\]\);", line):  # a 4x4 tform
+            cur.update(tform=np.array([[float(t) for t in r.split()] for r in m.group(1).split(";")]), mode="tform")
         elif m := re.fullmatch(r"addBody\(robot, body, parent\);", line):
             bodies[cur["name"]] = dict(cur, parent=parent)
             order.append(cur["name"])
@@ -412,6 +414,10 @@ def matlab_tree_fk(script: str, tip: str, Q) -> np.ndarray:
         T = np.eye(4)
         for b in chain:
             info = bodies[b]
+            if info["mode"] == "tform":  # JointToParentTransform, then the joint's motion along/about its z
+                x = q[movable.index(b)] if info["type"] != "fixed" else 0.0
+                T = T @ info["tform"] @ (_rz(x) if info["type"] == "revolute" else _tr(0, 0, x))
+                continue
             a, alpha, d, theta = info["params"]
             if info["type"] == "revolute":
                 theta = q[movable.index(b)]

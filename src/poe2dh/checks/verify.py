@@ -65,6 +65,8 @@ class Report:
     warnings: list = field(default_factory=list)
     rotation_bound: float = 0.0
     limits: list = field(default_factory=list)  # what keeps the bound above the tolerance
+    hayati: FKErrors | None = None  # the parallel-safe (hayati) table of the same model
+    near_parallel: list = field(default_factory=list)  # "joints i, i+1" whose standard D-H step is ill-conditioned
 
     @property
     def ok(self) -> bool:
@@ -76,7 +78,18 @@ class Report:
         pos_tol, rot_tol = (max(tol, self.error_bound_relative), max(tol, self.rotation_bound)) \
             if self.limits else (tol, tol)
         dh_ok = self.dh.max_position_relative <= pos_tol and self.dh.max_rotation <= rot_tol
-        return poe_ok and dh_ok
+        hayati_ok = self.hayati is None or (self.hayati.max_position_relative <= tol and self.hayati.max_rotation <= tol)
+        return poe_ok and dh_ok and hayati_ok
+
+    def tables_line(self) -> str:
+        """'standard D-H limited to X by joints i, i+1; hayati exact' where near-parallel axes cost the D-H table."""
+        if not self.near_parallel or self.hayati is None:
+            return ""
+        h = self.hayati
+        verdict = "exact" if h.max_position_relative <= self.tolerance and h.max_rotation <= self.tolerance \
+            else "NOT exact"
+        return (f"standard D-H limited to {self.dh.max_position_relative:.3g} x reach by "
+                f"{'; '.join(self.near_parallel)}; hayati {verdict} ({h.max_position_relative:.3g} x reach)")
 
     @property
     def within_bound_only(self) -> bool:
@@ -92,6 +105,7 @@ class Report:
     def to_json(self) -> str:
         d = asdict(self)
         d["ok"] = self.ok
+        d["tables"] = self.tables_line()
         return json.dumps(d, indent=2) + "\n"
 
     def to_text(self) -> str:
@@ -103,7 +117,8 @@ class Report:
             f"reach (length scale): {self.reach:.6g} {u}",
             f"{'model':<10}{'max pos error':>16}{'rms pos error':>16}{'max pos / reach':>18}{'max rot error':>16}",
         ]
-        for name, e in (("D-H table", self.dh), ("POE model", self.poe)):
+        rows = [("D-H table", self.dh), ("hayati", self.hayati), ("POE model", self.poe)]
+        for name, e in ((n, e) for n, e in rows if e is not None):
             lines.append(f"{name:<10}{e.max_position:>13.3g} {u:<2}{e.rms_position:>13.3g} {u:<2}"
                          f"{e.max_position_relative:>18.3g}{e.max_rotation:>12.3g} rad")
         lines.append(f"documented conversion error bound: {self.error_bound_relative:.3g} x reach, "
@@ -114,6 +129,8 @@ class Report:
         if self.within_bound_only:
             verdict = "OK within the documented bound (the tolerance is out of reach of any standard D-H table)"
         lines += [f"limit: {x}" for x in self.limits]
+        if self.tables_line():
+            lines.append(self.tables_line())
         lines.append(f"tolerance {self.tolerance:g} x reach (and rad): {verdict}")
         return "\n".join(map(visible, lines)) + "\n"
 
@@ -226,9 +243,25 @@ def _oracle_urdf(chain, Q: np.ndarray) -> np.ndarray:
     return out
 
 
-def verify_source(src, conv, samples: int = 1000, seed: int = 0, tolerance: float | None = None) -> Report:
-    """FK of conv.dh and of src.model vs the most independent Pinocchio oracle available."""
+def _near_parallel(conv) -> list[str]:
+    """'joints i, i+1' of each near-parallel step whose D-H cost is beyond the conversion's target."""
+    from poe2dh.conversion.standard import ANGLE_SNAP
+
+    n = conv.dh.n
+    out = []
+    for s in conv.steps:
+        if ANGLE_SNAP < s.sine < 0.5 and s.cost > conv.target * conv.length_scale:
+            out.append("the base z-axis and joint 1" if s.index == 0 else
+                       f"joint {n} and the tool z-axis" if s.index == n else f"joints {s.index}, {s.index + 1}")
+    return out
+
+
+def verify_source(src, conv, samples: int = 1000, seed: int = 0, tolerance: float | None = None,
+                  hayati=None) -> Report:
+    """FK of conv.dh, of the hayati table (given, or the source's) and of src.model vs the most independent oracle."""
     from poe2dh.conversion.standard import error_bound, limiting_steps, rotation_bound
+    from poe2dh.core import hayati as hayati_mod
+    from poe2dh.formats.registry import hayati_source
 
     if samples < 1:
         raise InputError(f"--samples must be a positive integer, got {samples}")
@@ -248,6 +281,9 @@ def verify_source(src, conv, samples: int = 1000, seed: int = 0, tolerance: floa
     reach = length_scale(model)
     e_dh = fk_errors(dh_mod.fk(conv.dh, Q), T_ref, reach)
     e_poe = fk_errors(poe_mod.fk(model, Q), T_ref, reach)
+    table = hayati_source(src) if hayati is None else hayati
+    e_hayati = fk_errors(hayati_mod.fk(table, Q), T_ref, reach)
     return Report(src.path, oracle, model.robot, model.base_link, model.tip_link, "".join(model.types),
                   samples, seed, reach, model.length_unit, tol, e_dh, e_poe,
-                  error_bound(conv) / reach, conv.warnings(), rotation_bound(conv), limiting_steps(conv, tol))
+                  error_bound(conv) / reach, conv.warnings(), rotation_bound(conv), limiting_steps(conv, tol),
+                  e_hayati, _near_parallel(conv))

@@ -28,11 +28,23 @@ def cmd_convert(args) -> int:
         args.as_revolute = True
     if args.as_revolute or args.unit_scale:
         src = _nearest(src, args)
-    conv = convert_source(src)  # a D-H table read in is written out as it is, not re-derived
+    hayati = args.convention == "hayati"
+    if hayati and args.like:
+        from poe2dh.errors import InputError
+
+        raise InputError("--like matches signs of a standard or modified D-H table; drop it with --convention hayati")
+    # a table read in is written out as it is, not re-derived; the hayati table comes from the POE model
+    conv = convert_source(src, warn=not hayati)
+    table = None
+    if hayati:
+        from poe2dh.formats.registry import hayati_source
+
+        table = hayati_source(src)
     if args.verify:
         from poe2dh.checks.verify import verify_source
 
-        report = verify_source(src, conv, samples=args.samples, seed=args.seed, tolerance=args.tolerance)
+        report = verify_source(src, conv, samples=args.samples, seed=args.seed, tolerance=args.tolerance,
+                               hayati=table)
         if not report.ok:
             sys.stderr.write(f"{PROG}: verification failed: {report.summary()}\n")
             return 1
@@ -46,7 +58,7 @@ def cmd_convert(args) -> int:
     limits = None
     if args.format == "urdf" and getattr(orig, "chain", None) is not None:
         limits = urdf_limits(orig.chain.urdf_text)  # keep the source's joint limits in the D-H URDF
-    text = export(dh, args.format, args.convention, args.angles, args.precision, limits)
+    text = export(table if hayati else dh, args.format, args.convention, args.angles, args.precision, limits)
     write_output(args.output, text, inputs=(args.input,), force=args.force)
     return 0
 
@@ -70,8 +82,8 @@ def _nearest(src, args):
     Q = sample_configurations(old, args.samples, np.random.default_rng(args.seed), *src.limits)
     what = " and ".join(w for w, on in (("--as-revolute", args.as_revolute), ("--unit-scale", args.unit_scale)) if on)
     sys.stderr.write(f"{PROG}: note: {args.input}: {what} changes FK by {fk_change(old, new, Q).text()}\n")
-    return replace(src, model=new, dh=None, chain=None, kind=src.kind + "+nearest") if src.chain is not None else \
-        replace(src, model=new, dh=None)
+    return replace(src, model=new, dh=None, hayati=None, chain=None, kind=src.kind + "+nearest") \
+        if src.chain is not None else replace(src, model=new, dh=None, hayati=None)
 
 
 def cmd_dh2poe(args) -> int:

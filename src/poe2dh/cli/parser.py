@@ -70,7 +70,10 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--format", choices=CONVERT_FORMATS, default="text",
                    help="text, json (poe2dh/general-dh/v1), csv, yaml, markdown, latex, matlab (Robotics System "
                         "Toolbox script), rtb (Robotics Toolbox for Python script), urdf (D-H frames as links)")
-    c.add_argument("--convention", choices=["standard", "modified"], default="standard")
+    c.add_argument("--convention", choices=["standard", "modified", "hayati"], default="standard",
+                   help="standard or modified D-H, or hayati: the parallel-safe table, a hayati step "
+                        "Rz(theta) Tx(a) Rx(alpha) Ry(beta) where consecutive axes are nearer parallel than "
+                        "perpendicular (exact where standard D-H is ill-conditioned)")
     c.add_argument("--angles", choices=["rad", "deg"], default="rad")
     c.add_argument("--precision", type=int, default=None,
                    help="significant digits (default: 6 in text/markdown/latex, full precision otherwise)")

@@ -59,7 +59,10 @@ def urdf_text(model: DHModel, convention: str = "standard", angle_unit: str = "r
     Every <origin> is one of Rz(theta) Tz(d), Rx(alpha) Tx(a) or (the
     standard base) Rz Tz Rx Tx, whose rpy is exact (no Euler extraction);
     so a modified row, Rx Tx Rz Tz, is split at an intermediate link.
-    Helical joints are written in Drake's screw extension.
+    Helical joints are written in Drake's screw extension.  Convention
+    "hayati" takes a HayatiModel: each step's Rz(theta) [Tz(d)] Rx(alpha) Tx(a)
+    is one exact origin (rpy (alpha, 0, theta)), and a hayati step's Ry(beta)
+    the origin (rpy (0, beta, 0)) of the next joint.
     """
     if angle_unit != "rad":
         raise InputError("--format urdf is always in radians (URDF has no angle unit); drop --angles deg")
@@ -78,7 +81,8 @@ def urdf_text(model: DHModel, convention: str = "standard", angle_unit: str = "r
         raise InputError(f"base link and tip link are both {model.base_link!r}; a URDF needs two links")
     limits = limits or {}
     doc = to_dict(model, convention, "rad")
-    reach_m = k * max([1.0] + [abs(x) for x in model.joints[:, [1, 3]].ravel()])
+    lengths = [abs(float(x)) for j in doc["joints"] for key, x in j.items() if key in ("d", "a")]
+    reach_m = k * max([1.0] + lengths)
 
     def n(x):
         return _num(x, precision)
@@ -139,7 +143,32 @@ def urdf_text(model: DHModel, convention: str = "standard", angle_unit: str = "r
         body.append(f"  </{tag}>")
 
     b, t = doc["base"], doc["tool"]
-    if convention == "standard":
+
+    def step_origin(r):
+        """Rz(theta) Tz(d) Rx(alpha) Tx(a) (d = 0 for a hayati step: its Tx and Rx commute): rpy (alpha, 0, theta)."""
+        c, s = math.cos(r["theta"]), math.sin(r["theta"])
+        return origin((k * r["a"] * c, k * r["a"] * s, k * r.get("d", 0.0)), (r["alpha"], 0.0, r["theta"]))
+
+    if convention == "hayati":
+        f0 = link("dh_frame_0")
+        fixed("dh_base", model.base_link, f0, step_origin(b),
+              f"base ({model.kinds[0]} step) up to its Ry(beta_b), which is joint 1's origin")
+        prev, beta = f0, b.get("beta", 0.0)
+        for i, j in enumerate(doc["joints"]):
+            mid = link(f"dh_joint_{i + 1}")
+            movable(i, prev, mid, origin(rpy=(0.0, beta, 0.0)))
+            fi = link(f"dh_frame_{i + 1}")
+            fixed(f"dh_frame_{i + 1}_fixed", mid, fi, step_origin(j),
+                  f"row {i + 1} ({model.kinds[i + 1]} step) up to its Ry(beta_{i + 1})")
+            prev, beta = fi, j.get("beta", 0.0)
+        if beta != 0:
+            mid = link("dh_tool_beta")
+            fixed("dh_tool_beta", prev, mid, origin(rpy=(0.0, beta, 0.0)), f"Ry(beta_{model.n}) of the last row")
+            prev = mid
+        fixed("dh_tool", prev, model.tip_link, rz_tz(t["theta"], t["d"]), "tool Ht = Rz(theta_t) Tz(d_t)")
+        frames_note = ("parallel-safe table: dh_joint_i is on joint i's axis (its z), dh_frame_i follows row i "
+                       "up to a hayati step's Ry(beta_i), which is the origin of joint i+1")
+    elif convention == "standard":
         f0 = link("dh_frame_0")
         cb, sb = math.cos(b["theta"]), math.sin(b["theta"])
         # Rz(theta) Tz(d) Rx(alpha) Tx(a): rotation Rz(theta) Rx(alpha) is rpy (alpha, 0, theta) exactly.
