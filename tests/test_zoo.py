@@ -9,7 +9,10 @@ for json/csv/yaml and the POE matrix in base and tool form -- and must be the
 same robot: FK equal to the source to 1e-12 x reach at random q within the
 joint limits, or within the conversion's documented error bound where
 near-parallel steps make that larger.  A second read and write of every
-machine format is byte-identical.  All in-process, FK batched.
+machine format is byte-identical.  Every chain also goes through the
+parallel-safe (hayati) table: exact (1e-13 x reach, no bound to hide behind),
+every length within a few x reach, and every export read back as above
+(matlab by the toolbox's documented rules).  All in-process, FK batched.
 """
 
 from __future__ import annotations
@@ -39,8 +42,13 @@ from poe2dh.formats._io import dumps
 from poe2dh.formats.poe_matrix import matrix_text
 from poe2dh.formats.poe_json import poe_json_text, poe_to_json_dict
 from poe2dh.checks.verify import _quiet_stderr
+from poe2dh.core import hayati
+from poe2dh.formats.registry import hayati_source
+from test_exporters import matlab_tree_fk
 
 TOL = 1e-12
+HAYATI_TOL = 1e-13  # the hayati table vs Pinocchio: rounding only, no near-parallel bound
+HAYATI_MAX_LENGTH = 3.0  # x reach: the largest |a| or |d| of any hayati table in the zoo is 1.49 x reach
 SAMPLES = 50
 DRAKE = "{http://drake.mit.edu}joint"
 MOVABLE = ("revolute", "continuous", "prismatic", "screw")
@@ -145,9 +153,21 @@ def _source_pin(rel: str, text: str) -> PinFK:
 _DONE: set = set()
 
 
+#: Per chain, for the survey: largest standard |d| and hayati length (x reach), FK errors (x reach).
+STATS: dict = {}
+
+
+def _hayati_lengths(table) -> np.ndarray:
+    """|d| of each dh step and |a| of each step (hayati a is at column 1, dh a at column 3), and the tool d."""
+    out = [abs(table.tool[1])]
+    for kind, p in (table.step(i) for i in range(table.n + 1)):
+        out += [abs(p[1])] if kind == hayati.HAYATI_STEP else [abs(p[1]), abs(p[3])]
+    return np.array(out)
+
+
 def _load_text(text: str, name: str):
     """poe2dh.formats.registry.load on text (the CLI's own path from file name to model), without touching the disk."""
-    with mock.patch("poe2dh.formats._io.read_text", lambda p: text):
+    with mock.patch("poe2dh.formats.registry.read_text", lambda p: text):
         return load(name)
 
 
@@ -185,10 +205,26 @@ def run_chain(erd: Path, rel: str, tip: str, names) -> dict:
 
     res = {}
     attempt("dh", lambda: same(dh_fk(dh, Q), "D-H table"))
+    table = hayati_source(src)
+
+    def exact(T, what):
+        ep, er = _err(T, T_ref)
+        assert ep <= HAYATI_TOL * reach and er <= HAYATI_TOL, (
+            f"{what}: FK differs from Pinocchio's parse of the source by {ep / reach:.3g} x reach, {er:.3g} rad")
+        return ep / reach
+
+    def hayati_table():
+        STATS[f"{rel}:{tip}"] = dict(dh_d=float(np.abs(dh.joints[:, 1]).max() / reach),
+                                     hayati_len=float(_hayati_lengths(table).max() / reach),
+                                     dh_err=_err(dh_fk(dh, Q), T_ref)[0] / reach,
+                                     hayati_err=exact(hayati.fk(table, Q), "hayati table"))
+        assert STATS[f"{rel}:{tip}"]["hayati_len"] <= HAYATI_MAX_LENGTH, STATS[f"{rel}:{tip}"]
+
+    attempt("hayati", hayati_table)
     files = {}
     key = exporters.export(replace(dh, robot=""), "json")
     if key in _DONE:
-        return {"dh": res["dh"], "duplicate": "ok"}
+        return {"dh": res["dh"], "hayati": res["hayati"], "duplicate": "ok"}
     _DONE.add(key)
 
     def export(fmt):
@@ -210,13 +246,34 @@ def run_chain(erd: Path, rel: str, tip: str, names) -> dict:
     for fmt in exporters.FORMATS:
         attempt(fmt, lambda: export(fmt))
 
+    def export_hayati(fmt):
+        text = exporters.export(table, fmt, "hayati", limits=limits)
+        assert text.strip()
+        if fmt in READ_BACK:
+            back = _load_text(text, f"t.{fmt}")
+            assert back.hayati is not None and back.hayati.names == names and back.hayati.kinds == table.kinds
+            assert (back.hayati.base_link, back.hayati.tip_link, back.model.length_unit) == (chain.base_link, tip, "m")
+            exact(hayati.fk(back.hayati, Q), f"hayati {fmt} read back")
+            if fmt == "json":  # csv and yaml tables equal to it build the same POE model
+                exact(poe_fk(back.model, Q), f"hayati {fmt}'s POE model")
+            assert exporters.export(hayati_source(back), fmt, "hayati") == text, \
+                f"hayati {fmt}: a second read and write is not byte-identical"
+        elif fmt == "urdf":
+            exact(PinFK(text)(table.base_link, table.tip_link, names, Q), "hayati urdf parsed by Pinocchio")
+        elif fmt == "matlab":  # a few configurations: the documented rules are evaluated in Python loops
+            ep, er = _err(matlab_tree_fk(text, table.tip_link, Q[:10]), T_ref[:10])
+            assert ep <= HAYATI_TOL * reach and er <= HAYATI_TOL, f"hayati matlab: {ep / reach:.3g} x reach, {er:.3g} rad"
+
+    for fmt in exporters.FORMATS:
+        attempt(f"hayati-{fmt}", lambda: export_hayati(fmt))
+
     def poe_file(kind, form):
         table = files["json"]  # what dh2poe reads
         if kind == "matrix":
             text = matrix_text(table.model, form)
         else:
             text = poe_json_text(table.model, form)
-        with mock.patch("poe2dh.formats._io.read_text", lambda p: text):
+        with mock.patch("poe2dh.formats.registry.read_text", lambda p: text):
             back = load("p.txt" if kind == "matrix" else "p.json", types="".join(dh.types) if kind == "matrix" else None)
         assert back.model.length_unit == "m"
         same(poe_fk(back.model, Q), f"POE {kind} ({form}) read back")
@@ -272,6 +329,11 @@ if __name__ == "__main__":  # survey: python tests/test_zoo.py
             else:
                 fails[k].append(f"{rel}:{tip}: {v[:200]}")
     print(dict(counts), f"{time.perf_counter() - t0:.1f} s")
+    if STATS:
+        for k in ("dh_d", "hayati_len", "dh_err", "hayati_err"):
+            worst = max(STATS, key=lambda c: STATS[c][k])
+            print(f"max {k} (x reach): {STATS[worst][k]:.3g} ({worst})")
+        print(f"chains with stats: {len(STATS)}")
     for k, v in fails.items():
         print(f"== {k}: {len(v)}")
         for x in v[: int(sys.argv[1]) if len(sys.argv) > 1 else 5]:
