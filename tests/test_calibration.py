@@ -144,9 +144,11 @@ class TestMeasurementsFile:
             parse_measurements(text, "m.csv", 2)
         assert message in str(e.value) and "\n" not in str(e.value)
 
-    def test_unit_mismatch_with_model(self):
-        m = Measurements(np.zeros((40, 6)), np.zeros((40, 3)), None, "m", "m.csv")
-        with pytest.raises(InputError, match="lengths in 'm', the nominal model in 'mm'"):
+    def test_unit_mismatch_with_model_is_converted(self):
+        # Lengths in another known unit are converted (tests/test_units_limits.py checks the fit); an
+        # unknown one is refused, naming the file.
+        m = Measurements(np.zeros((40, 6)), np.zeros((40, 3)), None, "ell", "m.csv")
+        with pytest.raises(InputError, match="m.csv: unknown length unit 'ell'"):
             calibrate(puma(POE_NOMINAL), m)
 
 

@@ -108,7 +108,7 @@ def check_dh_json(doc, convention="standard", angle_unit="rad", n=None):
     if n is not None:
         assert len(doc["joints"]) == n
     for j in doc["joints"]:
-        assert set(j) == {"name", "type", "pitch", "scale"} | joint_keys
+        assert set(j) - {"lower", "upper"} == {"name", "type", "pitch", "scale"} | joint_keys  # limits optional
         assert j["type"] in ("revolute", "prismatic", "helical")
         assert isinstance(j["name"], str)
         if j["type"] != "helical":

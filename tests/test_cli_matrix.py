@@ -84,6 +84,7 @@ class Case:
 SAMPLE_VALUES = {
     "--types": lambda k, c: k.types,
     "--unit": "mm",
+    "--length-unit": "mm",
     "--unit-a": "mm",
     "--unit-b": "mm",
     "--base": "base_link",

@@ -12,7 +12,7 @@ import numpy as np
 from poe2dh.calibration.identifiability import null_combinations, numerical_rank
 from poe2dh.calibration.jacobians import (ANGLE, LENGTH, PITCH, SCALE, chart_point, dh_jacobian, poe_chart,
     poe_fk_jacobian, unit_scales)
-from poe2dh.calibration.measurements import Measurements
+from poe2dh.calibration.measurements import Measurements, in_unit
 from poe2dh.core import lie
 from poe2dh.core.dh import DHModel
 from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE
@@ -162,6 +162,7 @@ class Calibration:
     outliers: list = field(default_factory=list)  # 1-based indices (in the fitted poses) in the robust regime
     holdout: Residuals | None = None  # residuals on the poses kept out of the fit
     holdout_count: int = 0
+    unit_note: str = ""  # how the measurements' lengths were converted to the nominal model's unit
 
     @property
     def fragile(self) -> list[str]:
@@ -200,6 +201,7 @@ class Calibration:
             "fix_scale": self.fix_scale, "helical": self.helical, "fitted": self.fitted_text(),
             "loss": self.loss, "outliers": self.outliers, "holdout_poses": self.holdout_count,
             "residuals_holdout": None if self.holdout is None else res(self.holdout),
+            "measurement_unit_note": self.unit_note,
         }
 
     def to_json(self) -> str:
@@ -242,6 +244,8 @@ class Calibration:
             f"noise estimate (weighted residual RMS per equation): {self.sigma:.4g} {u}",
             self.fitted_text(),
         ]
+        if self.unit_note:
+            lines.insert(1, f"units: {self.unit_note}")
         if self.holdout is not None:
             lines.insert(4, f"held-out residuals ({self.holdout_count} poses not fitted): {res(self.holdout)}")
         if self.loss != "linear":
@@ -333,9 +337,7 @@ def calibrate(nominal: POEModel, meas: Measurements, position_only: bool = False
     n = nominal.n
     if meas.q.shape[1] != n:
         raise InputError(f"{meas.source or 'measurements'}: {meas.q.shape[1]} joint columns, the model has {n} joints")
-    if meas.length_unit and nominal.length_unit and meas.length_unit != nominal.length_unit:
-        raise InputError(f"{meas.source or 'measurements'}: lengths in {meas.length_unit!r}, "
-                         f"the nominal model in {nominal.length_unit!r}")
+    meas, unit_note = in_unit(meas, nominal.length_unit, nominal.types)
     if jacobian not in ("analytic", "finite-difference"):
         raise InputError(f"unknown jacobian {jacobian!r} (expected analytic or finite-difference)")
     if loss not in LOSSES:
@@ -452,7 +454,7 @@ def calibrate(nominal: POEModel, meas: Measurements, position_only: bool = False
         bool(sol.status > 0), seconds, sigma_u * L, w, position_only, len(meas), dh, *dh_diag,
         conditioning=conv.warnings(), jacobian=jacobian, fix_scale=fix_scale, helical=helical, loss=loss,
         outliers=outliers, holdout=None if held_out is None else residual_stats(actual, held_out, position_only),
-        holdout_count=0 if held_out is None else len(held_out))
+        holdout_count=0 if held_out is None else len(held_out), unit_note=unit_note)
 
 
 def unit_scale_model(model: POEModel) -> POEModel:

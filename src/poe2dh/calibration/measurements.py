@@ -10,10 +10,11 @@ import numpy as np
 
 from poe2dh.calibration.jacobians import chart_point, poe_chart, unit_scales
 from poe2dh.core import lie
+from poe2dh.core.joints import PRISMATIC
 from poe2dh.core.poe import POEModel, fk, length_scale
 from poe2dh.errors import InputError
 
-__all__ = ['Measurements', 'quaternion_to_matrix', 'matrix_to_quaternion', 'measurements_csv', 'parse_measurements', 'read_measurements', 'perturb', 'simulate']
+__all__ = ['Measurements', 'in_unit', 'quaternion_to_matrix', 'matrix_to_quaternion', 'measurements_csv', 'parse_measurements', 'read_measurements', 'perturb', 'simulate']
 
 
 #: A measured quaternion may be off unit length by this much (rounding of a printed file); it is normalised.
@@ -149,6 +150,27 @@ def parse_measurements(text: str, where: str, n: int) -> Measurements:
                              f"expected 1 (to {QUATERNION_TOLERANCE:g})")
         R = quaternion_to_matrix(quat / norms[:, None])
     return Measurements(q, p, R, unit or "", where)
+
+
+def in_unit(meas: Measurements, unit: str, types) -> tuple[Measurements, str]:
+    """The measurements with lengths (x, y, z and prismatic joint values) in ``unit``, and a one-line note.
+
+    Nothing changes when either unit is not stated (the lengths are taken as
+    the model's) or both are equal.
+    """
+    from dataclasses import replace
+
+    from poe2dh.core.units import length_factor
+
+    if not meas.length_unit or not unit or meas.length_unit == unit:
+        return meas, ""
+    k = length_factor(meas.length_unit, unit, meas.source or "measurements")
+    q = meas.q.copy()
+    prismatic = [i for i, t in enumerate(types) if t == PRISMATIC]
+    q[:, prismatic] *= k
+    note = (f"{meas.source or 'measurements'}: lengths converted from {meas.length_unit} to {unit} "
+            f"(the nominal model's unit), x {k:.12g}")
+    return replace(meas, q=q, p=meas.p * k, length_unit=unit), note
 
 
 def _merge_unit(old, new, where):

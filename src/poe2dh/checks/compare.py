@@ -19,17 +19,14 @@ import numpy as np
 from poe2dh.core import lie, poe as poe_mod
 from poe2dh.core.joints import PRISMATIC
 from poe2dh.core.poe import POEModel, length_scale, normalised
+from poe2dh.core.units import METRES_PER, scale_poe
 from poe2dh.errors import InputError
 from poe2dh.formats.urdf.reader import rpy_of
 
-__all__ = ['Comparison', 'compare_models', 'compare_sources', 'DEFAULT_TOLERANCE', 'UNIT_METRES']
+__all__ = ['Comparison', 'compare_models', 'compare_sources', 'DEFAULT_TOLERANCE']
 
 
 DEFAULT_TOLERANCE = 1e-9
-
-
-UNIT_METRES = {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "dm": 1e-1, "km": 1e3, "um": 1e-6, "µm": 1e-6,
-               "in": 0.0254, "ft": 0.3048}
 
 
 @dataclass
@@ -126,13 +123,7 @@ def _pose_text(T: np.ndarray, unit: str) -> str:
 
 def _rescale(model: POEModel, k: float, unit: str) -> POEModel:
     """The same robot with lengths multiplied by k (v of every twist, M's translation)."""
-    if k == 1.0:
-        return replace(model, length_unit=unit or model.length_unit)
-    tw = model.twists.copy()
-    tw[:, 3:] *= k
-    M = model.M.copy()
-    M[:3, 3] *= k
-    return replace(model, twists=tw, M=M, length_unit=unit)
+    return scale_poe(model, k, unit or model.length_unit)
 
 
 def _residuals(TA, TB, X, Y, L):
@@ -249,13 +240,13 @@ def _unit_factor(ua: str, ub: str) -> tuple[float, str]:
     """Factor taking B's lengths to A's unit, and a note for the report."""
     if ua == ub:
         return 1.0, ""
-    if ua in UNIT_METRES and ub in UNIT_METRES:
-        return UNIT_METRES[ub] / UNIT_METRES[ua], f"B converted from {ub} to {ua}"
+    if ua in METRES_PER and ub in METRES_PER:
+        return METRES_PER[ub] / METRES_PER[ua], f"B converted from {ub} to {ua}"
     if not ua or not ub:
         known = ua or ub
         return 1.0, f"one model does not state its unit; both taken as {known}"
     raise InputError(f"cannot compare lengths in {ua!r} with lengths in {ub!r} (known units: "
-                     f"{', '.join(sorted(UNIT_METRES))})")
+                     f"{', '.join(sorted(METRES_PER))})")
 
 
 def compare_models(A: POEModel, B: POEModel, lower=None, upper=None, free_base: bool = False,

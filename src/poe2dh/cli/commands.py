@@ -43,6 +43,14 @@ def cmd_convert(args) -> int:
         from poe2dh.formats.registry import read_table
 
         dh = like(dh, read_table(args.like), length_scale(src.model), where=f"--like {args.like}", seed=args.seed)
+    if args.length_unit:
+        from poe2dh.core.units import length_factor, scale_dh
+
+        k = length_factor(dh.length_unit, args.length_unit, args.input)
+        if k != 1.0:
+            sys.stderr.write(f"{PROG}: note: lengths converted from {dh.length_unit} to {args.length_unit} "
+                             f"(x {k:.12g})\n")
+        dh = scale_dh(dh, k, args.length_unit)
     limits = None
     if args.format == "urdf" and getattr(orig, "chain", None) is not None:
         limits = urdf_limits(orig.chain.urdf_text)  # keep the source's joint limits in the D-H URDF

@@ -74,6 +74,9 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--angles", choices=["rad", "deg"], default="rad")
     c.add_argument("--precision", type=int, default=None,
                    help="significant digits (default: 6 in text/markdown/latex, full precision otherwise)")
+    c.add_argument("--length-unit", metavar="UNIT", default=None,
+                   help="write the table's lengths (d, a, pitches, prismatic limits) in this unit: m, mm, cm, in, "
+                        "... (the model must state its unit; --unit for a POE matrix)")
     c.add_argument("--verify", action="store_true", help="check FK against Pinocchio first; exit 1 if it fails")
     c.add_argument("--samples", type=int, default=1000, help="configurations for --verify (default 1000)")
     c.add_argument("--tolerance", type=float, default=None, help="relative tolerance for --verify (default 1e-9)")

@@ -60,8 +60,25 @@ def _validate(m, base_shape, tool_shape, label) -> None:
                   tool=_arr(m.tool, tool_shape, "tool"))
     fields.update(zip(("types", "pitch", "scale", "names"),
                       _check_joint_meta(n, m.types, m.pitch, m.scale, m.names, label)))
+    fields.update(_check_limits(n, getattr(m, "lower", None), getattr(m, "upper", None), label))
     for k, v in fields.items():
         object.__setattr__(m, k, v)
+
+
+def _check_limits(n, lower, upper, label) -> dict:
+    """Joint limits: both None, or both (n,) with lower <= upper; +-inf where a joint is unbounded."""
+    if lower is None and upper is None:
+        return {}
+    if lower is None or upper is None:
+        raise ModelError(f"{label}: joint limits need both lower and upper")
+    lo, up = (np.asarray(x, dtype=float) for x in (lower, upper))
+    if lo.shape != (n,) or up.shape != (n,):
+        raise ModelError(f"{label}: joint limits must have shape ({n},), got {lo.shape} and {up.shape}")
+    bad = np.flatnonzero(np.isnan(lo) | np.isnan(up) | (lo > up))
+    if bad.size:
+        i = int(bad[0])
+        raise ModelError(f"{label}: joint {i + 1} has limits [{lo[i]}, {up[i]}] (need lower <= upper)")
+    return dict(lower=lo, upper=up)
 
 
 @dataclass(frozen=True, eq=False)
@@ -79,6 +96,8 @@ class DHModel:
     base_link: str = "base"
     tip_link: str = "tool"
     length_unit: str = ""
+    lower: np.ndarray | None = None  # joint limits in q's unit (rad or length unit), -inf/inf where unbounded
+    upper: np.ndarray | None = None
 
     def __post_init__(self):
         _validate(self, (4,), (2,), "D-H model")
@@ -103,6 +122,8 @@ class ModifiedDHModel:
     base_link: str = "base"
     tip_link: str = "tool"
     length_unit: str = ""
+    lower: np.ndarray | None = None  # joint limits in q's unit (rad or length unit), -inf/inf where unbounded
+    upper: np.ndarray | None = None
 
     def __post_init__(self):
         _validate(self, (2,), (4,), "modified D-H model")
@@ -114,7 +135,8 @@ class ModifiedDHModel:
 
 def _meta(m) -> dict:
     return dict(types=m.types, pitch=m.pitch.copy(), scale=m.scale.copy(), names=m.names, robot=m.robot,
-                base_link=m.base_link, tip_link=m.tip_link, length_unit=m.length_unit)
+                base_link=m.base_link, tip_link=m.tip_link, length_unit=m.length_unit,
+                lower=m.lower, upper=m.upper)
 
 
 def to_modified(m: DHModel) -> ModifiedDHModel:

@@ -49,7 +49,8 @@ def _rows(model: DHModel, convention: str, angle_unit: str) -> list[dict]:
                  values={k: doc["base"].get(k) for k in fields})]
     for i, j in enumerate(doc["joints"]):
         rows.append(dict(label=str(i + 1), name=j["name"], type=j["type"], kind=model.types[i], index=i + 1,
-                         pitch=j["pitch"], scale=j["scale"], values={k: j[k] for k in fields}))
+                         pitch=j["pitch"], scale=j["scale"], values={k: j[k] for k in fields},
+                         lower=j.get("lower"), upper=j.get("upper")))
     rows.append(dict(label="tool", name=model.tip_link, type="", kind=None,
                      values={k: doc["tool"].get(k) for k in fields}))
     return rows
@@ -223,12 +224,60 @@ def to_dict(model: DHModel, convention: str = "standard", angle_unit: str = "rad
         j = {"name": m.names[i], "type": TYPE_NAMES[m.types[i]], "pitch": float(m.pitch[i]) + 0.0,
              "scale": float(m.scale[i]) + 0.0}
         j.update(row(m.joints[i], f["joint"]))
+        j.update(_limit_fields(m, i, angle_unit))
         joints.append(j)
     return {
         "schema": DH_SCHEMA, "robot": m.robot, "base_link": m.base_link, "tip_link": m.tip_link,
         "convention": convention, "length_unit": m.length_unit, "angle_unit": angle_unit,
         "base": row(m.base, f["base"]), "joints": joints, "tool": row(m.tool, f["tool"]),
     }
+
+
+def _limit_fields(m, i: int, angle_unit: str) -> dict:
+    """Joint i's finite limits as {'lower': .., 'upper': ..} in q's unit (angle unit for R/H, length unit for P)."""
+    if m.lower is None:
+        return {}
+    deg = angle_unit == "deg" and m.types[i] != PRISMATIC
+    out = {}
+    for k, v in (("lower", m.lower[i]), ("upper", m.upper[i])):
+        if math.isfinite(v):
+            out[k] = (math.degrees(v) if deg else float(v)) + 0.0
+    return out
+
+
+def with_limits(model, limits: dict | None):
+    """The model with position limits from {joint name: (lower, upper, ...)} (URDF values: rad, m) when it has none.
+
+    Joint limits live on the table (``lower``/``upper``, in q's unit); this is
+    how a caller holding the URDF reader's dictionary puts them there.
+    """
+    if not limits or model.lower is not None:
+        return model
+    from dataclasses import replace
+
+    lows = [(limits.get(nm) or (None,))[0] for nm in model.names]
+    ups = [(limits.get(nm) or (None, None))[1] for nm in model.names]
+    for i, (lo, up) in enumerate(zip(lows, ups)):
+        if lo is not None and up is not None and not lo < up:  # URDF: lower >= upper means no limits
+            lows[i] = ups[i] = None
+    lower, upper = limits_from_fields(lows, ups)
+    return model if lower is None else replace(model, lower=lower, upper=upper)
+
+
+def joint_limits(model, i: int, k: float = 1.0):
+    """(lower, upper) of joint i, prismatic lengths times k, or (None, None) when either is unbounded."""
+    if model.lower is None or not (math.isfinite(model.lower[i]) and math.isfinite(model.upper[i])):
+        return None, None
+    kk = k if model.types[i] == PRISMATIC else 1.0
+    return float(model.lower[i]) * kk, float(model.upper[i]) * kk
+
+
+def limits_from_fields(lows: list, ups: list):
+    """Per-joint limits read from a file (None where absent) -> (lower, upper) arrays, or (None, None) if none."""
+    if all(x is None for x in lows + ups):
+        return None, None
+    return (np.array([-math.inf if x is None else x for x in lows]),
+            np.array([math.inf if x is None else x for x in ups]))
 
 
 def build(convention: str, base, rows, tool, meta: dict, where: str) -> DHModel:

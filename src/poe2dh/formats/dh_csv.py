@@ -24,6 +24,7 @@ from poe2dh.formats._table import (
     _units,
     _variable,
     build,
+    limits_from_fields,
     rad_from_deg,
 )
 
@@ -42,13 +43,14 @@ def csv_text(model: DHModel, convention: str = "standard", angle_unit: str = "ra
     unit = _units(model, angle_unit)
     lu = model.length_unit or "length"
     out = io.StringIO()
+    limits = model.lower is not None  # optional columns: joint limits in q's unit, empty where unbounded
     for k, v in _meta_lines(model, convention, angle_unit):
         if k == "convention":
             v = f"{v}  (row = {ROW_FORM[convention]}; the joint variable adds to the column named in 'variable')"
         out.write(f"# {k}: {v}\n")
     w = csv.writer(out, lineterminator="\n")
     w.writerow(["row", "name", "type", "variable"] + [f"{k} [{unit[k]}]" for k in fields] +
-               [f"pitch [{lu}/rad]", "scale"])
+               [f"pitch [{lu}/rad]", "scale"] + (["lower", "upper"] if limits else []))
     for r in _rows(model, convention, angle_unit):
         cells = [r["label"], escape.visible(r["name"]), r["type"], _variable(r["kind"]) if r["kind"] else ""]
         cells += ["" if r["values"][k] is None else _num(r["values"][k], precision) for k in fields]
@@ -56,11 +58,13 @@ def csv_text(model: DHModel, convention: str = "standard", angle_unit: str = "ra
             cells += [_num(r["pitch"], precision), _num(r["scale"], precision)]
         else:
             cells += ["", ""]
+        if limits:
+            cells += ["" if r.get(k) is None else _num(r[k], precision) for k in ("lower", "upper")]
         w.writerow(cells)
     return out.getvalue()
 
 
-COLUMNS = ("row", "name", "type", "variable", "theta", "d", "alpha", "a", "pitch", "scale")
+COLUMNS = ("row", "name", "type", "variable", "theta", "d", "alpha", "a", "pitch", "scale", "lower", "upper")
 
 
 META_KEYS = ("schema", "robot", "base_link", "tip_link", "convention", "length_unit", "angle_unit")
@@ -117,6 +121,14 @@ def _number(cell: str, where: str, angle: bool) -> float:
     if not math.isfinite(x):
         raise InputError(f"{where}: {cell!r} is not finite")
     return x
+
+
+def _limit(cell, where: str, angle: bool, deg: bool):
+    """An optional limit cell: None when empty, radians when the table is in degrees (pi forms for radians)."""
+    if not cell:
+        return None
+    x = _number(cell, where, angle and not deg)
+    return rad_from_deg(x) if deg else x
 
 
 def _metadata(text: str, where: str) -> dict:
@@ -188,7 +200,7 @@ def dh_from_csv(text: str, where: str) -> DHModel:
     f = FIELDS[convention]
     base = tool = None
     end_names = {}
-    rows, types, pitch, scale, names = [], [], [], [], []
+    rows, types, pitch, scale, names, lows, ups = [], [], [], [], [], [], []
     for lineno, line in lines[1:]:
         cells = next(csv.reader([line]))
         lw = f"{where}:{lineno}"
@@ -247,6 +259,9 @@ def dh_from_csv(text: str, where: str) -> DHModel:
         if au == "deg":
             vals = [rad_from_deg(v) if k in ("theta", "alpha") else v for k, v in zip(f["joint"], vals)]
         rows.append(vals)
+        deg = au == "deg" and t != PRISMATIC  # a prismatic joint's limits are lengths
+        lows.append(_limit(cell.get("lower"), f"{lw}: lower", t != PRISMATIC, deg))
+        ups.append(_limit(cell.get("upper"), f"{lw}: upper", t != PRISMATIC, deg))
         types.append(t)
         pitch.append(p)
         scale.append(sc)
@@ -265,4 +280,5 @@ def dh_from_csv(text: str, where: str) -> DHModel:
     kw = dict(types=tuple(types), pitch=np.array(pitch), scale=np.array(scale), names=tuple(names),
               robot=meta.get("robot", ""), base_link=meta.get("base_link") or end_names.get("base", "base"),
               tip_link=meta.get("tip_link") or end_names.get("tool", "tool"), length_unit=lu)
+    kw["lower"], kw["upper"] = limits_from_fields(lows, ups)
     return build(convention, base, rows, tool, kw, where)

@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from poe2dh.core.dh import DHModel
-from poe2dh.core.joints import HELICAL, TYPE_FROM_NAME
+from poe2dh.core.joints import HELICAL, PRISMATIC, TYPE_FROM_NAME
 from poe2dh.errors import InputError
 from poe2dh.formats._io import _field, dumps, text_field
 from poe2dh.formats._table import (
@@ -19,6 +19,7 @@ from poe2dh.formats._table import (
     FIELDS,
     _round,
     build,
+    limits_from_fields,
     rad_from_deg,
     to_dict,
 )
@@ -78,7 +79,7 @@ def from_dict(doc: dict, where: str) -> DHModel:
     jl = _field(doc, "joints", where)
     if not isinstance(jl, list) or not jl:
         raise InputError(f"{where}: 'joints' must be a non-empty list")
-    rows, types, pitch, scale, names = [], [], [], [], []
+    rows, types, pitch, scale, names, lows, ups = [], [], [], [], [], [], []
     for i, j in enumerate(jl):
         jw = f"{where}: joints[{i}]"
         tname = _field(j, "type", jw)
@@ -90,10 +91,14 @@ def from_dict(doc: dict, where: str) -> DHModel:
         pitch.append(_num(j, "pitch", jw) if (t == HELICAL or "pitch" in j) else 0.0)
         scale.append(_num(j, "scale", jw) if "scale" in j else 1.0)
         rows.append([_num(j, k, jw, au) for k in f["joint"]])
+        deg = au == "deg" and t != PRISMATIC  # a prismatic joint's limits are lengths
+        lows.append((rad_from_deg if deg else float)(_num(j, "lower", jw)) if "lower" in j else None)
+        ups.append((rad_from_deg if deg else float)(_num(j, "upper", jw)) if "upper" in j else None)
     if len(set(names)) != len(names):
         raise InputError(f"{where}: duplicate joint names")
     meta = dict(types=tuple(types), pitch=np.array(pitch), scale=np.array(scale), names=tuple(names),
                 robot=text_field(doc, "robot", where, ""), base_link=text_field(doc, "base_link", where, "base"),
                 tip_link=text_field(doc, "tip_link", where, "tool"),
                 length_unit=text_field(doc, "length_unit", where, ""))
+    meta["lower"], meta["upper"] = limits_from_fields(lows, ups)
     return build(convention, base, rows, tool, meta, where)

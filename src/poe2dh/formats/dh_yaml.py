@@ -46,7 +46,7 @@ def yaml_text(model: DHModel, convention: str = "standard", angle_unit: str = "r
     lines.append(f"base: {flow(doc['base'], f['base'])}")
     lines.append("joints:")
     for j in doc["joints"]:
-        lines.append(f"  - {flow(j, ('name', 'type', 'pitch', 'scale') + f['joint'])}")
+        lines.append(f"  - {flow(j, ('name', 'type', 'pitch', 'scale') + f['joint'] + _limit_keys(j))}")
     lines.append(f"tool: {flow(doc['tool'], f['tool'])}")
     return "\n".join(lines) + "\n"
 
@@ -54,7 +54,11 @@ def yaml_text(model: DHModel, convention: str = "standard", angle_unit: str = "r
 _FLOAT = re.compile(r"^[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?$")
 
 
-_NUMERIC_KEYS = ("theta", "d", "alpha", "a", "pitch", "scale")
+_NUMERIC_KEYS = ("theta", "d", "alpha", "a", "pitch", "scale", "lower", "upper")
+
+
+def _limit_keys(j: dict) -> tuple:
+    return tuple(k for k in ("lower", "upper") if k in j)
 
 
 def _coerce_numbers(doc):

@@ -58,13 +58,14 @@ def matlab_script(model: DHModel, convention: str = "standard", angle_unit: str 
         "",
     ]
 
-    def body(name, jname, jtype, params, comment, exact=False):
+    def body(name, jname, jtype, params, comment, exact=False, limits=None):
         b = name if exact else _unique(name, taken)
         lines.extend([
             f"% {escape.visible(comment)}",
             f"body = rigidBody({_m_str(b)});",
             f"joint = rigidBodyJoint({_m_str(jname)}, '{jtype}');",
             f"setFixedTransform(joint, {params}, '{mode}');",
+        ] + ([f"joint.PositionLimits = {limits};"] if limits else []) + [
             "body.Joint = joint;",
             "addBody(robot, body, parent);",
             f"parent = {_m_str(b)};",
@@ -72,6 +73,13 @@ def matlab_script(model: DHModel, convention: str = "standard", angle_unit: str 
         ])
 
     joint_names = set(model.names)
+
+    def qlim(i, j):
+        """[lower upper] of joint i in the toolbox's units (rad, the length unit), or None when unbounded."""
+        if "lower" not in j or "upper" not in j:
+            return None
+        f = ang if model.types[i] == REVOLUTE else (lambda x: _num(x, precision))
+        return f"[{f(j['lower'])} {f(j['upper'])}]"
 
     def fixed_name(stem):
         return _unique(stem, joint_names)
@@ -89,7 +97,7 @@ def matlab_script(model: DHModel, convention: str = "standard", angle_unit: str 
                      f"zero offset of {j['name']}: {'theta' if rev else 'd'} = {_num(off, precision)}")
             params = row(j["a"], j["alpha"], j["d"], 0.0) if rev else row(j["a"], j["alpha"], 0.0, j["theta"])
             body(f"dh_frame_{i + 1}", j["name"], "revolute" if rev else "prismatic", params,
-                 f"joint {i + 1}: {j['name']} ({j['type']})")
+                 f"joint {i + 1}: {j['name']} ({j['type']})", limits=qlim(i, j))
         t = doc["tool"]
         body(model.tip_link, fixed_name("dh_tool"), "fixed", row(d=t["d"], theta=t["theta"]),
              "tool: Rz(theta_t) Tz(d_t)", exact=True)
@@ -110,7 +118,7 @@ def matlab_script(model: DHModel, convention: str = "standard", angle_unit: str 
             else:
                 params = row(j["a"], j["alpha"], j["d"], 0.0) if rev else row(j["a"], j["alpha"], 0.0, j["theta"])
             body(f"dh_frame_{i + 1}", j["name"], "revolute" if rev else "prismatic", params,
-                 f"joint {i + 1}: {j['name']} ({j['type']})")
+                 f"joint {i + 1}: {j['name']} ({j['type']})", limits=qlim(i, j))
         t = doc["tool"]
         body(model.tip_link, fixed_name("dh_tool"), "fixed", row(t["a"], t["alpha"], t["d"], t["theta"]),
              "tool: Rx(alpha_t) Tx(a_t) Rz(theta_t) Tz(d_t)", exact=True)

@@ -203,7 +203,15 @@ def convert_source(src: Source, warn: bool = True):
     from poe2dh.conversion.standard import convert
 
     conv = convert(src.model, warn=warn and src.dh is None)
-    return conv if src.dh is None else replace(conv, dh=src.dh)
+    if src.dh is not None:
+        return replace(conv, dh=src.dh)
+    if src.chain is not None and getattr(src.chain, "urdf_text", None):
+        from poe2dh.formats._table import with_limits
+        from poe2dh.formats.urdf.writer import urdf_limits
+
+        # The source's joint limits go onto the table, where every writer that can hold them finds them.
+        conv = replace(conv, dh=with_limits(conv.dh, urdf_limits(src.chain.urdf_text)))
+    return conv
 
 
 def read_table(path: str) -> DHModel:

@@ -57,6 +57,9 @@ def rtb_script(model: DHModel, convention: str = "standard", angle_unit: str = "
         else:
             link = (f"rtb.Prismatic{sfx}(theta={ang(j['theta'])}, a={_num(j['a'], precision)}, "
                     f"alpha={ang(j['alpha'])}, offset={_num(j['d'], precision)})")
+        lim = ang if model.types[i] == REVOLUTE else (lambda x: _num(x, precision))
+        qlim = f", qlim=[{lim(j['lower'])}, {lim(j['upper'])}]" if "lower" in j and "upper" in j else ""
+        link = f"{link[:-1]}{qlim})"
         lines.append(f"        {link},  # {i + 1}: {_one_line(j['name'])}")
     b, t = doc["base"], doc["tool"]
     if convention == "standard":
@@ -71,5 +74,11 @@ def rtb_script(model: DHModel, convention: str = "standard", angle_unit: str = "
         f"    tool={tool},",
         f"    name={escape.py_str(model.robot or 'robot')},",
         ")",
+        "# DHRobot names its links link1..linkN: name each after its joint (the source's joint names), and",
+        "# refresh the toolbox's name lookup so fkine(end=...) takes the new names.",
+        f"for _link, _name in zip(robot.links, [{', '.join(escape.py_str(j['name']) for j in doc['joints'])}]):",
+        "    _link.name = _name",
+        "if hasattr(robot, '_linkdict'):",
+        "    robot._linkdict = {_link.name: _link for _link in robot.links}",
     ]
     return "\n".join(lines) + "\n"

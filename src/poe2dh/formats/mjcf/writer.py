@@ -60,7 +60,7 @@ def mjcf_text(model, convention: str = "standard", precision: int | None = None,
     from xml.sax.saxutils import quoteattr
 
     from poe2dh.core.units import METRES_PER
-    from poe2dh.formats._table import CONVENTIONS, _header_line, _num, _unique, to_dict
+    from poe2dh.formats._table import CONVENTIONS, _header_line, _num, _unique, joint_limits, to_dict, with_limits
 
     if convention not in CONVENTIONS:
         raise InputError(f"unknown convention {convention!r} (expected standard or modified)")
@@ -82,7 +82,7 @@ def mjcf_text(model, convention: str = "standard", precision: int | None = None,
     if model.base_link == model.tip_link or WORLD in (model.base_link, model.tip_link):
         raise InputError(f"base and tip bodies ({model.base_link!r}, {model.tip_link!r}) must differ "
                          f"and not be {WORLD!r}")
-    limits = limits or {}
+    model = with_limits(model, limits)
     doc = to_dict(model, convention, "rad")
     b, t = doc["base"], doc["tool"]
     rows = doc["joints"]
@@ -125,7 +125,7 @@ def mjcf_text(model, convention: str = "standard", precision: int | None = None,
         name = _unique(f"dh_joint_{i + 1}", taken)
         pad = "  " * depth
         lines.append(f"{pad}<body name={quoteattr(name)} {at(places[i])}>")
-        lo, up = limits.get(model.names[i], (None, None))[:2]
+        lo, up = joint_limits(model, i, k)
         rng = f' range="{n(lo)} {n(up)}"' if lo is not None and up is not None and lo < up else ""
         jtype = "slide" if model.types[i] == PRISMATIC else "hinge"
         lines.append(f'{pad}  <joint name={quoteattr(model.names[i])} type="{jtype}" axis="0 0 1"{rng}/>')

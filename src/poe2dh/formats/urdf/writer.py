@@ -14,11 +14,13 @@ from poe2dh.formats import _escape as escape
 from poe2dh.formats._table import (
     ExportNote,
     _header_line,
+    joint_limits,
     _no_scale,
     _num,
     _unique,
     _xattr,
     to_dict,
+    with_limits,
 )
 
 __all__ = ['urdf_text', 'urdf_limits']
@@ -76,6 +78,7 @@ def urdf_text(model: DHModel, convention: str = "standard", angle_unit: str = "r
                          f"(known: {', '.join(sorted(METRES_PER))})")
     if model.base_link == model.tip_link:
         raise InputError(f"base link and tip link are both {model.base_link!r}; a URDF needs two links")
+    model = with_limits(model, limits)  # positions from the table; effort and velocity from the dictionary
     limits = limits or {}
     doc = to_dict(model, convention, "rad")
     reach_m = k * max([1.0] + [abs(x) for x in model.joints[:, [1, 3]].ravel()])
@@ -111,7 +114,8 @@ def urdf_text(model: DHModel, convention: str = "standard", angle_unit: str = "r
 
     def movable(i, parent, child, org):
         name, t = model.names[i], model.types[i]
-        lo, up, effort, vel = limits.get(name, (None, None, None, None))
+        effort, vel = limits.get(name, (None, None, None, None))[2:]
+        lo, up = joint_limits(model, i, k)
         effort = 0.0 if effort is None else effort
         vel = 0.0 if vel is None else vel
         tag = "joint"
