@@ -1,4 +1,4 @@
-"""POE calibration from measured tool poses, reported as the actual robot's D-H table."""
+"""POE calibration from measured tool poses, reported as the actual robot's D-H and hayati tables."""
 
 from __future__ import annotations
 
@@ -10,23 +10,19 @@ import time
 import numpy as np
 
 from poe2dh.calibration.identifiability import null_combinations, numerical_rank
-from poe2dh.calibration.jacobians import (ANGLE, LENGTH, PITCH, SCALE, chart_point, dh_jacobian, poe_chart,
-    poe_fk_jacobian, unit_scales)
+from poe2dh.calibration.jacobians import ANGLE, LENGTH, PITCH, SCALE, chart_point, poe_chart, poe_fk_jacobian, unit_scales
 from poe2dh.calibration.measurements import Measurements
+from poe2dh.calibration.uncertainty import (FRAGILE_AMPLIFICATION, ParameterTable, _residual_jacobian,
+    _unit_free_covariance, comparison, dh_uncertainty, hayati_uncertainty)
 from poe2dh.core import lie
 from poe2dh.core.dh import DHModel
-from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE
+from poe2dh.core.hayati import HayatiModel
+from poe2dh.core.joints import HELICAL, REVOLUTE
 from poe2dh.core.poe import POEModel, fk, length_scale, normalised
 from poe2dh.errors import InputError, Poe2dhError
 from poe2dh.formats._escape import visible
 
 __all__ = ['Residuals', 'residual_stats', 'Calibration', 'calibrate', 'FRAGILE_AMPLIFICATION']
-
-
-#: A D-H parameter is fragile when its uncertainty (lengths / L) is more than this many times the
-#: RMS uncertainty of the identified POE parameters (lengths / L): the conversion, not the data,
-#: then decides how well it is known.
-FRAGILE_AMPLIFICATION = 10.0
 
 
 #: Robust losses: a residual beyond this many robust standard deviations (1.4826 x the median absolute
@@ -58,17 +54,6 @@ def residual_stats(model: POEModel, meas: Measurements, position_only: bool = Fa
                      float(rot.max()))
 
 
-def _so3_right_jacobian_inverse(phi: np.ndarray) -> np.ndarray:
-    """(N, 3) rotation vectors -> (N, 3, 3) Jr^-1(phi): log(exp(phi) exp(d)) = phi + Jr^-1(phi) d + O(d^2)."""
-    t = np.linalg.norm(phi, axis=-1)
-    small = t < 1e-4
-    ts = np.where(small, 1.0, t)
-    # 1/t^2 - (1 + cos t) / (2 t sin t), written with the half-angle cotangent (finite up to t = pi).
-    k = np.where(small, 1 / 12 + t * t / 720, 1 / ts**2 - np.cos(ts / 2) / (2 * ts * np.sin(ts / 2)))
-    W = lie.hat3(phi)
-    return np.eye(3) + 0.5 * W + k[:, None, None] * (W @ W)
-
-
 def _residual(T, meas, weight, position_only):
     """(N, 4, 4) model poses -> stacked residual (N * k,), length units (rotation rows times weight)."""
     dp = meas.p - T[:, :3, 3]
@@ -76,42 +61,6 @@ def _residual(T, meas, weight, position_only):
         return dp.ravel()
     phi = lie.log3(meas.R @ np.swapaxes(T[:, :3, :3], 1, 2))
     return np.hstack([weight * phi, dp]).ravel()
-
-
-def _residual_jacobian(T, J, meas, weight, position_only):
-    """Spatial-twist Jacobian (N, 6, p) -> Jacobian of :func:`_residual` (N * k, p).
-
-    A spatial twist (w, v) moves the tool point by v + w x p and its rotation by
-    exp([w]) R, so d(p_k - p) = -(v - [p] w) and d(w log3(R_k R^T)) = -w Jr^-1(phi) w.
-    """
-    p = T[:, :3, 3]
-    dpos = -(J[:, 3:, :] - lie.hat3(p) @ J[:, :3, :])
-    if position_only:
-        return dpos.reshape(-1, J.shape[-1])
-    phi = lie.log3(meas.R @ np.swapaxes(T[:, :3, :3], 1, 2))
-    drot = -weight * (_so3_right_jacobian_inverse(phi) @ J[:, :3, :])
-    return np.concatenate([drot, dpos], axis=1).reshape(-1, J.shape[-1])
-
-
-def _prismatic_fixed(dh: DHModel) -> set:
-    """Names of the D-H parameters fixed by the prismatic rule: d and a of the step into a P joint are 0."""
-    out = set()
-    for i, t in enumerate(dh.types):
-        if t == PRISMATIC:
-            row = "base" if i == 0 else dh.names[i - 1]
-            out |= {f"{row}.d", f"{row}.a"}
-    return out
-
-
-def _dh_values(dh: DHModel) -> np.ndarray:
-    """The D-H parameters in the column order of :func:`dh_jacobian` (base 4, joints with pitch/scale, tool 2)."""
-    vals = list(dh.base)
-    for i in range(dh.n):
-        vals += list(dh.joints[i])
-        if dh.types[i] == HELICAL:
-            vals.append(dh.pitch[i])
-        vals.append(dh.scale[i])
-    return np.array(vals + list(dh.tool), dtype=float)
 
 
 @dataclass(eq=False)
@@ -162,6 +111,9 @@ class Calibration:
     outliers: list = field(default_factory=list)  # 1-based indices (in the fitted poses) in the robust regime
     holdout: Residuals | None = None  # residuals on the poses kept out of the fit
     holdout_count: int = 0
+    hayati: HayatiModel | None = None  # the actual robot as the parallel-safe table
+    hayati_params: ParameterTable | None = None  # its parameters' 1-sigma and status, as dh_* for the D-H table
+    tables: dict = field(default_factory=dict)  # standard D-H vs hayati: worst |d|, fragile, FK error / L
 
     @property
     def fragile(self) -> list[str]:
@@ -200,6 +152,9 @@ class Calibration:
             "fix_scale": self.fix_scale, "helical": self.helical, "fitted": self.fitted_text(),
             "loss": self.loss, "outliers": self.outliers, "holdout_poses": self.holdout_count,
             "residuals_holdout": None if self.holdout is None else res(self.holdout),
+            "hayati": [] if self.hayati_params is None else self.hayati_params.to_list(),
+            "hayati_fragile": [] if self.hayati_params is None else self.hayati_params.fragile,
+            "tables": self.tables,
         }
 
     def to_json(self) -> str:
@@ -270,6 +225,8 @@ class Calibration:
             lines += [f"  {n}: {self.dh_notes.get(n, '')}" for n in self.fragile]
         if self.unidentified:
             lines.append("D-H parameters these measurements do not determine: " + ", ".join(self.unidentified))
+        if self.hayati_params is not None:
+            lines += _hayati_lines(self, conv, unit)
         for msg in self.conditioning:
             lines.append(f"conditioning: {msg}")
         return "\n".join(map(visible, lines)) + "\n"
@@ -285,20 +242,6 @@ def _forward_differences(f, z: np.ndarray) -> np.ndarray:
         zj[j] += h
         J[:, j] = (f(zj) - f0) / h
     return J
-
-
-def _unit_free_covariance(A: np.ndarray, sigma: float):
-    """(std (p,), null-space weight (p,)) of least-squares parameters with unit-free Jacobian A and noise sigma.
-
-    The covariance is sigma^2 (A^T A)^+ over A's numerical range; a
-    parameter with weight in the null space is not determined at all.
-    """
-    _, s, Vt = np.linalg.svd(A, full_matrices=A.shape[0] < A.shape[1])
-    rank, _, _ = numerical_rank(A, s)
-    V = Vt[:rank].T
-    std = sigma * np.sqrt(np.sum((V / s[:rank]) ** 2, axis=1))
-    null = np.linalg.norm(Vt[rank:].T, axis=1) if rank < A.shape[1] else np.zeros(A.shape[1])
-    return std, null
 
 
 def calibrate(nominal: POEModel, meas: Measurements, position_only: bool = False,
@@ -445,14 +388,42 @@ def calibrate(nominal: POEModel, meas: Measurements, position_only: bool = False
     dh = conv.dh
     if fix_scale:
         dh = replace(dh, scale=np.ones(n))  # unit_scale_model made every |w| or |v| 1 to rounding
-    dh_diag = _dh_uncertainty(dh, actual, meas, w, position_only, sigma_u, L)
+    dh_params = dh_uncertainty(dh, actual, meas, w, position_only, sigma_u, L)
+    from poe2dh.conversion.hayati import poe_to_hayati
+
+    table = poe_to_hayati(actual)
+    if fix_scale:
+        table = replace(table, scale=np.ones(n))
+    hayati_params = hayati_uncertainty(table, actual, meas, w, position_only, sigma_u, L)
+    dh_diag = dh_params.astuple()
     return Calibration(
         nominal, actual, chart.names, chart.kinds, x, std, tuple(nm for nm, f in zip(chart.names, free) if not f),
         held_combos, before, after, iterations, evaluations, int(sol.status), str(sol.message),
         bool(sol.status > 0), seconds, sigma_u * L, w, position_only, len(meas), dh, *dh_diag,
         conditioning=conv.warnings(), jacobian=jacobian, fix_scale=fix_scale, helical=helical, loss=loss,
         outliers=outliers, holdout=None if held_out is None else residual_stats(actual, held_out, position_only),
-        holdout_count=0 if held_out is None else len(held_out))
+        holdout_count=0 if held_out is None else len(held_out), hayati=table, hayati_params=hayati_params,
+        tables=comparison(dh, dh_params, table, hayati_params, actual, meas.q))
+
+
+def _hayati_lines(cal: Calibration, conv: dict, unit: dict) -> list[str]:
+    """The hayati table beside the D-H one: its parameters, 1-sigma, status, and the two tables compared."""
+    hp, t = cal.hayati_params, cal.tables
+    u = unit[LENGTH]
+    lines = ["actual parallel-safe table (hayati: Rz Tx Rx Ry steps where consecutive axes are nearer parallel "
+             "than perpendicular), 1-sigma and amplification as above:"]
+    lines += hp.lines(conv, unit, "hayati parameter")
+    if hp.fragile:
+        lines.append("fragile hayati parameters:")
+        lines += [f"  {n}: {hp.notes.get(n, '')}" for n in hp.fragile]
+    for key, label in (("dh", "standard D-H"), ("hayati", "hayati")):
+        r = t[key]
+        worst = f"worst |d| {r['worst_d']:.6g} {u} ({r['worst_d_row']})" if r["worst_d_row"] else "no d"
+        lines.append(f"{label + ':':<14}{worst}; {len(r['fragile'])} fragile parameter(s); FK vs the fitted POE "
+                     f"model {r['fk_error']:.2g} of L at the measured poses")
+    if t["dh"]["fragile"] and not t["hayati"]["fragile"]:
+        lines.append("the hayati table has no fragile parameter: use it (or the POE model) for this robot")
+    return lines
 
 
 def unit_scale_model(model: POEModel) -> POEModel:
@@ -462,53 +433,3 @@ def unit_scale_model(model: POEModel) -> POEModel:
 
 def _subset(meas: Measurements, idx: np.ndarray) -> Measurements:
     return replace(meas, q=meas.q[idx], p=meas.p[idx], R=None if meas.R is None else meas.R[idx])
-
-
-def _dh_uncertainty(dh: DHModel, actual: POEModel, meas: Measurements, w: float, position_only: bool,
-                    sigma_u: float, L: float):
-    """(names, kinds, values, std, amplification, status, notes) of the actual D-H table's parameters.
-
-    Uncertainty: sigma^2 (A^T A)^+ with A the unit-free residual Jacobian of
-    the D-H parameterisation at the measured configurations (the same
-    equations the POE model was fitted to).  Amplification: a parameter's
-    unit-free uncertainty over the median one of its kind (angle or length)
-    in the table; above :data:`FRAGILE_AMPLIFICATION` it is fragile.  Pitch
-    and scale are the POE model's own numbers, never fragile.  Also fragile: theta and alpha of a skew step whose a is within
-    3 sigma of 0, and the next row's theta: the sign of a (the canonical
-    a >= 0 rule) then picks between (theta, alpha) and (theta + pi, -alpha)
-    by noise.
-    """
-    J, names, kinds = dh_jacobian(dh, meas.q)
-    # The table reproduces the POE model to rounding (the conversion is exact), so its poses are the model's.
-    A = _residual_jacobian(fk(actual, meas.q), J, meas, w, position_only)
-    D = unit_scales(kinds, L)
-    fixed = _prismatic_fixed(dh)
-    keep = np.array([nm not in fixed for nm in names])
-    std_u = np.zeros(len(names))
-    null = np.zeros(len(names))
-    std_u[keep], null[keep] = _unit_free_covariance(A[:, keep] * (D[keep] / L), sigma_u)
-    status = ["convention" if not k else "unidentified" if z > 1e-6 else "ok" for k, z in zip(keep, null)]
-    std_u[[i for i, st in enumerate(status) if st == "unidentified"]] = np.inf
-    amp = np.full(len(names), np.nan)  # pitch and scale are the POE model's own numbers: nothing amplifies them
-    notes = {}
-    for kind in (ANGLE, LENGTH):
-        idx = [i for i, st in enumerate(status) if kinds[i] == kind and st == "ok"]
-        ref = float(np.median(std_u[idx])) if idx else 0.0
-        for i in idx:
-            amp[i] = std_u[i] / ref if ref > 0 else 1.0
-            if amp[i] > FRAGILE_AMPLIFICATION:
-                status[i] = "fragile"
-                notes[names[i]] = f"uncertainty {amp[i]:.3g} x the median of its kind"
-    amp[[i for i, st in enumerate(status) if st == "unidentified"]] = np.inf
-    index = {nm: i for i, nm in enumerate(names)}
-    rows = ["base"] + list(dh.names)
-    for k in range(dh.n):  # steps into joints 1..n; the tool step (Lemma 4) has no sign rule
-        row = rows[k]
-        ia = index[f"{row}.a"]
-        alpha = dh.base[2] if k == 0 else dh.joints[k - 1, 2]
-        if status[ia] in ("ok", "fragile") and alpha not in (0.0, math.pi) and abs(_dh_values(dh)[ia]) <= 3 * std_u[ia] * D[ia]:
-            for nm in (f"{row}.theta", f"{row}.alpha", f"{dh.names[k]}.theta"):
-                if status[index[nm]] in ("ok", "fragile"):
-                    status[index[nm]] = "fragile"
-                    notes[nm] = f"{row}.a is within 3 sigma of 0: theta may flip by pi and alpha change sign"
-    return names, kinds, _dh_values(dh), std_u * D, amp, tuple(status), notes

@@ -18,6 +18,11 @@ Two parameterisations:
 * **D-H** (:func:`dh_jacobian`): ``Hb`` (4), per joint ``theta, d, alpha, a``,
   the pitch of H joints and the scale, ``Ht`` (2); or a full 6-parameter base
   and tool in place of ``Hb`` and ``Ht``.
+* **hayati** (:func:`hayati_jacobian`): the parallel-safe table, each step's
+  4 parameters (D-H or Hayati), pitch, scale, ``Ht`` (2).  Measured: at parallel
+  consecutive axes the standard D-H table loses one rank per pair and the
+  hayati table none; at coincident ones the D-H table loses two, the hayati
+  table one (the polar angle theta of a crossing point at the origin).
 
 Numerical rank (:func:`numerical_rank`), scale-aware: the v rows are divided
 by the model's length scale ``L`` (:func:`poe2dh.poe.length_scale`) and every
@@ -36,14 +41,15 @@ import math
 
 import numpy as np
 
-from poe2dh.calibration.jacobians import (chart_point, dh_jacobian, poe_chart, poe_jacobian, scaled,
-    unit_scales)
+from poe2dh.calibration.jacobians import (chart_point, dh_jacobian, hayati_jacobian, poe_chart, poe_jacobian,
+    scaled, unit_scales)
 from poe2dh.core.dh import DHModel
 from poe2dh.core.joints import EPS, HELICAL, PRISMATIC, REVOLUTE
 from poe2dh.core.poe import POEModel, length_scale, sample_configurations
 from poe2dh.formats._escape import visible
 
-__all__ = ['numerical_rank', 'null_combinations', 'formula_counts', 'sample_configurations', 'generic_neighbour', 'parallel_steps', 'RankResult', 'IdentifiabilityReport', 'identifiability']
+__all__ = ['numerical_rank', 'null_combinations', 'formula_counts', 'sample_configurations', 'generic_neighbour',
+           'parallel_steps', 'axis_pair_costs', 'RankResult', 'IdentifiabilityReport', 'identifiability']
 
 
 def numerical_rank(A: np.ndarray, s: np.ndarray | None = None) -> tuple[int, np.ndarray, float]:
@@ -147,6 +153,7 @@ BLOCKS = {
     "poe": ("POE: twists on their manifolds, scales, tool", "C3"),
     "poe_fixed": ("POE, pitch and scale fixed", "C2"),
     "dh": ("D-H at this table: base 4, joints, tool 2", "C3"),
+    "hayati": ("hayati (parallel-safe) table at this robot", "C3"),
     "dh_fixed": ("D-H at this table, pitch and scale fixed", "C2"),
     "dh_full": ("D-H at this table, full 6+6 base and tool", "C3"),
     "dh_generic": ("D-H at a generic neighbour", "C3"),
@@ -230,9 +237,12 @@ class IdentifiabilityReport:
         if self.parallel_steps:
             lines.append("this table has parallel or coincident consecutive z-axes, singular points of the D-H "
                          "parameterisation: " + "; ".join(self.parallel_steps))
+            lines.append(f"rank at this table: standard D-H {self.blocks['dh'].rank}, hayati "
+                         f"{self.blocks['hayati'].rank} (C3 = {c['formula_count']}); what each pair costs:")
+            lines += [f"  {cost}" for cost in axis_pair_costs(self.parallel_steps)]
         for msg in self.conditioning:
             lines.append(f"near-parallel (the D-H rank may fall below the exact one): {msg}")
-        for key in ("poe", "dh", "dh_full_generic"):
+        for key in ("poe", "dh", "hayati", "dh_full_generic"):
             r = self.blocks[key]
             if r.unidentifiable:
                 lines.append(f"unidentifiable combinations, {BLOCKS[key][0]} (units rad, {u}, {u}/rad; "
@@ -276,6 +286,25 @@ def parallel_steps(dh: DHModel, L: float) -> list[str]:
     return out
 
 
+#: Rank lost per pair of consecutive z-axes, (standard D-H, hayati): measured over random chains
+#: (tests/test_hayati_calibration.py).  Parallel: Tz(d) and the next row's Tz act along one axis
+#: in a D-H step, while a Hayati step has no d.  Coincident: also the step's polar angle theta
+#: (D-H: the common normal's direction; Hayati: the crossing point's, at the origin) merges with
+#: the next row's theta.
+PAIR_COST = {"parallel": (1, 0), "coincident": (2, 1)}
+
+
+def axis_pair_costs(steps: list[str]) -> list[str]:
+    """One line per parallel or coincident step of :func:`parallel_steps`: the rank each convention loses there."""
+    out = []
+    for step in steps:
+        kind = "coincident" if "(coincident" in step else "parallel"
+        dh, hy = PAIR_COST[kind]
+        out.append(f"{step.split(' (')[0]}: {kind}, costs the standard D-H table {dh} rank{'s' if dh != 1 else ''}"
+                   f", the hayati table {hy}")
+    return out
+
+
 def identifiability(model: POEModel, samples: int = 100, seed: int = 0, lower=None, upper=None,
                     dh: DHModel | None = None, input_name: str = "") -> IdentifiabilityReport:
     """Ranks of the POE and D-H identification Jacobians of ``model`` over random configurations.
@@ -302,7 +331,11 @@ def identifiability(model: POEModel, samples: int = 100, seed: int = 0, lower=No
         J, names, kinds = dh_jacobian(table, Q, **kw)
         return _rank_result(J, kinds, names, L)
 
+    from poe2dh.conversion.hayati import poe_to_hayati
+
     blocks = {"poe": poe_rank(True, True), "poe_fixed": poe_rank(False, False)}
+    J, names, kinds = hayati_jacobian(poe_to_hayati(model), Q)
+    blocks["hayati"] = _rank_result(J, kinds, names, L)
     for suffix, table in (("", dh), ("_generic", dh_generic)):
         blocks["dh" + suffix] = dh_rank(table)
         blocks["dh_fixed" + suffix] = dh_rank(table, pitch=False, scale=False)

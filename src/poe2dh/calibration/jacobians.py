@@ -8,11 +8,13 @@ import numpy as np
 
 from poe2dh.core import lie
 from poe2dh.core.dh import DHModel, dh_matrix, jk
+from poe2dh.core.hayati import DH_STEP, HAYATI_STEP, HayatiModel, step_matrix
 from poe2dh.core.joints import HELICAL, PRISMATIC, unit_twist
 from poe2dh.core.poe import POEModel, check_q, normalised
 from poe2dh.errors import InputError
 
-__all__ = ['POEChart', 'poe_chart', 'chart_point', 'poe_jacobian', 'poe_fk_jacobian', 'dh_jacobian', 'unit_scales', 'scaled']
+__all__ = ['POEChart', 'poe_chart', 'chart_point', 'poe_jacobian', 'poe_fk_jacobian', 'dh_jacobian',
+           'hayati_jacobian', 'unit_scales', 'scaled']
 
 
 #: Parameter kinds: the unit of the column (angle rad, length, pitch length/rad, scale 1).
@@ -36,6 +38,9 @@ _EX_ROT = np.array([1.0, 0, 0, 0, 0, 0])
 
 
 _EX_TRANS = np.array([0.0, 0, 0, 1, 0, 0])
+
+
+_EY_ROT = np.array([0.0, 1, 0, 0, 0, 0])
 
 
 def _perpendicular_pair(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -263,6 +268,64 @@ def dh_jacobian(dh: DHModel, Q, base: str = "dh", tool: str = "dh", pitch: bool 
         raise InputError(f"unknown tool parameterisation {tool!r} (expected dh or full)")
     # base columns are constants (6,): the base frame does not move with q
     return np.stack([np.broadcast_to(c, (N, 6)) for c in cols], axis=2), tuple(names), tuple(kinds)
+
+
+def hayati_jacobian(table: HayatiModel, Q, pitch: bool = True, scale: bool = True) -> tuple[np.ndarray, tuple, tuple]:
+    """(spatial-twist Jacobian (N, 6, p), names, kinds) of a mixed D-H / Hayati table at q (N, n).
+
+    As :func:`dh_jacobian`: every factor is exp(x zeta) for a fixed unit twist zeta, its column
+    Ad(prefix through that factor) zeta.  A Hayati step Rz(theta) Tx(a) Rx(alpha) Ry(beta) gives
+    columns e_z (rot), e_x (trans), e_x (rot) and e_y (rot); the joint's own Rz(j x) Tz(k x)
+    commutes with Rz(theta), so the step's prefix is the running frame times the joint motion.
+    Columns: Hb 4, per joint its step's 4 (names from :data:`poe2dh.core.hayati.PARAMETERS`),
+    the pitch of H joints and the scale (each optional), Ht 2: the order of :func:`dh_jacobian`.
+    """
+    Q, _ = check_q(Q, table.n)
+    N = Q.shape[0]
+    cols, names, kinds = [], [], []
+
+    def add(col, name, kind):
+        cols.append(np.broadcast_to(col, (N, 6)))
+        names.append(name)
+        kinds.append(kind)
+
+    def step(F, kind, params, label):
+        """Columns of one step after the prefix F (N, 4, 4) (joint motion included); returns F . step."""
+        theta, p1, alpha, p3 = params
+        G = F @ dh_matrix(theta, 0.0, 0.0, 0.0)
+        if kind == DH_STEP:
+            add(lie.adjoint_apply(F, _EZ_ROT), f"{label}.theta", ANGLE)
+            add(lie.adjoint_apply(F, _EZ_TRANS), f"{label}.d", LENGTH)
+            G = G @ dh_matrix(0.0, p1, 0.0, 0.0)
+            add(lie.adjoint_apply(G, _EX_ROT), f"{label}.alpha", ANGLE)
+            add(lie.adjoint_apply(G, _EX_TRANS), f"{label}.a", LENGTH)  # Rx(alpha) keeps e_x
+            return G @ dh_matrix(0.0, 0.0, alpha, p3)
+        add(lie.adjoint_apply(F, _EZ_ROT), f"{label}.theta", ANGLE)
+        add(lie.adjoint_apply(G, _EX_TRANS), f"{label}.a", LENGTH)
+        G = G @ dh_matrix(0.0, 0.0, 0.0, p1)
+        add(lie.adjoint_apply(G, _EX_ROT), f"{label}.alpha", ANGLE)
+        G = G @ dh_matrix(0.0, 0.0, alpha, 0.0)
+        add(lie.adjoint_apply(G, _EY_ROT), f"{label}.beta", ANGLE)
+        return G @ step_matrix(HAYATI_STEP, (0.0, 0.0, 0.0, p3))
+
+    F = step(np.broadcast_to(np.eye(4), (N, 4, 4)), table.kinds[0], table.base, "base")
+    for i in range(table.n):
+        jj, kk = jk(table.types[i], table.pitch[i])
+        x = table.scale[i] * Q[:, i]
+        label = table.names[i]
+        extra = []  # pitch and scale move the joint's own motion: columns at the prefix F, after the step's
+        if pitch and table.types[i] == HELICAL:
+            extra.append((lie.adjoint_apply(F, _EZ_TRANS) * x[:, None], f"{label}.pitch", PITCH))
+        if scale:
+            extra.append((lie.adjoint_apply(F, unit_twist(table.types[i], table.pitch[i])) * Q[:, i, None],
+                          f"{label}.scale", SCALE))
+        # Rz(j x) Tz(k x), the joint's own motion, comes before its step
+        F = step(F @ dh_matrix(jj * x, kk * x, 0.0, 0.0), table.kinds[i + 1], table.joints[i], label)
+        for col in extra:
+            add(*col)
+    add(lie.adjoint_apply(F, _EZ_ROT), "tool.theta", ANGLE)
+    add(lie.adjoint_apply(F, _EZ_TRANS), "tool.d", LENGTH)
+    return np.stack(cols, axis=2), tuple(names), tuple(kinds)
 
 
 def unit_scales(kinds, L: float) -> np.ndarray:

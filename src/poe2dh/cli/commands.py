@@ -251,7 +251,13 @@ def cmd_calibrate(args) -> int:
         from poe2dh.formats.urdf.calibrated import calibrated_urdf
 
         urdf_text = calibrated_urdf(src.chain, res.actual)
-    write_output(args.output, dumps_table(res.dh, args.convention, args.angles), inputs=inputs, force=args.force)
+    if args.convention == "hayati":
+        from poe2dh.formats.registry import export
+
+        table_text = export(res.hayati, "json", "hayati", args.angles)
+    else:
+        table_text = dumps_table(res.dh, args.convention, args.angles)
+    write_output(args.output, table_text, inputs=inputs, force=args.force)
     if args.poe_output:
         from poe2dh.formats.poe_matrix import matrix_text
         from poe2dh.formats.poe_json import poe_json_text

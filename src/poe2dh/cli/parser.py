@@ -184,7 +184,9 @@ def build_parser() -> argparse.ArgumentParser:
     cb.add_argument("-o", "--output", required=True,
                     help="actual robot as a D-H JSON table; written atomically (-: stdout, the report to stderr)")
     cb.add_argument("--poe-output", help="also write the actual POE model (.json: poe2dh/poe/v1; .txt: 6 x (n+1) matrix)")
-    cb.add_argument("--convention", choices=["standard", "modified"], default="standard")
+    cb.add_argument("--convention", choices=["standard", "modified", "hayati"], default="standard",
+                    help="table convention of -o (hayati: the parallel-safe table, regular where consecutive "
+                         "axes are near-parallel, as on every calibrated arm)")
     cb.add_argument("--angles", choices=["rad", "deg"], default="rad")
     cb.add_argument("--format", choices=["text", "json"], default="text", help="format of the report on stdout")
     cb.add_argument("--force", action="store_true", help="replace existing output files")
