@@ -221,6 +221,7 @@ def test_calibrated_hayati_table(loop, request):
     # (base -> joint 1, joint 6 -> tool: coincident in the nominal model), where 1-sigma is sigma / a
     assert not [n for n in hp.fragile if n.endswith((".a", ".d"))]
     assert all(_polar_of_short_step(cal, n) for n in hp.fragile), hp.fragile
+    assert all("off the axis" in hp.notes[n] for n in hp.fragile), hp.notes
     assert len(hp.fragile) < len(cal.fragile)
     # the 1-sigma of every hayati parameter is finite and the report shows both tables
     assert all(math.isfinite(s) for s, st in zip(hp.std, hp.status) if st != "convention")

@@ -4,6 +4,7 @@
 * :mod:`~poe2dh.calibration.identifiability` -- numerical ranks against the parameter count.
 * :mod:`~poe2dh.calibration.measurements` -- measured tool poses (CSV), simulation, perturbed robots.
 * :mod:`~poe2dh.calibration.fit` -- the least-squares fit and its report.
+* :mod:`~poe2dh.calibration.uncertainty` -- 1-sigma and fragile flags of the actual D-H and hayati tables.
 """
 
 from poe2dh.calibration.fit import Calibration, calibrate

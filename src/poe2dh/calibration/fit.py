@@ -73,6 +73,9 @@ class Calibration:
     per D-H parameter (names as in :func:`poe2dh.identification.dh_jacobian`);
     ``dh_status`` is 'ok', 'fragile', 'unidentified' or 'convention' (fixed to 0
     by the prismatic rule: its axis is placed through the current origin).
+    ``hayati`` is the actual robot as the parallel-safe table, ``hayati_params``
+    its parameters' 1-sigma and status (the same rules), ``tables`` the two
+    tables compared (worst |d|, fragile parameters, FK error relative to L).
     """
 
     nominal: POEModel

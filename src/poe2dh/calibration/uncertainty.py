@@ -250,6 +250,15 @@ def hayati_uncertainty(table: hy.HayatiModel, actual: POEModel, meas: Measuremen
         elif k < table.n and alpha not in (0.0, math.pi):
             _flag(status, notes, index, (f"{row}.theta", f"{row}.alpha", f"{nxt}.theta"),
                   f"{row}.a is within 3 sigma of 0: theta may flip by pi and alpha change sign")
+    for k in range(table.n + 1):  # why an angle of a short crossing-point offset is fragile: sigma / a
+        row, nxt = rows[k], (table.names[k] if k < table.n else "tool")
+        a = values[index[f"{row}.a"]]
+        if table.kinds[k] != hy.HAYATI_STEP or a >= 0.1 * L:
+            continue
+        for nm in (f"{row}.theta", f"{row}.alpha", f"{row}.beta", f"{nxt}.theta"):
+            if status[index[nm]] == "fragile" and notes.get(nm, "").endswith("median of its kind"):
+                notes[nm] += (f": the crossing point of step {row} is {a / L:.2g} L off the axis, "
+                              "so its direction is known only to ~sigma / a")
     return ParameterTable(names, kinds, values, std_u * D, amp, tuple(status), notes)
 
 
