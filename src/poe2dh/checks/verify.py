@@ -5,6 +5,11 @@ Oracles, in order of independence:
 * ``pinocchio-urdf``: Pinocchio parses the URDF itself (buildModelFromUrdf /
   buildModelFromXML), so our loader's reading of the file is checked too; the
   tip link's placement relative to the base link is compared.
+* ``mujoco``: for MJCF input, MuJoCo compiles the file itself (a mesh-free
+  copy when mesh files are missing) and its mj_kinematics gives the tip
+  body's pose in the base body; Pinocchio's own MJCF parse is checked
+  against MuJoCo beside it (a cross-check line: where Pinocchio cannot read
+  or misreads a file, MuJoCo stays the reference and verify does not fail).
 * ``pinocchio-from-poe``: for inputs Pinocchio cannot parse (POE and D-H files,
   URDFs with Drake screw joints), a Pinocchio model is built in code from the
   POE model's normalised twists (RevoluteUnaligned, PrismaticUnaligned,
@@ -31,6 +36,7 @@ from poe2dh.core.joints import HELICAL, PRISMATIC
 from poe2dh.core.poe import POEModel, length_scale, normalised, sample_configurations
 from poe2dh.errors import InputError, VerificationError
 from poe2dh.formats._escape import visible
+from poe2dh.formats.mjcf.reader import MJCFChain
 
 
 DEFAULT_TOLERANCE = 1e-9
@@ -65,6 +71,7 @@ class Report:
     warnings: list = field(default_factory=list)
     rotation_bound: float = 0.0
     limits: list = field(default_factory=list)  # what keeps the bound above the tolerance
+    cross_checks: list = field(default_factory=list)  # a second oracle against the first (MJCF: Pinocchio)
 
     @property
     def ok(self) -> bool:
@@ -114,6 +121,7 @@ class Report:
         if self.within_bound_only:
             verdict = "OK within the documented bound (the tolerance is out of reach of any standard D-H table)"
         lines += [f"limit: {x}" for x in self.limits]
+        lines += [f"cross-check: {x}" for x in self.cross_checks]
         lines.append(f"tolerance {self.tolerance:g} x reach (and rad): {verdict}")
         return "\n".join(map(visible, lines)) + "\n"
 
@@ -226,6 +234,25 @@ def _oracle_urdf(chain, Q: np.ndarray) -> np.ndarray:
     return out
 
 
+def _oracle_mjcf(chain, Q: np.ndarray, reach: float, tol: float):
+    """MuJoCo's FK of the chain -> (T_ref, [cross-check line]): Pinocchio's MJCF parse measured against it."""
+    try:
+        from poe2dh.checks.mujoco import mujoco_fk, pinocchio_fk
+    except ImportError:
+        raise InputError(f"{chain.path}: verifying an MJCF model needs MuJoCo (pip install mujoco)") from None
+    T_ref = mujoco_fk(chain.path, chain.base_link, chain.tip_link, Q)
+    try:
+        e = fk_errors(pinocchio_fk(chain.path, chain.base_link, chain.tip_link, chain.model.names, Q), T_ref, reach)
+    except (InputError, VerificationError) as err:
+        msg = str(err).removeprefix(f"{chain.path}: ").removeprefix("Pinocchio cannot parse this MJCF: ")
+        return T_ref, [f"Pinocchio cannot parse this file: {msg}"]
+    if e.max_position_relative <= tol and e.max_rotation <= tol:
+        return T_ref, [f"Pinocchio's MJCF parse agrees with MuJoCo to {e.max_position_relative:.3g} x reach, "
+                       f"{e.max_rotation:.3g} rad"]
+    return T_ref, [f"Pinocchio's MJCF parse disagrees with MuJoCo by {e.max_position_relative:.3g} x reach, "
+                   f"{e.max_rotation:.3g} rad (MuJoCo is the reference; not counted against the table)"]
+
+
 def verify_source(src, conv, samples: int = 1000, seed: int = 0, tolerance: float | None = None) -> Report:
     """FK of conv.dh and of src.model vs the most independent Pinocchio oracle available."""
     from poe2dh.conversion.standard import error_bound, limiting_steps, rotation_bound
@@ -238,16 +265,21 @@ def verify_source(src, conv, samples: int = 1000, seed: int = 0, tolerance: floa
     model = src.model
     chain = src.chain
     Q = sample_configurations(model, samples, np.random.default_rng(seed), *src.limits)
-    if chain is not None and HELICAL not in model.types:
+    reach = length_scale(model)
+    cross = []
+    if isinstance(chain, MJCFChain):
+        T_ref, cross = _oracle_mjcf(chain, Q, reach, tol)
+        oracle = "mujoco (MuJoCo's own compile of the MJCF: tip body pose in the base body)"
+    elif chain is not None and HELICAL not in model.types:
         T_ref = _oracle_urdf(chain, Q)
         oracle = "pinocchio-urdf (Pinocchio's own parse of the URDF)"
     else:
         T_ref = _oracle_from_poe(model, Q)
         oracle = "pinocchio-from-poe (Pinocchio model built from the POE twists" + (
             "; Pinocchio cannot parse URDF screw joints)" if chain is not None else ")")
-    reach = length_scale(model)
     e_dh = fk_errors(dh_mod.fk(conv.dh, Q), T_ref, reach)
     e_poe = fk_errors(poe_mod.fk(model, Q), T_ref, reach)
     return Report(src.path, oracle, model.robot, model.base_link, model.tip_link, "".join(model.types),
                   samples, seed, reach, model.length_unit, tol, e_dh, e_poe,
-                  error_bound(conv) / reach, conv.warnings(), rotation_bound(conv), limiting_steps(conv, tol))
+                  error_bound(conv) / reach, conv.warnings(), rotation_bound(conv), limiting_steps(conv, tol),
+                  cross)

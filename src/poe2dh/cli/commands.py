@@ -19,9 +19,7 @@ def _load(args):
 
 
 def cmd_convert(args) -> int:
-    from poe2dh.formats.registry import export
-    from poe2dh.formats.urdf.writer import urdf_limits
-    from poe2dh.formats.registry import convert_source
+    from poe2dh.formats.registry import REGISTRY, chain_limits, convert_source, export
 
     src = orig = _load(args)
     if args.max_pitch is not None:  # a pitch bound only means something for the nearest R/P model
@@ -44,8 +42,8 @@ def cmd_convert(args) -> int:
 
         dh = like(dh, read_table(args.like), length_scale(src.model), where=f"--like {args.like}", seed=args.seed)
     limits = None
-    if args.format == "urdf" and getattr(orig, "chain", None) is not None:
-        limits = urdf_limits(orig.chain.urdf_text)  # keep the source's joint limits in the D-H URDF
+    if REGISTRY[args.format].limits and getattr(orig, "chain", None) is not None:
+        limits = chain_limits(orig.chain)  # keep the source's joint limits in the D-H URDF or MJCF
     text = export(dh, args.format, args.convention, args.angles, args.precision, limits)
     write_output(args.output, text, inputs=(args.input,), force=args.force)
     return 0
@@ -117,14 +115,14 @@ def cmd_compare(args) -> int:
     from poe2dh.errors import InputError
 
     packages = _packages(args.package)
-    urdf = [os.path.splitext(p)[1].lower() in (".urdf", ".xacro") for p in (args.a, args.b)]
-    if (args.base or args.tip) and not any(urdf):
-        raise InputError("--base/--tip apply to URDF input only, and neither A nor B is a URDF")
-    if (args.base_b or args.tip_b) and not urdf[1]:
-        raise InputError(f"--base-b/--tip-b apply to a URDF B only; {args.b} is not one")
-    # The chain options go to whichever inputs are URDFs; a table or POE file carries its own chain.
-    chain_a = dict(base=args.base, tip=args.tip, packages=packages) if urdf[0] else {}
-    chain_b = dict(base=args.base_b or args.base, tip=args.tip_b or args.tip, packages=packages) if urdf[1] else {}
+    # A chain file (URDF, xacro, MJCF) holds a tree the chain is chosen from; a table or POE file is one chain.
+    tree = [os.path.splitext(p)[1].lower() in (".urdf", ".xacro", ".xml") for p in (args.a, args.b)]
+    if (args.base or args.tip) and not any(tree):
+        raise InputError("--base/--tip apply to URDF and MJCF input only, and neither A nor B is one")
+    if (args.base_b or args.tip_b) and not tree[1]:
+        raise InputError(f"--base-b/--tip-b apply to a URDF or MJCF B only; {args.b} is not one")
+    chain_a = dict(base=args.base, tip=args.tip, packages=packages) if tree[0] else {}
+    chain_b = dict(base=args.base_b or args.base, tip=args.tip_b or args.tip, packages=packages) if tree[1] else {}
     trust = _trust(args, args.a, args.b)
     sa = load(args.a, unit=args.unit_a, trust_xacro=trust, **chain_a)
     sb = load(args.b, unit=args.unit_b, trust_xacro=trust, **chain_b)

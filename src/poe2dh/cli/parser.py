@@ -9,7 +9,7 @@ PROG = "poe2dh"
 
 
 #: ``convert --format`` choices (poe2dh.exporters.FORMATS; listed here so the parser imports nothing).
-CONVERT_FORMATS = ["text", "json", "csv", "yaml", "markdown", "latex", "matlab", "rtb", "urdf"]
+CONVERT_FORMATS = ["text", "json", "csv", "yaml", "markdown", "latex", "matlab", "rtb", "urdf", "mjcf"]
 
 
 #: Largest --samples accepted: a million configurations verify in minutes and fit in memory.
@@ -35,12 +35,15 @@ def _packages(items):
 
 
 def _add_input(p, urdf=True):
-    p.add_argument("input", help="URDF/xacro, POE matrix (.txt/.csv), POE JSON or D-H JSON table")
+    p.add_argument("input", help="URDF/xacro, MJCF (.xml), POE matrix (.txt/.csv), POE JSON or D-H JSON table")
     p.add_argument("--types", help="joint types of a POE matrix, e.g. RRPRRH (default: inferred from the twists)")
     p.add_argument("--unit", help="length unit label of a POE matrix file, e.g. mm (URDF: m)")
     if urdf:
-        p.add_argument("--base", help="URDF: base link of the chain (default: the root link)")
-        p.add_argument("--tip", help="URDF: tip link (default: end of the longest chain of movable joints)")
+        p.add_argument("--base", help="URDF: base link of the chain (default: the root link); MJCF: base body "
+                                         "(default: the worldbody's only child when it is fixed or floating, "
+                                         "else world)")
+        p.add_argument("--tip", help="URDF: tip link, MJCF: tip body (default: end of the longest chain of "
+                                     "movable joints)")
         p.add_argument("--package", action="append", metavar="NAME=DIR",
                        help="xacro/URDF: resolve package://NAME to DIR (repeatable)")
         _add_trust(p)
@@ -69,7 +72,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_input(c)
     c.add_argument("--format", choices=CONVERT_FORMATS, default="text",
                    help="text, json (poe2dh/general-dh/v1), csv, yaml, markdown, latex, matlab (Robotics System "
-                        "Toolbox script), rtb (Robotics Toolbox for Python script), urdf (D-H frames as links)")
+                        "Toolbox script), rtb (Robotics Toolbox for Python script), urdf (D-H frames as links), mjcf "
+                        "(MuJoCo model, D-H frames as bodies)")
     c.add_argument("--convention", choices=["standard", "modified"], default="standard")
     c.add_argument("--angles", choices=["rad", "deg"], default="rad")
     c.add_argument("--precision", type=int, default=None,
@@ -111,10 +115,10 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("b", help="model B, the same kinds; joints are matched in chain order")
     m.add_argument("--free-base", action="store_true", help="factor out a constant base transform (reported)")
     m.add_argument("--free-tool", action="store_true", help="factor out a constant tool transform (reported)")
-    m.add_argument("--base", help="URDF: base link of the chain, for both inputs (default: the root link)")
-    m.add_argument("--tip", help="URDF: tip link, for both inputs (default: end of the longest chain of movable joints)")
-    m.add_argument("--base-b", help="URDF: base link of B's chain where it differs from --base")
-    m.add_argument("--tip-b", help="URDF: tip link of B's chain where it differs from --tip")
+    m.add_argument("--base", help="URDF/MJCF: base link (body) of the chain, for both inputs (default: the root)")
+    m.add_argument("--tip", help="URDF/MJCF: tip link (body), for both inputs (default: end of the longest chain of movable joints)")
+    m.add_argument("--base-b", help="URDF/MJCF: base of B's chain where it differs from --base")
+    m.add_argument("--tip-b", help="URDF/MJCF: tip of B's chain where it differs from --tip")
     m.add_argument("--package", action="append", metavar="NAME=DIR",
                    help="xacro/URDF: resolve package://NAME to DIR (repeatable)")
     m.add_argument("--unit-a", help="length unit of A when its file does not say (e.g. mm)")

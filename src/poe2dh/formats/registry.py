@@ -11,7 +11,8 @@ from poe2dh.errors import InputError
 from poe2dh.formats._io import parse_json, read_text
 from poe2dh.formats._table import CONVENTIONS
 
-__all__ = ["FORMATS", "Format", "REGISTRY", "Source", "convert_source", "export", "load", "read_table"]
+__all__ = ["FORMATS", "Format", "REGISTRY", "Source", "chain_limits", "convert_source", "export", "load",
+           "read_table"]
 
 
 @dataclass(frozen=True)
@@ -45,6 +46,8 @@ REGISTRY = {f.name: f for f in (
     Format("matlab", "poe2dh.formats.matlab", "matlab_script", summary="Robotics System Toolbox rigidBodyTree"),
     Format("rtb", "poe2dh.formats.rtb", "rtb_script", summary="Robotics Toolbox for Python script"),
     Format("urdf", "poe2dh.formats.urdf.writer", "urdf_text", limits=True, summary="one link per D-H frame"),
+    Format("mjcf", "poe2dh.formats.mjcf.writer", "mjcf_text", limits=True,
+           summary="MuJoCo model, one body per D-H frame; reads back exactly"),
 )}
 FORMATS = tuple(REGISTRY)
 
@@ -68,17 +71,17 @@ def export(model: DHModel, fmt: str, convention: str = "standard", angle_unit: s
 
 @dataclass(frozen=True)
 class Source:
-    """What was read: the base-form POE model and the file's kind ('urdf', 'xacro', 'poe-json', 'dh-json', 'matrix')."""
+    """What was read: the base-form POE model and the file's kind ('urdf', 'xacro', 'mjcf', 'poe-json', 'dh-json', 'matrix')."""
 
     model: object
     kind: str
     path: str
-    chain: object = None  # URDFChain for URDF/xacro input (limits, the URDF text for Pinocchio)
-    dh: object = None  # the D-H table as read, for D-H table input (kinds 'dh-json', 'dh-csv', 'dh-yaml')
+    chain: object = None  # URDFChain (URDF/xacro) or MJCFChain (MJCF): limits, the text for the oracle
+    dh: object = None  # the D-H table as read: D-H table input, or the table an MJCF written by poe2dh carries
 
     @property
     def limits(self):
-        """(lower, upper) joint limits of a URDF source, else (None, None): the samplers' defaults."""
+        """(lower, upper) joint limits of a URDF or MJCF source, else (None, None): the samplers' defaults."""
         return (self.chain.lower, self.chain.upper) if self.chain is not None else (None, None)
 
 
@@ -93,8 +96,10 @@ def load(path: str, types: str | None = None, unit: str | None = None, base: str
 
         chain = load_chain(path, base=base, tip=tip, packages=packages, trust_xacro=trust_xacro)
         return Source(_checked(chain.model, path), "xacro" if ext == ".xacro" else "urdf", path, chain)
+    if ext == ".xml":
+        return _load_mjcf(path, types, base, tip)
     if base or tip:
-        raise InputError("--base/--tip apply to URDF input only")
+        raise InputError("--base/--tip apply to URDF and MJCF input only")
     text = read_text(path)
     if ext in (".yaml", ".yml") or (ext == ".csv" and _is_dh_csv(text)):
         return _load_table(text, path, ext, types, unit)
@@ -123,7 +128,7 @@ def load(path: str, types: str | None = None, unit: str | None = None, base: str
             model, table = _with_unit(model, unit), None if table is None else _with_unit(table, unit)
         return Source(_checked(model, path), kind, path, dh=table)
     if text.lstrip().startswith("<"):
-        raise InputError(f"{path}: looks like XML; name it .urdf (or .xacro) to load it as a URDF")
+        raise InputError(f"{path}: looks like XML; name it .urdf (or .xacro) to load it as a URDF, .xml as MJCF")
     from poe2dh.formats.poe_json import matrix_form
     from poe2dh.formats.poe_matrix import matrix_unit, model_from_matrix, parse_matrix
 
@@ -131,6 +136,41 @@ def load(path: str, types: str | None = None, unit: str | None = None, base: str
     model = model_from_matrix(parse_matrix(text, path), types, path, unit=unit or matrix_unit(text), robot=robot,
                               form=matrix_form(text, path))
     return Source(_checked(model, path), "matrix", path)
+
+
+def _load_mjcf(path: str, types, base, tip) -> Source:
+    """A .xml file: MuJoCo MJCF (root <mujoco>) -> Source kind 'mjcf'; any other XML is refused, saying what it is."""
+    import re
+
+    from poe2dh.formats._io import _refuse_entities
+    from poe2dh.formats.mjcf.reader import is_mjcf, load_chain
+    from poe2dh.formats.mjcf.writer import kept_table
+
+    text = read_text(path)
+    _refuse_entities(text, path)
+    if not is_mjcf(text):
+        head = re.sub(r"^(\s*(<\?.*?\?>|<!--.*?-->))*\s*", "", text, flags=re.S)
+        tag = re.match(r"<([\w:.-]+)", head)
+        if tag is None:
+            raise InputError(f"{path}: a .xml file is read as MuJoCo MJCF, but this is not XML")
+        if tag.group(1) == "robot":
+            raise InputError(f"{path}: a URDF (root <robot>) in a .xml file; name it .urdf to load it as a URDF")
+        raise InputError(f"{path}: root element <{tag.group(1)}>, not an MJCF model (<mujoco>); poe2dh reads "
+                         "MJCF as .xml, URDF as .urdf and xacro as .xacro")
+    if types:
+        raise InputError("--types applies to POE matrix files only; an MJCF declares its joint types")
+    chain = load_chain(path, base=base, tip=tip)
+    return Source(_checked(chain.model, path), "mjcf", path, chain, dh=kept_table(chain))
+
+
+def chain_limits(chain) -> dict:
+    """{joint name: (lower, upper, effort, velocity)} of a URDF or MJCF chain, for the writers that keep limits."""
+    if hasattr(chain, "urdf_text"):
+        from poe2dh.formats.urdf.writer import urdf_limits
+
+        return urdf_limits(chain.urdf_text)
+    return {name: (float(lo), float(up), None, None)
+            for name, lo, up, on in zip(chain.model.names, chain.lower, chain.upper, chain.limited) if on}
 
 
 def _checked(model, path):

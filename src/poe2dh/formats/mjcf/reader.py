@@ -80,6 +80,7 @@ class MJCFChain:
     upper: np.ndarray
     continuous: tuple
     mjcf_text: str  # the model with every <include> inlined
+    limited: tuple = ()  # per joint: True when the file gives it a range (else lower/upper are the samplers')
 
 
 def is_mjcf(text: str) -> bool:
@@ -480,7 +481,7 @@ def load_chain(path: str, base: str | None = None, tip: str | None = None) -> MJ
     lo = [(-math.pi if t == REVOLUTE else -L) if x is None else x for x, t in zip(lower, types)]
     up = [(math.pi if t == REVOLUTE else L) if x is None else x for x, t in zip(upper, types)]
     return MJCFChain(path, robot, bodies[ib].name, bodies[it].name, local, model, np.array(lo), np.array(up),
-                     tuple(cont), text)
+                     tuple(cont), text, tuple(x is not None for x in lower))
 
 
 def load_mjcf(path: str, base: str | None = None, tip: str | None = None) -> POEModel:

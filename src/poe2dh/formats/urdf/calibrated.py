@@ -49,7 +49,7 @@ ON_AXIS = 1e-12
 
 def check_urdf_output(src, fix_scale: bool, helical: bool) -> None:
     """InputError unless a calibrated URDF can be written for this source with these options."""
-    if getattr(src, "chain", None) is None:
+    if not hasattr(getattr(src, "chain", None), "urdf_text"):
         raise InputError(f"--urdf-output needs a URDF (or xacro) nominal model, {src.path} is a {src.kind} file")
     if not fix_scale:
         raise InputError("--urdf-output needs --fix-scale: a URDF joint has no scale (it reads q, not s*q)")
