@@ -260,8 +260,8 @@ def _refuse_entities(text: str, where: str) -> None:
     Checked on the whole text before any XML parser runs: lxml (yourdfpy's
     parser) expands internal entities by default, ElementTree too, and
     Pinocchio's parser ignores DOCTYPEs, so the same file would mean different
-    things to each; a URDF never needs either.
+    things to each; a URDF or MJCF never needs either.
     """
     if _ENTITY.search(text) or _DOCTYPE.search(text):
         raise InputError(f"{where}: DOCTYPE with entity declarations or external references is refused "
-                         "(a URDF never needs them)")
+                         "(a robot model never needs them)")

@@ -151,7 +151,12 @@ def read_mjcf(path: str):
             for k, child in enumerate(list(sroot)):
                 parent.insert(pos + k, child)
 
-    expand(root, [os.path.abspath(path)])
+    try:
+        expand(root, [os.path.abspath(path)])
+    except InputError as e:  # an included file's error names the model it was included into, too
+        if str(e).startswith(path):
+            raise
+        raise InputError(f"{path}: {e}") from None
     return root, etree.tostring(root, encoding="unicode")
 
 

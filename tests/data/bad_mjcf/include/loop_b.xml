@@ -1,0 +1,1 @@
+<mujoco><include file="mjcf_include_mutual.xml"/></mujoco>

@@ -1,0 +1,1 @@
+<mujoco><include file="/etc/hostname"/><worldbody><body name="a"><joint name="j"/><geom size="0.1"/><body name="b" pos="1 0 0"/></body></worldbody></mujoco>

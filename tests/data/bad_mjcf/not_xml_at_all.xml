@@ -1,0 +1,2 @@
+theta d alpha a
+0 0 0 1
