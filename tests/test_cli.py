@@ -267,7 +267,7 @@ def test_convert_verify_impossible_tolerance(tmp_path):
 
 VERIFY_KEYS = {"input", "oracle", "robot", "base_link", "tip_link", "joint_types", "samples", "seed", "reach",
                "length_unit", "tolerance", "dh", "poe", "error_bound_relative", "warnings", "ok",
-               "rotation_bound", "limits"}
+               "rotation_bound", "limits", "cross_checks"}
 ERR_KEYS = {"max_position", "rms_position", "max_position_relative", "max_rotation"}
 
 

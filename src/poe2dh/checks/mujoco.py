@@ -110,7 +110,7 @@ def pinocchio_fk(path: str, base: str, tip: str, names, Q) -> np.ndarray:
     """Pinocchio's FK from its own MJCF parse (buildModelFromMJCF): tip body pose in the base body, q by joint name."""
     import pinocchio as pin
 
-    from poe2dh.checks.verify import _link_frame, _quiet_stderr
+    from poe2dh.checks._pinocchio import _link_frame, _quiet_stderr
 
     try:
         with _quiet_stderr():

@@ -24,10 +24,8 @@ the rotation log, accurate near 0).
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
-import contextlib
 import json
 import math
-import os
 
 import numpy as np
 
@@ -35,6 +33,7 @@ from poe2dh.core import dh as dh_mod, lie, poe as poe_mod
 from poe2dh.core.joints import HELICAL, PRISMATIC
 from poe2dh.core.poe import POEModel, length_scale, normalised, sample_configurations
 from poe2dh.errors import InputError, VerificationError
+from poe2dh.checks._pinocchio import _link_frame, _quiet_stderr
 from poe2dh.formats._escape import visible
 from poe2dh.formats.mjcf.reader import MJCFChain
 
@@ -126,25 +125,6 @@ class Report:
         return "\n".join(map(visible, lines)) + "\n"
 
 
-@contextlib.contextmanager
-def _quiet_stderr():
-    """Silence C++ stderr (urdfdom prints to fd 2) while Pinocchio parses."""
-    try:
-        fd = os.dup(2)
-    except OSError:
-        yield
-        return
-    try:
-        with open(os.devnull, "w") as null:
-            os.dup2(null.fileno(), 2)
-            try:
-                yield
-            finally:
-                os.dup2(fd, 2)
-    finally:
-        os.close(fd)
-
-
 def fk_errors(T: np.ndarray, T_ref: np.ndarray, reach: float) -> FKErrors:
     """(N, 4, 4) vs (N, 4, 4) -> FKErrors."""
     dp = np.linalg.norm(T[:, :3, 3] - T_ref[:, :3, 3], axis=1)
@@ -190,18 +170,6 @@ def _oracle_from_poe(model: POEModel, Q: np.ndarray) -> np.ndarray:
         pin.framesForwardKinematics(pm, data, s * Q[k])
         out[k] = data.oMf[fid].homogeneous
     return out
-
-
-def _link_frame(pm, link: str, where: str) -> int:
-    """Pinocchio frame id of a URDF link: its BODY frame (a joint may share the link's name)."""
-    import pinocchio as pin
-
-    if pm.existFrame(link, pin.FrameType.BODY):
-        return pm.getFrameId(link, pin.FrameType.BODY)
-    ids = [i for i, f in enumerate(pm.frames) if f.name == link]
-    if len(ids) != 1:
-        raise VerificationError(f"{where}: Pinocchio's model has no unique frame for link {link!r}")
-    return ids[0]
 
 
 def _oracle_urdf(chain, Q: np.ndarray) -> np.ndarray:
