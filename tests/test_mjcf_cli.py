@@ -300,3 +300,18 @@ def test_size_limit_on_the_model_and_its_includes(tmp_path):
         problems = one_line_error_problems(rc, o, err, expect_in_line=[str(path)])
         assert not problems and not out.exists(), report(problems, o, err)
         assert re.search(what, err), err
+
+
+def test_export_with_a_world_base(tmp_path):
+    """A base link named 'world' is MuJoCo's worldbody (a reserved name): the chain hangs from it, and reads back."""
+    from poe2dh.formats.registry import export
+
+    dh = replace(convert_source(load(str(TWINS["panda"])), warn=False).dh, base_link="world")
+    text = export(dh, "mjcf")
+    p = tmp_path / "w.xml"
+    p.write_text(text)
+    back = load(str(p))
+    assert (back.chain.base_link, back.chain.tip_link) == ("world", dh.tip_link)
+    assert np.array_equal(back.dh.joints, dh.joints) and export(back.dh, "mjcf") == text
+    Q = np.random.default_rng(2).uniform(-2, 2, (20, 7))
+    assert np.abs(mujoco_fk(str(p), "world", dh.tip_link, Q) - dh_mod.fk(dh, Q)).max() <= TOL * length_scale(back.model)

@@ -93,9 +93,9 @@ def mjcf_text(model, convention: str = "standard", angle_unit: str = "rad", prec
         raise InputError(f"cannot convert length unit {unit!r} to metres for MJCF "
                          f"(known: {', '.join(sorted(METRES_PER))})")
     k = METRES_PER.get(unit, 1.0)
-    if model.base_link == model.tip_link or WORLD in (model.base_link, model.tip_link):
+    if model.base_link == model.tip_link or model.tip_link == WORLD:
         raise InputError(f"base and tip bodies ({model.base_link!r}, {model.tip_link!r}) must differ "
-                         f"and not be {WORLD!r}")
+                         f"and the tip cannot be {WORLD!r}")
     limits = limits or {}
     doc = to_dict(model, convention, "rad")
     b, t = doc["base"], doc["tool"]
@@ -133,9 +133,11 @@ def mjcf_text(model, convention: str = "standard", angle_unit: str = "rad", prec
         f"<mujoco model={quoteattr(model.robot or 'robot')}>",
         f'  <compiler angle="{"radian" if angle_unit == "rad" else "degree"}" autolimits="true"/>',
         "  <worldbody>",
-        f"    <body name={quoteattr(model.base_link)}>",
     ]
-    depth = 3
+    # A base named 'world' is MuJoCo's worldbody itself (the name is reserved): the chain hangs from it.
+    depth = 2 if model.base_link == WORLD else 3
+    if depth == 3:
+        lines.append(f"    <body name={quoteattr(model.base_link)}>")
     for i in range(model.n):
         name = _unique(f"dh_joint_{i + 1}", taken)
         pad = "  " * depth
