@@ -315,3 +315,22 @@ def test_export_with_a_world_base(tmp_path):
     assert np.array_equal(back.dh.joints, dh.joints) and export(back.dh, "mjcf") == text
     Q = np.random.default_rng(2).uniform(-2, 2, (20, 7))
     assert np.abs(mujoco_fk(str(p), "world", dh.tip_link, Q) - dh_mod.fk(dh, Q)).max() <= TOL * length_scale(back.model)
+
+
+def test_a_pinocchio_disagreement_is_reported_not_failed(capsys, monkeypatch):
+    """MuJoCo is the authority: Pinocchio off by 1e-3 is a cross-check line, and verify still passes."""
+    from poe2dh.checks import mujoco as mj
+
+    real = mj.pinocchio_fk
+
+    def off(*a):
+        T = real(*a)
+        T[:, 0, 3] += 1e-3
+        return T
+
+    monkeypatch.setattr(mj, "pinocchio_fk", off)
+    rc, out, err = run_main(["verify", MJ / "ur5e.xml", "--samples", "50"], capsys)
+    assert rc == 0, err
+    [line] = [x for x in out.splitlines() if x.startswith("cross-check:")]
+    m = re.fullmatch(r"cross-check: Pinocchio's MJCF parse disagrees with MuJoCo by (\S+) x reach, .*", line)
+    assert m and float(m.group(1)) == pytest.approx(1e-3 / 0.852058, rel=1e-2), line

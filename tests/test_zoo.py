@@ -132,7 +132,7 @@ def _err(T, T_ref):
     return ep, float(np.arctan2(s, c).max())
 
 
-READ_BACK = ("json", "csv", "yaml")
+READ_BACK = ("json", "csv", "yaml", "mjcf")  # mjcf reads back exactly through the table it carries
 
 
 @functools.lru_cache(maxsize=4)
@@ -147,7 +147,8 @@ _DONE: set = set()
 
 def _load_text(text: str, name: str):
     """poe2dh.formats.registry.load on text (the CLI's own path from file name to model), without touching the disk."""
-    with mock.patch("poe2dh.formats._io.read_text", lambda p: text):
+    with mock.patch("poe2dh.formats._io.read_text", lambda p: text), \
+            mock.patch("poe2dh.formats.registry.read_text", lambda p: text):
         return load(name)
 
 
@@ -195,7 +196,7 @@ def run_chain(erd: Path, rel: str, tip: str, names) -> dict:
         text = exporters.export(dh, fmt, limits=limits)
         assert text.strip()
         if fmt in READ_BACK:
-            back = _load_text(text, f"t.{fmt}")
+            back = _load_text(text, "t.xml" if fmt == "mjcf" else f"t.{fmt}")
             assert back.dh is not None and back.dh.names == names
             assert (back.dh.base_link, back.dh.tip_link, back.model.length_unit) == (chain.base_link, tip, "m")
             same(dh_fk(back.dh, Q), f"{fmt} table read back")

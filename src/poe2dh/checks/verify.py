@@ -212,8 +212,10 @@ def _oracle_mjcf(chain, Q: np.ndarray, reach: float, tol: float):
     try:
         e = fk_errors(pinocchio_fk(chain.path, chain.base_link, chain.tip_link, chain.model.names, Q), T_ref, reach)
     except (InputError, VerificationError) as err:
-        msg = str(err).removeprefix(f"{chain.path}: ").removeprefix("Pinocchio cannot parse this MJCF: ")
-        return T_ref, [f"Pinocchio cannot parse this file: {msg}"]
+        msg = str(err).removeprefix(f"{chain.path}: ")
+        if msg.startswith("Pinocchio cannot parse this MJCF: "):
+            return T_ref, [f"Pinocchio cannot parse this file: {msg.split(': ', 1)[1]}"]
+        return T_ref, [f"Pinocchio's parse cannot be compared: {msg}"]
     if e.max_position_relative <= tol and e.max_rotation <= tol:
         return T_ref, [f"Pinocchio's MJCF parse agrees with MuJoCo to {e.max_position_relative:.3g} x reach, "
                        f"{e.max_rotation:.3g} rad"]
