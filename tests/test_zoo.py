@@ -202,7 +202,8 @@ def run_chain(erd: Path, rel: str, tip: str, names) -> dict:
             same(dh_fk(back.dh, Q), f"{fmt} table read back")
             same(poe_fk(back.model, Q), f"{fmt} table's POE model")
             # `convert` writes convert_source(src).dh; that is the table as read (checked for json below)
-            again = exporters.export(convert_source(back, warn=False).dh if fmt == "json" else back.dh, fmt)
+            again = exporters.export(convert_source(back, warn=False).dh if fmt == "json" else back.dh, fmt,
+                                     limits=exporters.chain_limits(back.chain) if back.chain else None)
             assert again == text, f"{fmt}: a second read and write is not byte-identical"
             files[fmt] = back
         elif fmt == "urdf":
@@ -217,7 +218,8 @@ def run_chain(erd: Path, rel: str, tip: str, names) -> dict:
             text = matrix_text(table.model, form)
         else:
             text = poe_json_text(table.model, form)
-        with mock.patch("poe2dh.formats._io.read_text", lambda p: text):
+        with mock.patch("poe2dh.formats._io.read_text", lambda p: text), \
+                mock.patch("poe2dh.formats.registry.read_text", lambda p: text):
             back = load("p.txt" if kind == "matrix" else "p.json", types="".join(dh.types) if kind == "matrix" else None)
         assert back.model.length_unit == "m"
         same(poe_fk(back.model, Q), f"POE {kind} ({form}) read back")
