@@ -85,8 +85,9 @@ GYM_TIPS = {"ant.xml": [("torso", "body#4")], "half_cheetah.xml": [(None, "bfoot
             "walker2d.xml": [(None, "foot_left")], "walker2d_v5.xml": [(None, "foot")]}
 
 
-def test_gymnasium_models_through_verify(capsys):
+def test_gymnasium_models_through_verify(capsys, tmp_path, monkeypatch):
     gym = pytest.importorskip("gymnasium")
+    monkeypatch.chdir(tmp_path)  # MuJoCo's warnings (half_cheetah's settotalmass) must not make MUJOCO_LOG.TXT
     files = sorted((Path(gym.__file__).parent / "envs" / "mujoco" / "assets").glob("*.xml"))
     assert len(files) >= 10
     worst, count = 0.0, 0
@@ -100,6 +101,7 @@ def test_gymnasium_models_through_verify(capsys):
             worst = max(worst, rep["dh"]["max_position_relative"], rep["poe"]["max_position_relative"])
             count += 1
     assert count >= 15 and worst <= TOL
+    assert not list(tmp_path.iterdir())
 
 
 def test_verify_fails_when_the_table_is_not_mujocos_robot(tmp_path, capsys, monkeypatch):

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from poe2dh.core import lie
 from poe2dh.errors import InputError
-from poe2dh.formats.mjcf.reader import WORLD, _parse, read_mjcf
+from poe2dh.formats.mjcf.reader import WORLD, InputNote, _parse, read_mjcf
 
 __all__ = ['mujoco_fk', 'pinocchio_fk']
 
@@ -44,15 +46,24 @@ def _mesh_free(text: str) -> str:
 def _mujoco_model(path: str):
     import mujoco
 
+    # MuJoCo's default warning handler appends to MUJOCO_LOG.TXT in the working directory: take its
+    # warnings (e.g. deprecated attributes) as our one-line notes instead, and leave no file behind.
+    notes, previous = [], mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(notes.append)
     try:
-        return mujoco.MjModel.from_xml_path(path)
-    except ValueError as first:
         try:
-            _, text = read_mjcf(path)
-            return mujoco.MjModel.from_xml_string(_mesh_free(text))
-        except (ValueError, InputError):
-            msg = str(first).splitlines()[0] if str(first) else type(first).__name__
-            raise InputError(f"{path}: MuJoCo cannot compile this model: {msg}") from None
+            return mujoco.MjModel.from_xml_path(path)
+        except ValueError as first:
+            try:
+                _, text = read_mjcf(path)
+                return mujoco.MjModel.from_xml_string(_mesh_free(text))
+            except (ValueError, InputError):
+                msg = str(first).splitlines()[0] if str(first) else type(first).__name__
+                raise InputError(f"{path}: MuJoCo cannot compile this model: {msg}") from None
+    finally:
+        mujoco.set_mju_user_warning(previous)
+        for note in dict.fromkeys(notes):
+            warnings.warn(f"{path}: MuJoCo: {note}", InputNote, stacklevel=3)
 
 
 def mujoco_fk(path: str, base: str, tip: str, Q) -> np.ndarray:
