@@ -176,8 +176,9 @@ def kept_table(chain):
     """The D-H table our writer stored in the file, when it still describes the chain read; else None.
 
     Kept only when its size fits and its FK equals the body tree's (the POE
-    model read) to 1e-12 of the reach at random configurations: a file whose
-    bodies were edited after it was written is converted from its bodies.
+    model read) to rounding at random configurations (1e-12 of the reach, or
+    of the sum of the table's lengths when larger): a file whose bodies were
+    edited after it was written is converted from its bodies.
     """
     from poe2dh.core import dh as dh_mod, poe
     from poe2dh.core.dh import DHModel
@@ -205,7 +206,9 @@ def kept_table(chain):
     T, T_ref = dh_mod.fk(table, Q), poe.fk(model, Q)
     L = poe.length_scale(model)
     err = max(float(np.abs(T[:, :3, 3] - T_ref[:, :3, 3]).max()) / L, float(np.abs(T[:, :3, :3] - T_ref[:, :3, :3]).max()))
-    if err > 1e-12:
+    # Rounding grows with the table's lengths (a near-parallel pair's long d): 1e-12 of their sum, at least of L.
+    S = float(np.abs(table.joints[:, [1, 3]]).sum() + np.abs(table.base[[1, 3]]).sum() + abs(table.tool[1]))
+    if err > 1e-12 * max(1.0, S / L):
         warnings.warn(f"{chain.path}: the D-H table stored in <numeric name={TABLE_NUMERIC!r}> differs from the "
                       f"bodies by {err:.3g} (x reach); the table is converted from the bodies", InputNote,
                       stacklevel=3)
