@@ -217,6 +217,7 @@ def kinds(tmp_path_factory) -> list[Kind]:
         Kind("poe-json", poe_json, "RRRRRRR", False),
         Kind("screw-urdf", ROBOTS / "screw_chain.urdf", "RHRP", True),
         Kind("prismatic-urdf", ROBOTS / "scara.urdf", "RRPR", True),
+        Kind("mjcf", ROBOTS.parent / "tests" / "data" / "mjcf" / "ur5e.xml", "RRRRRR", True),
     ]
     for k in ks:
         k.measurements = made(["simulate", k.path, "--perturb", "1e-3", "--noise", "1e-5", "--samples", "16",
@@ -301,7 +302,7 @@ def check(argv, rc, out, err) -> str | None:
 
 SUBCOMMANDS = subcommands()
 #: (command, input kind) pairs that must be refused: dh2poe reads D-H tables only.
-REFUSED = {("dh2poe", k) for k in ("urdf", "poe-matrix-txt", "poe-json", "screw-urdf", "prismatic-urdf")}
+REFUSED = {("dh2poe", k) for k in ("urdf", "poe-matrix-txt", "poe-json", "screw-urdf", "prismatic-urdf", "mjcf")}
 
 
 def test_sample_table_covers_every_option():
