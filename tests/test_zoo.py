@@ -140,7 +140,7 @@ def _err(T, T_ref):
     return ep, float(np.arctan2(s, c).max())
 
 
-READ_BACK = ("json", "csv", "yaml")
+READ_BACK = ("json", "csv", "yaml", "mjcf")  # mjcf reads back exactly through the table it carries
 
 
 @functools.lru_cache(maxsize=4)
@@ -167,7 +167,8 @@ def _hayati_lengths(table) -> np.ndarray:
 
 def _load_text(text: str, name: str):
     """poe2dh.formats.registry.load on text (the CLI's own path from file name to model), without touching the disk."""
-    with mock.patch("poe2dh.formats.registry.read_text", lambda p: text):
+    with mock.patch("poe2dh.formats._io.read_text", lambda p: text), \
+            mock.patch("poe2dh.formats.registry.read_text", lambda p: text):
         return load(name)
 
 
@@ -231,13 +232,14 @@ def run_chain(erd: Path, rel: str, tip: str, names) -> dict:
         text = exporters.export(dh, fmt, limits=limits)
         assert text.strip()
         if fmt in READ_BACK:
-            back = _load_text(text, f"t.{fmt}")
+            back = _load_text(text, "t.xml" if fmt == "mjcf" else f"t.{fmt}")
             assert back.dh is not None and back.dh.names == names
             assert (back.dh.base_link, back.dh.tip_link, back.model.length_unit) == (chain.base_link, tip, "m")
             same(dh_fk(back.dh, Q), f"{fmt} table read back")
             same(poe_fk(back.model, Q), f"{fmt} table's POE model")
             # `convert` writes convert_source(src).dh; that is the table as read (checked for json below)
-            again = exporters.export(convert_source(back, warn=False).dh if fmt == "json" else back.dh, fmt)
+            again = exporters.export(convert_source(back, warn=False).dh if fmt == "json" else back.dh, fmt,
+                                     limits=exporters.chain_limits(back.chain) if back.chain else None)
             assert again == text, f"{fmt}: a second read and write is not byte-identical"
             files[fmt] = back
         elif fmt == "urdf":
@@ -273,7 +275,8 @@ def run_chain(erd: Path, rel: str, tip: str, names) -> dict:
             text = matrix_text(table.model, form)
         else:
             text = poe_json_text(table.model, form)
-        with mock.patch("poe2dh.formats.registry.read_text", lambda p: text):
+        with mock.patch("poe2dh.formats._io.read_text", lambda p: text), \
+                mock.patch("poe2dh.formats.registry.read_text", lambda p: text):
             back = load("p.txt" if kind == "matrix" else "p.json", types="".join(dh.types) if kind == "matrix" else None)
         assert back.model.length_unit == "m"
         same(poe_fk(back.model, Q), f"POE {kind} ({form}) read back")

@@ -5,6 +5,11 @@ Oracles, in order of independence:
 * ``pinocchio-urdf``: Pinocchio parses the URDF itself (buildModelFromUrdf /
   buildModelFromXML), so our loader's reading of the file is checked too; the
   tip link's placement relative to the base link is compared.
+* ``mujoco``: for MJCF input, MuJoCo compiles the file itself (a mesh-free
+  copy when mesh files are missing) and its mj_kinematics gives the tip
+  body's pose in the base body; Pinocchio's own MJCF parse is checked
+  against MuJoCo beside it (a cross-check line: where Pinocchio cannot read
+  or misreads a file, MuJoCo stays the reference and verify does not fail).
 * ``pinocchio-from-poe``: for inputs Pinocchio cannot parse (POE and D-H files,
   URDFs with Drake screw joints), a Pinocchio model is built in code from the
   POE model's normalised twists (RevoluteUnaligned, PrismaticUnaligned,
@@ -19,10 +24,8 @@ the rotation log, accurate near 0).
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
-import contextlib
 import json
 import math
-import os
 
 import numpy as np
 
@@ -30,7 +33,9 @@ from poe2dh.core import dh as dh_mod, lie, poe as poe_mod
 from poe2dh.core.joints import HELICAL, PRISMATIC
 from poe2dh.core.poe import POEModel, length_scale, normalised, sample_configurations
 from poe2dh.errors import InputError, VerificationError
+from poe2dh.checks._pinocchio import _link_frame, _quiet_stderr
 from poe2dh.formats._escape import visible
+from poe2dh.formats.mjcf.reader import MJCFChain
 
 
 DEFAULT_TOLERANCE = 1e-9
@@ -67,6 +72,7 @@ class Report:
     limits: list = field(default_factory=list)  # what keeps the bound above the tolerance
     hayati: FKErrors | None = None  # the parallel-safe (hayati) table of the same model
     near_parallel: list = field(default_factory=list)  # "joints i, i+1" whose standard D-H step is ill-conditioned
+    cross_checks: list = field(default_factory=list)  # a second oracle against the first (MJCF: Pinocchio)
 
     @property
     def ok(self) -> bool:
@@ -134,27 +140,9 @@ class Report:
         lines += [f"limit: {x}" for x in self.limits]
         if self.tables_line():
             lines.append(self.tables_line())
+        lines += [f"cross-check: {x}" for x in self.cross_checks]
         lines.append(f"tolerance {self.tolerance:g} x reach (and rad): {verdict}")
         return "\n".join(map(visible, lines)) + "\n"
-
-
-@contextlib.contextmanager
-def _quiet_stderr():
-    """Silence C++ stderr (urdfdom prints to fd 2) while Pinocchio parses."""
-    try:
-        fd = os.dup(2)
-    except OSError:
-        yield
-        return
-    try:
-        with open(os.devnull, "w") as null:
-            os.dup2(null.fileno(), 2)
-            try:
-                yield
-            finally:
-                os.dup2(fd, 2)
-    finally:
-        os.close(fd)
 
 
 #: Configurations per chunk in verify: memory is O(CHUNK x joints), not O(samples x joints).
@@ -285,18 +273,6 @@ def _parse_urdf(text: str):
     return result
 
 
-def _link_frame(pm, link: str, where: str) -> int:
-    """Pinocchio frame id of a URDF link: its BODY frame (a joint may share the link's name)."""
-    import pinocchio as pin
-
-    if pm.existFrame(link, pin.FrameType.BODY):
-        return pm.getFrameId(link, pin.FrameType.BODY)
-    ids = [i for i, f in enumerate(pm.frames) if f.name == link]
-    if len(ids) != 1:
-        raise VerificationError(f"{where}: Pinocchio's model has no unique frame for link {link!r}")
-    return ids[0]
-
-
 def _oracle_urdf(chain):
     """A function (N, n) -> (N, 4, 4): the tip link in the base link by Pinocchio's parse of the URDF."""
     parsed = _parse_urdf(chain.urdf_text)
@@ -331,6 +307,27 @@ def _near_parallel(conv) -> list[str]:
     return out
 
 
+def _oracle_mjcf(chain, Q: np.ndarray, reach: float, tol: float):
+    """MuJoCo's FK of the chain -> (T_ref, [cross-check line]): Pinocchio's MJCF parse measured against it."""
+    try:
+        from poe2dh.checks.mujoco import mujoco_fk, pinocchio_fk
+    except ImportError:
+        raise InputError(f"{chain.path}: verifying an MJCF model needs MuJoCo (pip install mujoco)") from None
+    T_ref = mujoco_fk(chain.path, chain.base_link, chain.tip_link, Q)
+    try:
+        e = fk_errors(pinocchio_fk(chain.path, chain.base_link, chain.tip_link, chain.model.names, Q), T_ref, reach)
+    except (InputError, VerificationError) as err:
+        msg = str(err).removeprefix(f"{chain.path}: ")
+        if msg.startswith("Pinocchio cannot parse this MJCF: "):
+            return T_ref, [f"Pinocchio cannot parse this file: {msg.split(': ', 1)[1]}"]
+        return T_ref, [f"Pinocchio's parse cannot be compared: {msg}"]
+    if e.max_position_relative <= tol and e.max_rotation <= tol:
+        return T_ref, [f"Pinocchio's MJCF parse agrees with MuJoCo to {e.max_position_relative:.3g} x reach, "
+                       f"{e.max_rotation:.3g} rad"]
+    return T_ref, [f"Pinocchio's MJCF parse disagrees with MuJoCo by {e.max_position_relative:.3g} x reach, "
+                   f"{e.max_rotation:.3g} rad (MuJoCo is the reference; not counted against the table)"]
+
+
 def verify_source(src, conv, samples: int = 1000, seed: int = 0, tolerance: float | None = None,
                   hayati=None) -> Report:
     """FK of conv.dh, of the hayati table (given, or the source's) and of src.model vs the most independent oracle."""
@@ -348,14 +345,23 @@ def verify_source(src, conv, samples: int = 1000, seed: int = 0, tolerance: floa
     if model.n > MAX_ORACLE_JOINTS:
         raise InputError(f"{src.path}: {model.n} joints; verify handles chains of at most {MAX_ORACLE_JOINTS} "
                          "(Pinocchio's URDF parser recurses once per link)")
-    if chain is not None and HELICAL not in model.types:
+    reach = length_scale(model)
+    cross = []
+    if isinstance(chain, MJCFChain):
+        def oracle_fk(Q):  # MuJoCo is the reference; Pinocchio's MJCF parse is cross-checked on the first chunk
+            T_ref, lines = _oracle_mjcf(chain, Q, reach, tol)
+            if not cross:
+                cross.extend(lines)
+            return T_ref
+
+        oracle = "mujoco (MuJoCo's own compile of the MJCF: tip body pose in the base body)"
+    elif chain is not None and HELICAL not in model.types:
         oracle_fk = _oracle_urdf(chain)
         oracle = "pinocchio-urdf (Pinocchio's own parse of the URDF)"
     else:
         oracle_fk = _oracle_from_poe(model)
         oracle = "pinocchio-from-poe (Pinocchio model built from the POE twists" + (
             "; Pinocchio cannot parse URDF screw joints)" if chain is not None else ")")
-    reach = length_scale(model)
     table = hayati_source(src) if hayati is None else hayati
     rng = np.random.default_rng(seed)
     acc = {k: [0.0, 0.0, 0.0] for k in ("dh", "poe", "hayati")}  # max position, sum of squares, max rotation
@@ -373,4 +379,4 @@ def verify_source(src, conv, samples: int = 1000, seed: int = 0, tolerance: floa
     return Report(src.path, oracle, model.robot, model.base_link, model.tip_link, "".join(model.types),
                   samples, seed, reach, model.length_unit, tol, e_dh, e_poe,
                   error_bound(conv) / reach, conv.warnings(), rotation_bound(conv), limiting_steps(conv, tol),
-                  e_hayati, _near_parallel(conv))
+                  e_hayati, _near_parallel(conv), cross)

@@ -80,6 +80,7 @@ class MJCFChain:
     upper: np.ndarray
     continuous: tuple
     mjcf_text: str  # the model with every <include> inlined
+    limited: tuple = ()  # per joint: True when the file gives it a range (else lower/upper are the samplers')
 
 
 def is_mjcf(text: str) -> bool:
@@ -150,7 +151,12 @@ def read_mjcf(path: str):
             for k, child in enumerate(list(sroot)):
                 parent.insert(pos + k, child)
 
-    expand(root, [os.path.abspath(path)])
+    try:
+        expand(root, [os.path.abspath(path)])
+    except InputError as e:  # an included file's error names the model it was included into, too
+        if str(e).startswith(path):
+            raise
+        raise InputError(f"{path}: {e}") from None
     return root, etree.tostring(root, encoding="unicode")
 
 
@@ -480,7 +486,7 @@ def load_chain(path: str, base: str | None = None, tip: str | None = None) -> MJ
     lo = [(-math.pi if t == REVOLUTE else -L) if x is None else x for x, t in zip(lower, types)]
     up = [(math.pi if t == REVOLUTE else L) if x is None else x for x, t in zip(upper, types)]
     return MJCFChain(path, robot, bodies[ib].name, bodies[it].name, local, model, np.array(lo), np.array(up),
-                     tuple(cont), text)
+                     tuple(cont), text, tuple(x is not None for x in lower))
 
 
 def load_mjcf(path: str, base: str | None = None, tip: str | None = None) -> POEModel:
