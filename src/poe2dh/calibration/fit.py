@@ -304,7 +304,7 @@ def _unit_free_covariance(A: np.ndarray, sigma: float):
 def calibrate(nominal: POEModel, meas: Measurements, position_only: bool = False,
               rotation_weight: float | None = None, helical: bool = False, jacobian: str = "analytic",
               max_evaluations: int = 200, fix_scale: bool = False, loss: str = "linear",
-              holdout: float = 0.0, seed: int = 0) -> Calibration:
+              holdout: float = 0.0, seed: int = 0, progress=None) -> Calibration:
     """Identify the actual POE model from measured poses, starting at ``nominal``; see the module docstring.
 
     ``helical`` treats every revolute joint as helical (its pitch identified: the
@@ -321,6 +321,7 @@ def calibrate(nominal: POEModel, meas: Measurements, position_only: bool = False
     prediction error.  Coordinates the measurements cannot identify (rank of the
     unit-free Jacobian at the nominal model, see
     :func:`poe2dh.identification.numerical_rank`) are held at nominal.
+    ``progress``, if given, is called with 1 after each residual evaluation (a progress bar).
     """
     try:
         from scipy.linalg import qr
@@ -378,6 +379,8 @@ def calibrate(nominal: POEModel, meas: Measurements, position_only: bool = False
         return x
 
     def res_u(x):
+        if progress is not None:
+            progress(1)
         return _residual(fk(chart_point(chart, x), Q), meas, w, position_only) / L
 
     def jac_u(x):

@@ -276,12 +276,19 @@ def parallel_steps(dh: DHModel, L: float) -> list[str]:
     return out
 
 
+def _tick(progress, result):
+    if progress is not None:
+        progress(1)
+    return result
+
+
 def identifiability(model: POEModel, samples: int = 100, seed: int = 0, lower=None, upper=None,
-                    dh: DHModel | None = None, input_name: str = "") -> IdentifiabilityReport:
+                    dh: DHModel | None = None, input_name: str = "", progress=None) -> IdentifiabilityReport:
     """Ranks of the POE and D-H identification Jacobians of ``model`` over random configurations.
 
     ``dh`` is the model's D-H table (default: converted from the model); joint limits,
-    when given, bound the sampled configurations (uniform, ``seed``).
+    when given, bound the sampled configurations (uniform, ``seed``); ``progress``, if
+    given, is called with 1 after each Jacobian's rank (a progress bar).
     """
     from poe2dh.conversion.standard import convert, poe_to_dh
 
@@ -296,11 +303,11 @@ def identifiability(model: POEModel, samples: int = 100, seed: int = 0, lower=No
 
     def poe_rank(pitch, scale):
         chart = poe_chart(model, pitch=pitch, scale=scale)
-        return _rank_result(poe_jacobian(chart, Q), chart.kinds, chart.names, L)
+        return _tick(progress, _rank_result(poe_jacobian(chart, Q), chart.kinds, chart.names, L))
 
     def dh_rank(table, **kw):
         J, names, kinds = dh_jacobian(table, Q, **kw)
-        return _rank_result(J, kinds, names, L)
+        return _tick(progress, _rank_result(J, kinds, names, L))
 
     blocks = {"poe": poe_rank(True, True), "poe_fixed": poe_rank(False, False)}
     for suffix, table in (("", dh), ("_generic", dh_generic)):

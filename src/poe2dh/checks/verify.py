@@ -171,7 +171,16 @@ def pinocchio_from_poe(model: POEModel):
     return pm, s
 
 
-def _oracle_from_poe(model: POEModel, Q: np.ndarray) -> np.ndarray:
+#: Configurations between two progress calls of the Pinocchio loops.
+PROGRESS_STEP = 256
+
+
+def _tick(progress, k: int, total: int) -> None:
+    if progress is not None and ((k + 1) % PROGRESS_STEP == 0 or k + 1 == total):
+        progress((k % PROGRESS_STEP) + 1)
+
+
+def _oracle_from_poe(model: POEModel, Q: np.ndarray, progress=None) -> np.ndarray:
     import pinocchio as pin
 
     pm, s = pinocchio_from_poe(model)
@@ -181,6 +190,7 @@ def _oracle_from_poe(model: POEModel, Q: np.ndarray) -> np.ndarray:
     for k in range(Q.shape[0]):
         pin.framesForwardKinematics(pm, data, s * Q[k])
         out[k] = data.oMf[fid].homogeneous
+        _tick(progress, k, Q.shape[0])
     return out
 
 
@@ -196,7 +206,7 @@ def _link_frame(pm, link: str, where: str) -> int:
     return ids[0]
 
 
-def _oracle_urdf(chain, Q: np.ndarray) -> np.ndarray:
+def _oracle_urdf(chain, Q: np.ndarray, progress=None) -> np.ndarray:
     import pinocchio as pin
 
     try:
@@ -223,11 +233,16 @@ def _oracle_urdf(chain, Q: np.ndarray) -> np.ndarray:
                 qp[iq] = x
         pin.framesForwardKinematics(pm, data, qp)
         out[k] = (data.oMf[fb].actInv(data.oMf[ft])).homogeneous
+        _tick(progress, k, Q.shape[0])
     return out
 
 
-def verify_source(src, conv, samples: int = 1000, seed: int = 0, tolerance: float | None = None) -> Report:
-    """FK of conv.dh and of src.model vs the most independent Pinocchio oracle available."""
+def verify_source(src, conv, samples: int = 1000, seed: int = 0, tolerance: float | None = None,
+                  progress=None) -> Report:
+    """FK of conv.dh and of src.model vs the most independent Pinocchio oracle available.
+
+    ``progress``, if given, is called with the number of configurations done since its last call.
+    """
     from poe2dh.conversion.standard import error_bound, limiting_steps, rotation_bound
 
     if samples < 1:
@@ -239,10 +254,10 @@ def verify_source(src, conv, samples: int = 1000, seed: int = 0, tolerance: floa
     chain = src.chain
     Q = sample_configurations(model, samples, np.random.default_rng(seed), *src.limits)
     if chain is not None and HELICAL not in model.types:
-        T_ref = _oracle_urdf(chain, Q)
+        T_ref = _oracle_urdf(chain, Q, progress)
         oracle = "pinocchio-urdf (Pinocchio's own parse of the URDF)"
     else:
-        T_ref = _oracle_from_poe(model, Q)
+        T_ref = _oracle_from_poe(model, Q, progress)
         oracle = "pinocchio-from-poe (Pinocchio model built from the POE twists" + (
             "; Pinocchio cannot parse URDF screw joints)" if chain is not None else ")")
     reach = length_scale(model)

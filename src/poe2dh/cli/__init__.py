@@ -47,7 +47,9 @@ def main(argv=None) -> int:
 
     try:
         _check_options(args)
-        return COMMANDS[args.command](args)
+        from poe2dh.cli.batch import dispatch
+
+        return dispatch(COMMANDS[args.command], args)
     except Poe2dhError as e:
         sys.stderr.write(f"{PROG}: error: {_one_line(e)}\n")
         return 2

@@ -6,6 +6,7 @@ import os
 import sys
 import warnings
 
+from poe2dh.cli import batch
 from poe2dh.cli.parser import PROG, _packages, _trust
 from poe2dh.formats._io import _stdout, check_distinct, check_output, write_output
 
@@ -13,9 +14,11 @@ from poe2dh.formats._io import _stdout, check_distinct, check_output, write_outp
 def _load(args):
     from poe2dh.formats.registry import load
 
-    return load(args.input, types=args.types, unit=args.unit, base=getattr(args, "base", None),
-                tip=getattr(args, "tip", None), packages=_packages(getattr(args, "package", None)),
-                trust_xacro=_trust(args, args.input))
+    src = load(args.input, types=args.types, unit=args.unit, base=getattr(args, "base", None),
+               tip=getattr(args, "tip", None), packages=_packages(getattr(args, "package", None)),
+               trust_xacro=_trust(args, args.input))
+    batch.note(joints=src.model.n, types="".join(src.model.types))
+    return src
 
 
 def cmd_convert(args) -> int:
@@ -32,9 +35,12 @@ def cmd_convert(args) -> int:
     if args.verify:
         from poe2dh.checks.verify import verify_source
 
-        report = verify_source(src, conv, samples=args.samples, seed=args.seed, tolerance=args.tolerance)
+        with batch.progress(args, args.samples, "verify", "sample") as bar:
+            report = verify_source(src, conv, samples=args.samples, seed=args.seed, tolerance=args.tolerance,
+                                   progress=bar.update)
+        batch.note(error=report.dh.max_position_relative)
         if not report.ok:
-            sys.stderr.write(f"{PROG}: verification failed: {report.summary()}\n")
+            sys.stderr.write(f"{PROG}: verification failed: {args.input}: {report.summary()}\n")
             return 1
     dh = conv.dh
     if args.like:
@@ -105,8 +111,12 @@ def cmd_verify(args) -> int:
 
     src = _load(args)
     conv = convert(src.model)
-    report = verify_source(src, conv, samples=args.samples, seed=args.seed, tolerance=args.tolerance)
-    _stdout(report.to_json() if args.format == "json" else report.to_text())
+    with batch.progress(args, args.samples, "verify", "sample") as bar:
+        report = verify_source(src, conv, samples=args.samples, seed=args.seed, tolerance=args.tolerance,
+                               progress=bar.update)
+    batch.note(error=report.dh.max_position_relative)
+    write_output(args.output, report.to_json() if args.format == "json" else report.to_text(), inputs=(args.input,),
+                 force=args.force)
     return 0 if report.ok else 1
 
 
@@ -164,9 +174,11 @@ def cmd_identifiability(args) -> int:
 
     src = _load(args)
     lower, upper = src.limits
-    report = identifiability(src.model, samples=args.samples, seed=args.seed, lower=lower, upper=upper,
-                             input_name=args.input)
-    _stdout(report.to_json() if args.format == "json" else report.to_text())
+    with batch.progress(args, None, "identifiability", "rank") as bar:
+        report = identifiability(src.model, samples=args.samples, seed=args.seed, lower=lower, upper=upper,
+                                 input_name=args.input, progress=bar.update)
+    write_output(args.output, report.to_json() if args.format == "json" else report.to_text(), inputs=(args.input,),
+                 force=args.force)
     return 0
 
 
@@ -240,9 +252,10 @@ def cmd_calibrate(args) -> int:
 
         check_urdf_output(src, args.fix_scale, args.helical)
     meas = read_measurements(args.measurements, src.model.n)
-    res = calibrate(src.model, meas, position_only=args.position_only, rotation_weight=args.rotation_weight,
-                    helical=args.helical, fix_scale=args.fix_scale, loss=args.loss, holdout=args.holdout,
-                    seed=args.seed)
+    with batch.progress(args, None, "calibrate", "evaluation") as bar:
+        res = calibrate(src.model, meas, position_only=args.position_only, rotation_weight=args.rotation_weight,
+                        helical=args.helical, fix_scale=args.fix_scale, loss=args.loss, holdout=args.holdout,
+                        seed=args.seed, progress=bar.update)
     if not res.converged:
         sys.stderr.write(f"{PROG}: calibration did not converge after {res.iterations} iterations: {res.message}\n")
         return 1

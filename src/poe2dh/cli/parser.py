@@ -34,8 +34,16 @@ def _packages(items):
     return out
 
 
-def _add_input(p, urdf=True):
-    p.add_argument("input", help="URDF/xacro, POE matrix (.txt/.csv), POE JSON or D-H JSON table")
+def _add_input(p, urdf=True, many=False):
+    if many:
+        p.add_argument("input", nargs="+",
+                       help="URDF/xacro, POE matrix (.txt/.csv), POE JSON or D-H JSON table; several files or "
+                            "folders run as a batch (one line per failure, a summary table, the worst exit status)")
+        p.add_argument("--glob", metavar="PATTERN", default=None,
+                       help="which files of a folder input are read (default: *.urdf)")
+        _add_quiet(p)
+    else:
+        p.add_argument("input", help="URDF/xacro, POE matrix (.txt/.csv), POE JSON or D-H JSON table")
     p.add_argument("--types", help="joint types of a POE matrix, e.g. RRPRRH (default: inferred from the twists)")
     p.add_argument("--unit", help="length unit label of a POE matrix file, e.g. mm (URDF: m)")
     if urdf:
@@ -44,6 +52,17 @@ def _add_input(p, urdf=True):
         p.add_argument("--package", action="append", metavar="NAME=DIR",
                        help="xacro/URDF: resolve package://NAME to DIR (repeatable)")
         _add_trust(p)
+
+
+def _add_quiet(p):
+    p.add_argument("-q", "--quiet", action="store_true",
+                   help="no progress bar (one is shown on stderr only when it is a terminal)")
+
+
+def _add_report_output(p):
+    p.add_argument("-o", "--output", help="report file (default: stdout); written atomically; with several inputs "
+                   "a folder (created if missing): one report per input, its name's stem + .txt or .json")
+    p.add_argument("--force", action="store_true", help="replace an existing output file")
 
 
 def _add_trust(p):
@@ -66,7 +85,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     c = sub.add_parser("convert", help="model -> general D-H table")
-    _add_input(c)
+    _add_input(c, many=True)
     c.add_argument("--format", choices=CONVERT_FORMATS, default="text",
                    help="text, json (poe2dh/general-dh/v1), csv, yaml, markdown, latex, matlab (Robotics System "
                         "Toolbox script), rtb (Robotics Toolbox for Python script), urdf (D-H frames as links)")
@@ -88,7 +107,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--like", metavar="TABLE",
                    help="pick each row's sign choices (x-axis flips; base/tool split) closest to this D-H table of "
                         "the same robot (JSON, CSV or YAML, e.g. the vendor's); FK is unchanged")
-    c.add_argument("-o", "--output", help="output file (default: stdout); written atomically")
+    c.add_argument("-o", "--output", help="output file (default: stdout); written atomically; with several inputs "
+                   "a folder (created if missing): one file per input, its name's stem + the format's extension")
     c.add_argument("--force", action="store_true", help="replace an existing output file")
 
     d = sub.add_parser("dh2poe", help="D-H table (JSON, CSV or YAML) -> POE model")
@@ -100,11 +120,12 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--force", action="store_true", help="replace an existing output file")
 
     v = sub.add_parser("verify", help="FK of the converted D-H table (and POE model) vs Pinocchio")
-    _add_input(v)
+    _add_input(v, many=True)
     v.add_argument("--samples", type=int, default=1000)
     v.add_argument("--seed", type=int, default=0)
     v.add_argument("--tolerance", type=float, default=None, help="max position error relative to reach (default 1e-9)")
     v.add_argument("--format", choices=["text", "json"], default="text")
+    _add_report_output(v)
 
     m = sub.add_parser("compare", help="are two models the same robot? FK of A vs B; exit 1 when they differ")
     m.add_argument("a", help="model A: URDF, POE (matrix/JSON/YAML) or D-H table (JSON/CSV/YAML)")
@@ -141,10 +162,11 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--force", action="store_true", help="replace an existing output file")
 
     i = sub.add_parser("identifiability", help="ranks of the POE and D-H identification Jacobians vs 5h+4r+2t+n+6")
-    _add_input(i)
+    _add_input(i, many=True)
     i.add_argument("--samples", type=int, default=100, help="random configurations (default 100)")
     i.add_argument("--seed", type=int, default=0)
     i.add_argument("--format", choices=["text", "json"], default="text")
+    _add_report_output(i)
 
     sm = sub.add_parser("simulate", help="perturb a nominal model at random and write measured poses (CSV)")
     _add_input(sm)
@@ -188,6 +210,7 @@ def build_parser() -> argparse.ArgumentParser:
     cb.add_argument("--angles", choices=["rad", "deg"], default="rad")
     cb.add_argument("--format", choices=["text", "json"], default="text", help="format of the report on stdout")
     cb.add_argument("--force", action="store_true", help="replace existing output files")
+    _add_quiet(cb)
     return p
 
 

@@ -11,7 +11,7 @@ from poe2dh.errors import InputError
 from poe2dh.formats._io import parse_json, read_text
 from poe2dh.formats._table import CONVENTIONS
 
-__all__ = ["FORMATS", "Format", "REGISTRY", "Source", "convert_source", "export", "load", "read_table"]
+__all__ = ["EXTENSIONS", "FORMATS", "Format", "REGISTRY", "Source", "convert_source", "export", "load", "read_table"]
 
 
 @dataclass(frozen=True)
@@ -47,6 +47,10 @@ REGISTRY = {f.name: f for f in (
     Format("urdf", "poe2dh.formats.urdf.writer", "urdf_text", limits=True, summary="one link per D-H frame"),
 )}
 FORMATS = tuple(REGISTRY)
+
+#: The file extension of each export format, for outputs named after their input (convert INPUTS -o FOLDER).
+EXTENSIONS = {"text": ".txt", "json": ".json", "csv": ".csv", "yaml": ".yaml", "markdown": ".md", "latex": ".tex",
+              "matlab": ".m", "rtb": ".py", "urdf": ".urdf"}
 
 
 def export(model: DHModel, fmt: str, convention: str = "standard", angle_unit: str = "rad",
