@@ -108,6 +108,7 @@ SAMPLE_VALUES = {
     "--holdout": "0.2",
     "--max-pitch": "1e-3",
     "--like": str(ROBOTS.parent / "tests" / "data" / "vendor" / "ur5e_dh.csv"),
+    "--glob": "*.urdf",  # a single file as input: the pattern only picks files from folders
 }
 
 #: Options that are expensive at their defaults get the sample value in every case of the

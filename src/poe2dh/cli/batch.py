@@ -85,7 +85,7 @@ def progress(args, total: int | None, desc: str, unit: str = "it", delay: float 
     from tqdm import tqdm  # imported only when a bar is shown: start-up time matters in batches
 
     real = sys.stderr
-    with tqdm(total=total, desc=desc, unit=unit, file=real, leave=False, delay=delay, dynamic_ncols=True) as bar:
+    with tqdm(total=total, desc=desc, unit=unit, file=real, leave=False, delay=delay) as bar:
         sys.stderr = _BarSafe(real)  # other writes to stderr (warnings, errors) clear the bar first
         try:
             yield bar
