@@ -3,7 +3,8 @@ identifiability | simulate | calibrate``.
 
 Exit status: 0 success, 1 verification failed or compared models differ, 2 bad input (one line on
 stderr, never a traceback, never a partial output file).  Warnings are one
-line each on stderr.  Each command imports only what it needs.
+line each on stderr.  Each command imports only what it needs.  ``convert``, ``verify`` and
+``identifiability`` also run batches (several inputs, or folders): see :mod:`poe2dh.cli.batch`.
 """
 
 import os
