@@ -111,6 +111,7 @@ SAMPLE_VALUES = {
     "--like": str(ROBOTS.parent / "tests" / "data" / "vendor" / "ur5e_dh.csv"),
     "--view": "30,-45",
     "--dpi": "40",
+    "--glob": "*.urdf",  # a single file as input: the pattern only picks files from folders
 }
 
 #: Options that are expensive at their defaults get the sample value in every case of the

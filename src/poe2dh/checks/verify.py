@@ -329,8 +329,11 @@ def _oracle_mjcf(chain, Q: np.ndarray, reach: float, tol: float):
 
 
 def verify_source(src, conv, samples: int = 1000, seed: int = 0, tolerance: float | None = None,
-                  hayati=None) -> Report:
-    """FK of conv.dh, of the hayati table (given, or the source's) and of src.model vs the most independent oracle."""
+                  hayati=None, progress=None) -> Report:
+    """FK of conv.dh, of the hayati table (given, or the source's) and of src.model vs the most independent oracle.
+
+    ``progress``, if given, is called with the number of configurations done since its last call.
+    """
     from poe2dh.conversion.standard import error_bound, limiting_steps, rotation_bound
     from poe2dh.core import hayati as hayati_mod
     from poe2dh.formats.registry import hayati_source
@@ -374,6 +377,8 @@ def verify_source(src, conv, samples: int = 1000, seed: int = 0, tolerance: floa
             dp, rot = _pose_errors(T, T_ref)
             a_ = acc[key]
             a_[0], a_[1], a_[2] = max(a_[0], float(dp.max())), a_[1] + float(np.sum(dp**2)), max(a_[2], float(rot.max()))
+        if progress is not None:
+            progress(len(Q))
     e_dh, e_poe, e_hayati = (FKErrors(a_[0], math.sqrt(a_[1] / samples), a_[0] / reach, a_[2])
                              for a_ in (acc["dh"], acc["poe"], acc["hayati"]))
     return Report(src.path, oracle, model.robot, model.base_link, model.tip_link, "".join(model.types),

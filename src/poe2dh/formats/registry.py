@@ -12,8 +12,8 @@ from poe2dh.formats import _io
 from poe2dh.formats._io import parse_json
 from poe2dh.formats._table import TABLE_CONVENTIONS
 
-__all__ = ["FORMATS", "Format", "REGISTRY", "Source", "chain_limits", "convert_source", "export", "hayati_source", "load",
-           "read_table"]
+__all__ = ["EXTENSIONS", "FORMATS", "Format", "REGISTRY", "Source", "chain_limits", "convert_source", "export",
+           "hayati_source", "load", "read_table"]
 
 
 @dataclass(frozen=True)
@@ -51,6 +51,10 @@ REGISTRY = {f.name: f for f in (
            summary="MuJoCo model, one body per D-H frame; reads back exactly"),
 )}
 FORMATS = tuple(REGISTRY)
+
+#: The file extension of each export format, for outputs named after their input (convert INPUTS -o FOLDER).
+EXTENSIONS = {"text": ".txt", "json": ".json", "csv": ".csv", "yaml": ".yaml", "markdown": ".md", "latex": ".tex",
+              "matlab": ".m", "rtb": ".py", "urdf": ".urdf"}
 
 
 def export(model, fmt: str, convention: str = "standard", angle_unit: str = "rad",
