@@ -32,9 +32,10 @@ def decimal(text: str) -> float:
 
 
 def integer(text: str) -> int:
-    """An option's integer: ASCII digits only, at most 18 of them."""
-    if not (text.lstrip("+-").isascii() and text.lstrip("+-").isdigit()) or len(text) > 19:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}")
+    """An option's integer: ASCII digits only (a longer one than any option allows is left to its bound check)."""
+    digits = text[1:] if text[:1] in "+-" else text
+    if not (digits.isascii() and digits.isdigit()) or len(digits) > 300:
+        raise argparse.ArgumentTypeError(f"not an integer: {text if len(text) <= 40 else text[:40] + '...'!r}")
     return int(text)
 
 

@@ -69,6 +69,8 @@ class HayatiModel(Shown):
     base_link: str = "base"
     tip_link: str = "tool"
     length_unit: str = ""
+    lower: np.ndarray | None = None  # joint limits in q's unit (as on the D-H model), or None
+    upper: np.ndarray | None = None
 
     def __post_init__(self):
         _validate(self, (4,), (2,), "Hayati table")

@@ -337,7 +337,6 @@ def build(convention: str, base, rows, tool, meta: dict, where: str, kinds: tupl
         if convention == "hayati":
             from poe2dh.core.hayati import HayatiModel
 
-            meta = {k: v for k, v in meta.items() if k not in ("lower", "upper")}  # a hayati table keeps no limits yet
             return HayatiModel(np.array(base, dtype=float), np.array(rows, dtype=float).reshape(len(rows), 4),
                                np.array(tool, dtype=float), kinds=tuple(kinds), **meta)
         if convention == "standard":

@@ -298,7 +298,16 @@ def hayati_source(src: Source):
         return src.hayati
     from poe2dh.conversion.hayati import poe_to_hayati
 
-    return poe_to_hayati(src.model)
+    return _with_chain_limits(poe_to_hayati(src.model), src)
+
+
+def _with_chain_limits(table, src: Source):
+    """The table with the source chain's joint limits (URDF or MJCF), where every writer that can hold them finds them."""
+    if src.chain is None:
+        return table
+    from poe2dh.formats._table import with_limits
+
+    return with_limits(table, chain_limits(src.chain))
 
 
 def convert_source(src: Source, warn: bool = True, target: float | None = None):
@@ -317,13 +326,7 @@ def convert_source(src: Source, warn: bool = True, target: float | None = None):
     conv = convert(src.model, **({} if target is None else {"target": target}), warn=warn and src.dh is None)
     if src.dh is not None:
         return replace(conv, dh=src.dh)
-    if src.chain is not None and getattr(src.chain, "urdf_text", None):
-        from poe2dh.formats._table import with_limits
-        from poe2dh.formats.urdf.writer import urdf_limits
-
-        # The source's joint limits go onto the table, where every writer that can hold them finds them.
-        conv = replace(conv, dh=with_limits(conv.dh, urdf_limits(src.chain.urdf_text)))
-    return conv
+    return replace(conv, dh=_with_chain_limits(conv.dh, src)) if src.chain is not None else conv
 
 
 def read_table(path: str) -> DHModel:
