@@ -32,8 +32,9 @@ def decimal(text: str) -> float:
 
 
 def integer(text: str) -> int:
-    """An option's integer: ASCII digits only, at most 18 of them."""
-    if not (text.lstrip("+-").isascii() and text.lstrip("+-").isdigit()) or len(text) > 19:
+    """An option's integer: ASCII digits only (its range is the option's own check)."""
+    digits = text[1:] if text[:1] in "+-" else text
+    if not (digits.isascii() and digits.isdigit()) or len(digits) > 300:
         raise argparse.ArgumentTypeError(f"not an integer: {text!r}")
     return int(text)
 
