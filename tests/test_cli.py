@@ -267,7 +267,7 @@ def test_convert_verify_impossible_tolerance(tmp_path):
 
 VERIFY_KEYS = {"input", "oracle", "robot", "base_link", "tip_link", "joint_types", "samples", "seed", "reach",
                "length_unit", "tolerance", "dh", "poe", "error_bound_relative", "warnings", "ok",
-               "rotation_bound", "limits"}
+               "rotation_bound", "limits", "hayati", "near_parallel", "tables"}
 ERR_KEYS = {"max_position", "rms_position", "max_position_relative", "max_rotation"}
 
 
@@ -282,7 +282,8 @@ def test_verify_json(puma):
     doc = json.loads(ok(run("verify", ROBOTS / "ur5e.urdf", "--format", "json", "--samples", "200",
                             "--seed", "7")))
     assert set(doc) == VERIFY_KEYS
-    assert set(doc["dh"]) == ERR_KEYS and set(doc["poe"]) == ERR_KEYS
+    assert set(doc["dh"]) == ERR_KEYS and set(doc["poe"]) == ERR_KEYS and set(doc["hayati"]) == ERR_KEYS
+    assert doc["hayati"]["max_position_relative"] <= TOL and doc["near_parallel"] == [] and doc["tables"] == ""
     assert doc["ok"] is True
     assert doc["samples"] == 200 and doc["seed"] == 7
     assert doc["joint_types"] == "RRRRRR"
