@@ -250,9 +250,13 @@ def test_rtb_script_has_no_injected_statement(s, angles):
     tree = ast.parse(exporters.export(dh, "rtb", angle_unit=angles))
     kinds = [type(n).__name__ for n in tree.body]
     expect = (["Import"] if angles == "deg" else []) + ["Import", "ImportFrom"] + \
-        (["Assign"] if angles == "deg" else []) + ["Assign"]
+        (["Assign"] if angles == "deg" else []) + ["Assign", "For", "If"]
     assert kinds == expect
-    call = tree.body[-1].value
+    # the link renaming loop: its joint names are string constants, nothing else
+    names = tree.body[-2].iter.args[1].elts
+    assert len(names) == 4 and all(isinstance(n, ast.Constant) and isinstance(n.value, str) for n in names)
+    assert [n.value for n in names] == list(dh.names)
+    call = tree.body[-3].value
     assert [k.value.value for k in call.keywords if k.arg == "name"] == [s[1]]
     assert len(call.args[0].elts) == 4
 
