@@ -123,22 +123,6 @@ ALWAYS = ("--samples",)
 REQUIRES = {"--urdf-output": ("--fix-scale",)}
 
 
-def pending(command: str, option: str, value: str) -> bool:
-    """A choice whose writer is being added on another branch: calibrate --convention hayati needs
-    export(table, "json", "hayati"); until that exists its runs are clean refusals (exit 2, one line)."""
-    if (command, option, value) != ("calibrate", "--convention", "hayati"):
-        return False
-    from poe2dh.conversion.hayati import poe_to_hayati
-    from poe2dh.errors import InputError
-    from poe2dh.formats.registry import export, load
-
-    try:
-        export(poe_to_hayati(load(str(ROBOTS / "ur5e.urdf")).model), "json", "hayati", "rad")
-    except InputError:
-        return True
-    return False
-
-
 def subcommands() -> dict[str, argparse.ArgumentParser]:
     parser = cli.build_parser()
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
@@ -368,7 +352,7 @@ def test_cli_matrix(command, kinds, fast, tmp_path, monkeypatch):
     expected = {k.name for k in kinds if (command, k.name) not in REFUSED}
     assert plain_ok == expected, f"{command}: no plain run succeeded on {sorted(expected - plain_ok)}"
     never = [(o, v) for o, a in options(parser)[1] if o in chosen for v in a.choices
-             if (o, v) not in choices_ok and not pending(command, o, v)]
+             if (o, v) not in choices_ok]
     assert not never, f"{command}: choice values that never succeeded: {never}"
     # Every optional option works on at least one kind of input: its sample value is a real one.
     _, opts = options(parser)

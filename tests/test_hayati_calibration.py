@@ -254,7 +254,6 @@ def test_cli_calibrate_rejects_unknown_convention(tmp_path, capsys):
     assert "invalid choice: 'craig'" in err and "'hayati'" in err
 
 
-@pytest.mark.xfail(reason="needs hayati export (w3-hayati-io)", strict=False)
 def test_cli_calibrate_writes_the_hayati_table(tmp_path, capsys):
     meas, out = tmp_path / "m.csv", tmp_path / "actual.json"
     assert cli.main(["simulate", str(ROBOTS / "ur5e.urdf"), "--perturb", "1e-3", "--noise", "1e-5",
