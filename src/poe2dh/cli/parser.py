@@ -23,10 +23,9 @@ class _Parser(argparse.ArgumentParser):
 
 
 def decimal(text: str) -> float:
-    """An option's number: ASCII decimal only (float() would also take '1_000', '１' or 'inf')."""
-    from poe2dh.formats._io import is_number
-
-    if not is_number(text) or not abs(float(text)) < float("inf"):
+    """An option's number: ASCII only, no digit grouping (float() would also take '1_000' or '１');
+    nan and inf pass, for the option's own range check to name."""
+    if not text.isascii() or "_" in text:
         raise argparse.ArgumentTypeError(f"not a number: {text!r}")
     return float(text)
 
