@@ -100,13 +100,15 @@ def test_export_options_and_inputs(ur5e):
     # Modified row 2 carries alpha_1 = pi/2 of the standard table, in degrees.
     assert doc["joints"][1]["alpha"] == pytest.approx(90.0, abs=1e-12)
     full = poe2dh.export(conv, "json")
-    assert poe2dh.export(conv.dh, "json") == full == poe2dh.export(src.model, "json")
+    assert poe2dh.export(conv.dh, "json") == full
+    # The table converted from a URDF carries the URDF's joint limits; a bare POE model has none.
+    assert '"lower": -6.283185307179586' in full and '"lower"' not in poe2dh.export(src.model, "json")
     assert poe2dh.export(poe2dh.to_modified(conv.dh), "json") == full
     assert "0.3922" in poe2dh.export(conv, "text") and "0.392" in poe2dh.export(conv, "text", precision=3)
     assert "0.3922" not in poe2dh.export(conv, "text", precision=3)
-    # A URDF source hands its joint limits (+-2 pi, 150 Nm, pi rad/s) to the URDF writer; a bare table has none.
+    # A URDF source hands its joint limits (+-2 pi, 150 Nm, pi rad/s) to the URDF writer; a bare POE model has none.
     assert poe2dh.export(src, "urdf").count('<limit lower="-6.283185307179586"') == 6
-    assert "<limit" not in poe2dh.export(conv, "urdf")
+    assert "<limit" not in poe2dh.export(src.model, "urdf")
     with pytest.raises(InputError, match="unknown format"):
         poe2dh.export(conv, "docx")
     with pytest.raises(InputError, match="export takes"):

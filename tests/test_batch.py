@@ -252,7 +252,7 @@ def test_progress_bar_of_a_long_single_verify():
 
 def test_verify_reports_progress_over_every_sample():
     """verify_source calls progress with increments summing to the sample count, on both oracles."""
-    from poe2dh.checks.verify import PROGRESS_STEP, verify_source
+    from poe2dh.checks.verify import CHUNK as PROGRESS_STEP, verify_source  # progress comes per chunk
     from poe2dh.conversion.standard import convert
     from poe2dh.formats.registry import load
 

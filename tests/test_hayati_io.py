@@ -69,7 +69,7 @@ def _sources(near_parallel):
 
 
 def _read_text(text: str, name: str):
-    with mock.patch("poe2dh.formats.registry.read_text", lambda p: text):
+    with mock.patch("poe2dh.formats._io.read_text", lambda p: text):
         return load(name)
 
 

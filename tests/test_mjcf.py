@@ -254,7 +254,7 @@ def test_hostile_and_malformed(tmp_path):
 
     arm = '<worldbody><body name="a"><joint name="j"/><body name="b" pos="1 0 0"/></body></worldbody>'
     err(arm, "DOCTYPE", head='<!DOCTYPE m [<!ENTITY x "1">]>')
-    err('<worldbody><body name="a" pos="nan 0 0"><joint/></body></worldbody>', "NaN")
+    err('<worldbody><body name="a" pos="nan 0 0"><joint/></body></worldbody>', "NaN|not numbers")
     err('<worldbody><body name="a" quat="1 0 0 0" euler="0 0 0"><joint/></body></worldbody>', "several orientations")
     err('<worldbody><body name="a" quat="0 0 0 0"><joint/></body></worldbody>', "zero or degenerate")
     err('<worldbody><body name="a"><freejoint/><body name="b"><joint name="j"/></body></body></worldbody>',

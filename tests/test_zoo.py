@@ -167,8 +167,7 @@ def _hayati_lengths(table) -> np.ndarray:
 
 def _load_text(text: str, name: str):
     """poe2dh.formats.registry.load on text (the CLI's own path from file name to model), without touching the disk."""
-    with mock.patch("poe2dh.formats._io.read_text", lambda p: text), \
-            mock.patch("poe2dh.formats.registry.read_text", lambda p: text):
+    with mock.patch("poe2dh.formats._io.read_text", lambda p: text):
         return load(name)
 
 
@@ -266,7 +265,7 @@ def run_chain(erd: Path, rel: str, tip: str, names) -> dict:
             ep, er = _err(matlab_tree_fk(text, table.tip_link, Q[:10]), T_ref[:10])
             assert ep <= HAYATI_TOL * reach and er <= HAYATI_TOL, f"hayati matlab: {ep / reach:.3g} x reach, {er:.3g} rad"
 
-    for fmt in exporters.FORMATS:
+    for fmt in (f for f in exporters.FORMATS if exporters.REGISTRY[f].hayati):
         attempt(f"hayati-{fmt}", lambda: export_hayati(fmt))
 
     def poe_file(kind, form):
@@ -275,8 +274,7 @@ def run_chain(erd: Path, rel: str, tip: str, names) -> dict:
             text = matrix_text(table.model, form)
         else:
             text = poe_json_text(table.model, form)
-        with mock.patch("poe2dh.formats._io.read_text", lambda p: text), \
-                mock.patch("poe2dh.formats.registry.read_text", lambda p: text):
+        with mock.patch("poe2dh.formats._io.read_text", lambda p: text):
             back = load("p.txt" if kind == "matrix" else "p.json", types="".join(dh.types) if kind == "matrix" else None)
         assert back.model.length_unit == "m"
         same(poe_fk(back.model, Q), f"POE {kind} ({form}) read back")

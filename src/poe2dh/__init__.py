@@ -65,6 +65,9 @@ def load(path, base: str | None = None, tip: str | None = None, types: str | Non
 
     from poe2dh.formats import load as _load_file
 
+    if not isinstance(path, (str, os.PathLike)):
+        raise _input_error(f"load: expected a file path (str or os.PathLike), got {type(path).__name__}")
+
     return _load_file(os.fspath(path), types=types, unit=unit, base=base, tip=tip, packages=packages,
                       trust_xacro=trust_xacro)
 

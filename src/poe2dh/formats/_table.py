@@ -268,6 +268,7 @@ def _hayati_dict(table, angle_unit: str) -> dict:
         j = {"name": table.names[i], "type": TYPE_NAMES[table.types[i]], "pitch": float(table.pitch[i]) + 0.0,
              "scale": float(table.scale[i]) + 0.0}
         j.update(row(table.kinds[i + 1], table.joints[i]))
+        j.update(_limit_fields(table, i, angle_unit))
         joints.append(j)
     return {
         "schema": DH_SCHEMA, "robot": table.robot, "base_link": table.base_link, "tip_link": table.tip_link,

@@ -31,6 +31,7 @@ class Format:
     readable: bool = False
     limits: bool = False
     summary: str = ""
+    hayati: bool = True  # writes the parallel-safe table too (else standard and modified only)
 
     def writer(self):
         return getattr(importlib.import_module(self.module), self.function)
@@ -47,7 +48,7 @@ REGISTRY = {f.name: f for f in (
     Format("matlab", "poe2dh.formats.matlab", "matlab_script", summary="Robotics System Toolbox rigidBodyTree"),
     Format("rtb", "poe2dh.formats.rtb", "rtb_script", summary="Robotics Toolbox for Python script"),
     Format("urdf", "poe2dh.formats.urdf.writer", "urdf_text", limits=True, summary="one link per D-H frame"),
-    Format("mjcf", "poe2dh.formats.mjcf.writer", "mjcf_text", limits=True,
+    Format("mjcf", "poe2dh.formats.mjcf.writer", "mjcf_text", limits=True, hayati=False,
            summary="MuJoCo model, one body per D-H frame; reads back exactly"),
 )}
 FORMATS = tuple(REGISTRY)
@@ -78,6 +79,9 @@ def export(model, fmt: str, convention: str = "standard", angle_unit: str = "rad
         raise InputError(f"unknown format {fmt!r} (expected one of {', '.join(FORMATS)})")
     if convention not in TABLE_CONVENTIONS:
         raise InputError(f"unknown convention {convention!r} (expected standard, modified or hayati)")
+    if convention == "hayati" and not f.hayati:
+        raise InputError(f"the {fmt} export writes standard or modified D-H tables only; pass --convention standard "
+                         "(the robot is the same, only the table's form differs)")
     if convention == "hayati" and not isinstance(model, HayatiModel):
         from poe2dh.conversion.hayati import hayati_from_dh
 
@@ -203,7 +207,9 @@ def _load_mjcf(path: str, types, base, tip) -> Source:
     if types:
         raise InputError("--types applies to POE matrix files only; an MJCF declares its joint types")
     chain = load_chain(path, base=base, tip=tip)
-    return Source(_checked(chain.model, path), "mjcf", path, chain, dh=kept_table(chain))
+    src = Source(_checked(chain.model, path), "mjcf", path, chain)
+    kept = kept_table(chain)  # the exact table a poe2dh-written MJCF carries; its joint ranges are the chain's
+    return src if kept is None else replace(src, dh=_with_chain_limits(kept, src))
 
 
 def chain_limits(chain) -> dict:
