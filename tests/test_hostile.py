@@ -170,6 +170,17 @@ def _run_corpus_file(base: Path, command: str, name: str) -> Run:
     return Run(command, name, rc, out, err, secs, exists, text, leftovers)
 
 
+def run_parallel(fn, jobs) -> list:
+    """fn over jobs in parallel threads (each job one CLI subprocess): a few more than the cores, at most 8."""
+    with ThreadPoolExecutor(max_workers=max(2, min(8, (os.cpu_count() or 2) + 1))) as ex:
+        return list(ex.map(fn, jobs))
+
+
+def readme_listing(folder: Path) -> set:
+    """The file names a corpus folder's README.md lists, one table row each: | `name` | ..."""
+    return set(re.findall(r"^\| `([^`]+)` \|", (folder / "README.md").read_text(encoding="utf-8"), flags=re.M))
+
+
 @pytest.fixture(scope="session")
 def corpus_runs(tmp_path_factory):
     """{(command, file): Run}: convert for every corpus file, verify for the bombs, calibrate for every
@@ -177,16 +188,13 @@ def corpus_runs(tmp_path_factory):
     base = tmp_path_factory.mktemp("corpus")
     jobs = ([("convert", n) for n in CORPUS] + [("verify", n) for n in sorted(BOMBS)]
             + [("calibrate", f"measurements/{n}") for n in MEASUREMENTS])
-    workers = max(2, min(8, (os.cpu_count() or 2) + 1))
-    with ThreadPoolExecutor(max_workers=workers) as ex:
-        runs = list(ex.map(lambda job: _run_corpus_file(base, *job), jobs))
+    runs = run_parallel(lambda job: _run_corpus_file(base, *job), jobs)
     return {(r.command, r.name): r for r in runs}
 
 
 def test_corpus_is_big_enough_and_documented():
     assert len(CORPUS) >= 40
-    readme = (BAD / "README.md").read_text(encoding="utf-8")
-    listed = set(re.findall(r"^\| `([^`]+)` \|", readme, flags=re.M))
+    listed = readme_listing(BAD)
     files = set(CORPUS) | {f"measurements/{n}" for n in MEASUREMENTS}
     assert listed == files, (f"README.md lists {sorted(listed - files)} that do not exist and "
                              f"misses {sorted(files - listed)}")

@@ -22,7 +22,6 @@ import shutil
 import stat
 import subprocess
 import xml.etree.ElementTree as ET
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 from pathlib import Path
 
@@ -37,7 +36,8 @@ from poe2dh.formats.urdf.reader import load_chain
 from poe2dh.formats.xacro import read_urdf_text
 from poe2dh.formats.xacro_safe import Refused, evaluate
 
-from test_hostile import ROBOTS, SECRET, _limit_memory, control_chars, one_line_error_problems, report, run_cli
+from test_hostile import (ROBOTS, SECRET, _limit_memory, control_chars, one_line_error_problems, readme_listing,
+                          report, run_cli, run_parallel)
 
 DATA = Path(__file__).resolve().parent / "data"
 BAD2 = DATA / "bad2"
@@ -65,13 +65,11 @@ def _run(base: Path, name: str):
 @pytest.fixture(scope="module")
 def bad2_runs(tmp_path_factory):
     base = tmp_path_factory.mktemp("bad2")
-    with ThreadPoolExecutor(max_workers=max(2, min(8, (os.cpu_count() or 2) + 1))) as ex:
-        return {r[0]: r for r in ex.map(lambda n: _run(base, n), CORPUS2)}
+    return {r[0]: r for r in run_parallel(lambda n: _run(base, n), CORPUS2)}
 
 
 def test_bad2_is_documented():
-    readme = (BAD2 / "README.md").read_text(encoding="utf-8")
-    listed = set(re.findall(r"^\| `([^`]+)` \|", readme, flags=re.M))
+    listed = readme_listing(BAD2)
     assert listed == set(CORPUS2), (sorted(listed - set(CORPUS2)), sorted(set(CORPUS2) - listed))
     assert len(CORPUS2) >= 25
 

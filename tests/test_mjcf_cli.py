@@ -16,7 +16,6 @@ import json
 import os
 import re
 import warnings
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 from pathlib import Path
 
@@ -24,11 +23,12 @@ import numpy as np
 import pytest
 
 from poe2dh import cli
-from poe2dh.core import dh as dh_mod, poe
+from poe2dh.core import dh as dh_mod
 from poe2dh.core.poe import length_scale
 from poe2dh.formats.registry import convert_source, load, read_table
 
-from test_hostile import SECRET, _limit_memory, one_line_error_problems, report, run_cli, run_main
+from test_hostile import (SECRET, _limit_memory, one_line_error_problems, readme_listing, report, run_cli, run_main,
+                          run_parallel)
 
 mujoco = pytest.importorskip("mujoco", reason="mujoco is a test dependency (pip install -e '.[test]')")
 
@@ -245,13 +245,11 @@ def _convert(base: Path, name: str):
 @pytest.fixture(scope="module")
 def convert_runs(tmp_path_factory):
     base = tmp_path_factory.mktemp("bad_mjcf")
-    with ThreadPoolExecutor(max_workers=max(2, min(8, (os.cpu_count() or 2) + 1))) as ex:
-        return {r[0]: r for r in ex.map(lambda n: _convert(base, n), CORPUS)}
+    return {r[0]: r for r in run_parallel(lambda n: _convert(base, n), CORPUS)}
 
 
 def test_corpus_is_documented():
-    readme = (BADM / "README.md").read_text(encoding="utf-8")
-    listed = set(re.findall(r"^\| `([^`]+)` \|", readme, flags=re.M))
+    listed = readme_listing(BADM)
     assert listed == set(CORPUS), (sorted(listed - set(CORPUS)), sorted(set(CORPUS) - listed))
     assert len(CORPUS) >= 30
 
