@@ -297,6 +297,25 @@ def test_urdf_export_refuses_what_urdf_cannot_say(puma_actual):
 
 # ------------------------------------------------------------------ rtb: run it with roboticstoolbox-python
 
+def rtb_fkine(exe: str, jobs, tmp_path) -> list:
+    """[(script, Q (N, n))] -> per script, robot.fkine(q) of its 'robot' at each q, as (N, 4, 4) lists.
+
+    One interpreter for all scripts (importing roboticstoolbox takes a second); each script runs as written."""
+    runner = tmp_path / "rtb_run.py"
+    runner.write_text(
+        "import json, runpy, sys\n"
+        "out = []\n"
+        "for script, Q in json.load(open(sys.argv[1])):\n"
+        "    robot = runpy.run_path(script)['robot']\n"
+        "    out.append([robot.fkine(q).A.tolist() for q in Q])\n"
+        "json.dump(out, sys.stdout)\n")
+    spec = tmp_path / "rtb_jobs.json"
+    spec.write_text(json.dumps([[str(script), np.asarray(Q).tolist()] for script, Q in jobs]))
+    run = subprocess.run([exe, str(runner), str(spec)], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr[-2000:]
+    return [np.array(T) for T in json.loads(run.stdout)]
+
+
 def _rtb_python():
     """A python that imports roboticstoolbox: this one, or $POE2DH_RTB_PYTHON (default /tmp/rtbvenv/bin/python)."""
     try:
@@ -326,22 +345,8 @@ def test_rtb_script_executed_by_roboticstoolbox(convention, angles, tmp_path):
         script = tmp_path / f"{path.stem}_{convention}_{angles}.py"
         script.write_text(exporters.export(convert(src.model).dh, "rtb", convention, angles))
         jobs.append((path, src, Q, script))
-    # One interpreter for all robots (importing roboticstoolbox takes a second): run each script as written,
-    # then evaluate its 'robot' at the given configurations.
-    runner = tmp_path / "run.py"
-    runner.write_text(
-        "import json, runpy, sys\n"
-        "out = []\n"
-        "for script, Q in json.load(open(sys.argv[1])):\n"
-        "    robot = runpy.run_path(script)['robot']\n"
-        "    out.append([robot.fkine(q).A.tolist() for q in Q])\n"
-        "json.dump(out, sys.stdout)\n")
-    spec = tmp_path / "jobs.json"
-    spec.write_text(json.dumps([[str(script), Q.tolist()] for _, _, Q, script in jobs]))
-    run = subprocess.run([exe, str(runner), str(spec)], capture_output=True, text=True, timeout=300)
-    assert run.returncode == 0, run.stderr[-2000:]
-    for (path, src, Q, _), T in zip(jobs, json.loads(run.stdout)):
-        dp, rot = errors(np.array(T), oracle(src, Q), length_scale(src.model))
+    for (path, src, Q, _), T in zip(jobs, rtb_fkine(exe, [(script, Q) for _, _, Q, script in jobs], tmp_path)):
+        dp, rot = errors(T, oracle(src, Q), length_scale(src.model))
         assert dp < 1e-12 and rot < 1e-12, (path, dp, rot)
 
 

@@ -13,11 +13,9 @@ from __future__ import annotations
 
 import json
 import re
-import subprocess
 from unittest import mock
 
 import numpy as np
-import pinocchio as pin
 import pytest
 
 from poe2dh import cli
@@ -31,6 +29,7 @@ from poe2dh.formats.registry import hayati_source, load
 from test_exporters import (
     PINOCCHIO_READABLE,
     _rtb_python,
+    rtb_fkine,
     configurations,
     errors,
     matlab_tree_fk,
@@ -152,20 +151,8 @@ def test_rtb_script_executed_by_roboticstoolbox(near_parallel, tmp_path):
             script = tmp_path / f"r{k}_{angles}.py"
             script.write_text(registry.export(hayati_source(src), "rtb", "hayati", angles))
             jobs.append((src, configurations(src, 20), script))
-    runner = tmp_path / "run.py"
-    runner.write_text(
-        "import json, runpy, sys\n"
-        "out = []\n"
-        "for script, Q in json.load(open(sys.argv[1])):\n"
-        "    robot = runpy.run_path(script)['robot']\n"
-        "    out.append([robot.fkine(q).A.tolist() for q in Q])\n"
-        "json.dump(out, sys.stdout)\n")
-    spec = tmp_path / "jobs.json"
-    spec.write_text(json.dumps([[str(s), Q.tolist()] for _, Q, s in jobs]))
-    run = subprocess.run([exe, str(runner), str(spec)], capture_output=True, text=True, timeout=300)
-    assert run.returncode == 0, run.stderr[-2000:]
-    for (src, Q, script), T in zip(jobs, json.loads(run.stdout)):
-        dp, rot = errors(np.array(T), oracle(src, Q), length_scale(src.model))
+    for (src, Q, script), T in zip(jobs, rtb_fkine(exe, [(s, Q) for _, Q, s in jobs], tmp_path)):
+        dp, rot = errors(T, oracle(src, Q), length_scale(src.model))
         assert dp < TOL and rot < TOL, (script.name, dp, rot)
 
 

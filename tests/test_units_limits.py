@@ -12,12 +12,12 @@ import math
 import os
 import re
 import subprocess
-import sys
 
 import numpy as np
 import pytest
 
 from conftest import ROBOTS
+from test_exporters import _rtb_python
 from poe2dh import cli
 from poe2dh.calibration.fit import calibrate
 from poe2dh.calibration.measurements import (Measurements, measurements_csv, parse_measurements, perturb,
@@ -255,20 +255,6 @@ def test_urdf_limits_come_from_the_table():
 
 
 # ------------------------------------------------------------------ rtb: checked with roboticstoolbox itself
-
-def _rtb_python():
-    try:
-        import roboticstoolbox  # noqa: F401
-
-        return sys.executable
-    except ImportError:
-        pass
-    exe = os.environ.get("POE2DH_RTB_PYTHON", "/tmp/rtbvenv/bin/python")
-    if not os.path.exists(exe):
-        return None
-    ok = subprocess.run([exe, "-c", "import roboticstoolbox"], capture_output=True, timeout=120)
-    return exe if ok.returncode == 0 else None
-
 
 RTB_CHECK = r"""
 import json, runpy, sys
