@@ -118,6 +118,11 @@ SAMPLE_VALUES = {
 #: matrix (verify's 1000 Pinocchio configurations, simulate's 100 poses), not only their own.
 ALWAYS = ("--samples",)
 
+#: The input kinds each optional flag is tried on (the choice products run on every kind): a URDF, a
+#: screw chain (helical and prismatic joints), a POE matrix and a D-H table cover every reading path an
+#: option takes, at under half the cost of all nine kinds (calibrate's fits dominate the matrix's time).
+OPTION_KINDS = ("urdf", "screw-urdf", "poe-matrix-txt", "dh-json")
+
 #: Options that only work together with others (each the one place that says so): a calibrated
 #: URDF needs fixed joint scales, since a URDF joint reads q, not s * q.
 REQUIRES = {"--urdf-output": ("--fix-scale",)}
@@ -253,7 +258,7 @@ def cases(command: str, parser: argparse.ArgumentParser, kind: Kind, root: Path)
         for (o, _), v in zip(chosen, values):
             argv += [o, v]
         yield " ".join([command, kind.name, *values]), argv, case, None
-    for o, a in optional:
+    for o, a in optional if kind.name in OPTION_KINDS else ():
         if o in ALWAYS:
             continue  # in every case already
         case = Case(root, command)
