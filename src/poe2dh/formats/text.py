@@ -46,14 +46,10 @@ def text_table(model: DHModel, convention: str = "standard", angle_unit: str = "
                      _fmt(m.scale[i], digits)])
     tl = vals(m.tool, f["tool"])
     body.append(["tool", visible(model.tip_link), "-", "-"] + [tl.get(k, "-") for k in f["joint"]] + ["-", "-"])
-    widths = [max(len(r[c]) for r in [cols] + body) for c in range(len(cols))]
     head = (f"# {visible(model.robot or 'robot')}: {visible(model.base_link)} -> {visible(model.tip_link)}, {m.n} joints, "
             f"{convention} D-H ({'Rx(alpha) Tx(a) Rz(theta) Tz(d) per row' if convention == 'modified' else 'Rz(theta) Tz(d) Rx(alpha) Tx(a) per row'}), "
             f"lengths in {lu}, angles in {angle_unit}; the joint variable moves the 'variable' column of its own row")
-    lines = [head, "  ".join(c.ljust(w) for c, w in zip(cols, widths)).rstrip()]
-    for r in body:
-        lines.append("  ".join(c.ljust(w) if k < 4 else c.rjust(w) for k, (c, w) in enumerate(zip(r, widths))).rstrip())
-    return "\n".join(lines) + "\n"
+    return _aligned(head, cols, body, 4)
 
 
 def _hayati_table(table, angle_unit: str, digits: int | None) -> str:
@@ -72,11 +68,18 @@ def _hayati_table(table, angle_unit: str, digits: int | None) -> str:
                                                else "-", _fmt(r["scale"], digits)])
         else:
             body.append([r["label"], visible(r["name"]), "-", "-", r["step"] or "-"] + cells + ["-", "-"])
-    widths = [max(len(r[c]) for r in [cols] + body) for c in range(len(cols))]
     head = (f"# {visible(table.robot or 'robot')}: {visible(table.base_link)} -> {visible(table.tip_link)}, "
             f"{table.n} joints, parallel-safe (hayati) table ({ROW_FORM['hayati']}), lengths in {lu}, angles in "
             f"{angle_unit}; the joint variable moves the 'variable' column of its own row (a hayati row's d is 0)")
+    return _aligned(head, cols, body, 5)
+
+
+def _aligned(head: str, cols: list, body: list, text_columns: int) -> str:
+    """Header line, column titles and rows padded to one width per column: the first text_columns
+    (labels, names, types) left-aligned, the numbers right-aligned."""
+    widths = [max(len(r[c]) for r in [cols] + body) for c in range(len(cols))]
     lines = [head, "  ".join(c.ljust(w) for c, w in zip(cols, widths)).rstrip()]
     for r in body:
-        lines.append("  ".join(c.ljust(w) if k < 5 else c.rjust(w) for k, (c, w) in enumerate(zip(r, widths))).rstrip())
+        lines.append("  ".join(c.ljust(w) if k < text_columns else c.rjust(w)
+                               for k, (c, w) in enumerate(zip(r, widths))).rstrip())
     return "\n".join(lines) + "\n"
