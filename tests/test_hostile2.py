@@ -152,6 +152,24 @@ def test_description_package_expands_as_xacro_expands_it():
     assert chain.lower[0] == pytest.approx(-math.radians(170), abs=1e-15)
 
 
+def test_xacro_warnings_are_poe2dh_notes(tmp_path, capsys):
+    """xacro prints 'warning: redefining global symbol: pi' (coloured) plus a context line per warning:
+    poe2dh relays each as one note line naming the file, and nothing else reaches stderr."""
+    from poe2dh import cli
+
+    f = tmp_path / "w.xacro"
+    f.write_text('<robot name="w" xmlns:xacro="http://www.ros.org/wiki/xacro">'
+                 '<xacro:property name="pi" value="3.14159"/><xacro:property name="len" value="0.5"/>'
+                 '<link name="b"/><link name="l"/><joint name="j" type="revolute"><parent link="b"/>'
+                 '<child link="l"/><origin xyz="0 0 ${len}" rpy="0 0 ${pi/2}"/><axis xyz="0 0 1"/>'
+                 '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>')
+    assert cli.main(["convert", str(f), "--format", "json"]) == 0
+    out, err = capsys.readouterr()
+    assert err.splitlines() == [f"poe2dh: warning: {f}: xacro: redefining global symbol: pi",
+                                f"poe2dh: warning: {f}: xacro: redefining global symbol: len"]
+    assert json.loads(out)["joints"][0]["d"] == 0.5
+
+
 def test_description_package_on_the_cli_relative_path(tmp_path):
     rc, out, err, _ = run_cli(["verify", os.path.relpath(ARM, tmp_path), "--samples", "20"], cwd=tmp_path)
     assert rc == 0, err
@@ -344,6 +362,27 @@ def test_machine_formats_read_back_with_the_same_names(s, tmp_path):
     assert len(text.splitlines()) == 7 + 1 + 6
     np.testing.assert_allclose(poe2dh.core.dh.fk(poe2dh.convert(back.model, warn=False).dh, np.zeros((1, 4))),
                                poe2dh.core.dh.fk(dh, np.zeros((1, 4))), atol=1e-12)
+
+
+FORMULAS = ["=HYPERLINK(\"http://x\")", "+1+1", "-2+3", "@SUM(A1)", "'=already quoted", "=cmd|' /C calc'!A0"]
+
+
+def test_csv_names_never_start_a_spreadsheet_formula(tmp_path):
+    """OWASP's CSV-injection rule: a cell starting with = + - @ (or ') gets a leading ', read back without it."""
+    import csv
+
+    dh = _model(FORMULAS[:4], "r", "=base", "@tip")
+    text = exporters.export(dh, "csv")
+    rows = [r for r in csv.reader(line for line in text.splitlines() if not line.startswith("#"))]
+    cells = [r[1] for r in rows[1:]]
+    assert cells == ["'=base", "'=HYPERLINK(\"http://x\")", "'+1+1", "'-2+3", "'@SUM(A1)", "'@tip"]
+    path = tmp_path / "t.csv"
+    path.write_text(text, encoding="utf-8")
+    back = inputs.load(str(path)).model
+    assert back.names == tuple(FORMULAS[:4]) and (back.base_link, back.tip_link) == ("=base", "@tip")
+    dh = _model(FORMULAS[2:], "r", "b", "t")
+    path.write_text(exporters.export(dh, "csv"), encoding="utf-8")
+    assert inputs.load(str(path)).model.names == tuple(FORMULAS[2:])
 
 
 @pytest.mark.parametrize("fmt", ["text", "markdown", "latex", "csv", "yaml", "matlab", "rtb", "urdf"])

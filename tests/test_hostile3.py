@@ -92,6 +92,16 @@ def test_verify_chunks_give_the_same_report(monkeypatch):
     assert abs(chunked.poe.rms_position - whole.poe.rms_position) <= 1e-12 * max(whole.poe.rms_position, 1e-300)
 
 
+@pytest.mark.parametrize("w", [1.0, 1e-5, 1e-70, 1e-160, 1e-300])
+def test_helical_pitch_of_a_tiny_scale_twist(w):
+    """xi = w (e_z, 0.01 e_z): scale w, pitch 0.01 exactly as built, however small w (|w|^2 underflows below 1e-154)."""
+    from poe2dh.core.poe import POEModel, normalised
+
+    m = POEModel(np.array([[0, 0, w, 0, 0, w * 0.01]]), np.eye(4), ("H",), ("j1",))
+    _, scale, pitch = normalised(m)
+    assert scale[0] == w and abs(pitch[0] - 0.01) <= 4e-16 * 0.01
+
+
 # --------------------------------------------------------------------------- 5. one strict number parser
 
 

@@ -27,6 +27,10 @@ class ConditioningWarning(UserWarning):
     """A near-parallel axis pair costs more FK accuracy than the target."""
 
 
+class InputNote(UserWarning):
+    """Something in the input was accepted but changed (e.g. a non-unit axis normalised) or noted by its tool."""
+
+
 def expect(value, kinds, what: str):
     """value if it is one of kinds (a type or tuple of types), else InputError naming what was passed."""
     if not isinstance(value, kinds):

@@ -103,11 +103,11 @@ def parse_types(spec: str, n: int, where: str = "--types") -> tuple[str, ...]:
 def infer_type(xi: np.ndarray, length_scale: float) -> str:
     """Type of a twist: P when w = 0, H when the pitch is beyond rounding, else R."""
     w, v = xi[:3], xi[3:]
-    nw = np.linalg.norm(w)
-    if nw == 0.0 or nw * length_scale <= ROUNDING * np.linalg.norm(v):
+    nw, nv = math.hypot(*w), math.hypot(*v)  # no underflow of |w|^2 for a tiny scale
+    if nw == 0.0 or nw * length_scale <= ROUNDING * nv:
         return PRISMATIC
-    h = float(w @ v) / (nw * nw)
-    return HELICAL if abs(h) > ROUNDING * (length_scale + np.linalg.norm(v) / nw) else REVOLUTE
+    h = float((w / nw) @ (v / nw))
+    return HELICAL if abs(h) > ROUNDING * (length_scale + nv / nw) else REVOLUTE
 
 
 def normalise(xi: np.ndarray, jtype: str, length_scale: float, label: str = "joint"):
@@ -131,8 +131,10 @@ def normalise_row(xi, jtype: str, length_scale: float, label: str = "joint"):
     w0, w1, w2, v0, v1, v2 = xi
     if not all(map(math.isfinite, xi)):
         raise ModelError(f"{label}: twist has NaN or inf entries")
-    nw = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
-    nv = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
+    # hypot, not sqrt of a sum of squares: |w| ~ 1e-160 squares to a subnormal and the pitch w.v/|w|^2
+    # comes out wrong (1e-5 relative at 1e-160, w = 0 claimed at 1e-300)
+    nw = math.hypot(w0, w1, w2)
+    nv = math.hypot(v0, v1, v2)
     if jtype == PRISMATIC:
         if nv == 0.0:
             raise ModelError(f"{label}: prismatic twist has zero translation (v = 0)")
@@ -143,6 +145,9 @@ def normalise_row(xi, jtype: str, length_scale: float, label: str = "joint"):
         raise ModelError(f"{label}: unknown joint type {jtype!r} (expected R, P or H)")
     if nw == 0.0:
         raise ModelError(f"{label}: declared {TYPE_NAMES[jtype]} but its twist has w = 0")
+    if nv > MAX_MAGNITUDE * nw:  # |v| / |w| is the axis' distance from the origin (plus the pitch)
+        raise ModelError(f"{label}: |v| / |w| = {nv:.3g} / {nw:.3g} puts the axis beyond the "
+                         f"{MAX_MAGNITUDE:g} length units poe2dh accepts")
     w0, w1, w2, v0, v1, v2 = w0 / nw, w1 / nw, w2 / nw, v0 / nw, v1 / nw, v2 / nw
     h = w0 * v0 + w1 * v1 + w2 * v2
     if jtype == REVOLUTE:

@@ -37,6 +37,25 @@ def visible(s) -> str:
     return "".join(c if c.isprintable() else _esc(c) for c in str(s))
 
 
+#: A spreadsheet cell starting with one of these is a formula (=, +, -, @) or starts one after a tab/CR.
+_FORMULA_START = ("=", "+", "-", "@", "\t", "\r", "'")
+
+
+def csv_name(s) -> str:
+    """A name cell a spreadsheet shows as text: visible(s), with a leading ' where s starts a formula.
+
+    The quote is OWASP's remedy for CSV injection; ' itself is in the list so
+    that csv_name_read (strip one leading ') reads back every name unchanged.
+    """
+    s = visible(s)
+    return "'" + s if s.startswith(_FORMULA_START) else s
+
+
+def csv_name_read(s: str) -> str:
+    """The name a csv_name cell holds."""
+    return s[1:] if s.startswith("'") else s
+
+
 def matlab_str(s) -> str:
     """A MATLAB char vector equal to s: '...' with '' for ', non-printables as char(N) pieces."""
     s = str(s)

@@ -59,7 +59,7 @@ def csv_text(model: DHModel, convention: str = "standard", angle_unit: str = "ra
     w.writerow(["row", "name", "type", "variable"] + step + [f"{k} [{unit[k]}]" for k in fields] +
                [f"pitch [{lu}/rad]", "scale"] + (["lower", "upper"] if limits else []))
     for r in _rows(model, convention, angle_unit):
-        cells = [r["label"], escape.visible(r["name"]), r["type"], _variable(r["kind"]) if r["kind"] else ""]
+        cells = [r["label"], escape.csv_name(r["name"]), r["type"], _variable(r["kind"]) if r["kind"] else ""]
         cells += [r["step"] or ""] if step else []
         cells += ["" if r["values"][k] is None else _num(r["values"][k], precision) for k in fields]
         if r["kind"]:
@@ -245,6 +245,8 @@ def dh_from_csv(text: str, where: str):
             raise InputError(f"{lw}: {len(cells)} cells for {len(cols)} columns")
         cells = [c.strip() for c in cells] + [""] * (len(cols) - len(cells))
         cell = dict(zip(cols, cells))
+        if "name" in cell:
+            cell["name"] = escape.csv_name_read(cell["name"])
         label = cell.get("row", "").lower()
         if label in ("base", "tool"):
             fields = step_fields(cell, lw, label) if label == "base" else f[label]

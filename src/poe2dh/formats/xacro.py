@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
 import os
 import re
+import warnings
 
-from poe2dh.errors import InputError
+from poe2dh.errors import InputError, InputNote
 from poe2dh.formats._io import _refuse_entities
 
 __all__ = ['read_urdf_text']
@@ -15,6 +18,23 @@ _INCLUDE = re.compile(r"<xacro:include\b[^>]*\bfilename\s*=\s*[\"']([^\"']+)[\"'
 
 
 _FIND = re.compile(r"^\$\(find\s+([^)\s]+)\)")
+
+_ANSI = re.compile(r"\x1b\[[0-9;]*[A-Za-z]")
+
+
+def _relay_xacro_messages(path: str, printed: str) -> None:
+    """xacro prints its warnings on stderr, coloured, each with a 'when processing file: string' line:
+    relay each warning once as one poe2dh note naming the file (its errors become the InputError instead)."""
+    from poe2dh.formats._escape import visible
+
+    seen = set()
+    for line in _ANSI.sub("", printed).splitlines():
+        line = line.strip()
+        if not line or line.startswith("when processing file:") or line in seen:
+            continue
+        seen.add(line)
+        text = line[len("warning:"):].strip() if line.startswith("warning:") else line
+        warnings.warn(f"{path}: xacro: {visible(text)}", InputNote, stacklevel=4)
 
 
 def _guard_includes(path: str, text: str, packages: dict | None, seen: set) -> None:
@@ -65,19 +85,25 @@ def read_urdf_text(path: str, packages: dict | None = None, trust_xacro: bool = 
         except InputError as e:
             raise InputError(f"{path}: in an included file: {e}") from None
         try:
-            if packages:
-                xpackages.update_package_cache(packages)
             # Includes resolve relative to the including file, as xacro does; meshes never
             # matter for kinematics, so package:// paths are left unresolved.
             full = os.path.abspath(path)  # before the chdir: path may be relative to the caller's folder
             cwd = os.getcwd()
-            os.chdir(os.path.dirname(full))
             try:
-                with xacro_safe.guard(full, packages, trusted=trust_xacro, label=path):
+                if packages:  # before the chdir too: relative package folders are the caller's
+                    xpackages.update_package_cache(packages)
+                os.chdir(os.path.dirname(full))
+                printed = io.StringIO()
+                with xacro_safe.guard(full, packages, trusted=trust_xacro, label=path), \
+                        contextlib.redirect_stderr(printed):
                     text = XacroDoc.from_file(full, walk_up=True,
                                               resolve_packages=False).to_urdf_string()
+                _relay_xacro_messages(path, printed.getvalue())
             finally:
                 os.chdir(cwd)
+                # xacrodoc keeps --package folders and every walked-up file's packages in a process-wide
+                # finder: without this a later read (another file, or no --package) would still find them
+                xpackages.reset()
         except InputError:
             raise
         except Exception as e:  # xacro raises many types; all mean a bad file for us

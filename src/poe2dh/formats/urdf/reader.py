@@ -14,7 +14,7 @@ import numpy as np
 
 from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE
 from poe2dh.core.poe import LocalPOE, POEModel, from_local
-from poe2dh.errors import InputError
+from poe2dh.errors import InputError, InputNote
 from poe2dh.formats._io import is_number
 from poe2dh.formats.xacro import read_urdf_text
 
@@ -29,10 +29,6 @@ MOVABLE = {"revolute": REVOLUTE, "continuous": REVOLUTE, "prismatic": PRISMATIC,
 
 
 KNOWN = set(MOVABLE) | {"fixed", "floating", "planar"}
-
-
-class InputNote(UserWarning):
-    """Something in the input was accepted but changed (e.g. a non-unit axis normalised)."""
 
 
 @dataclass(frozen=True, eq=False)
