@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from dataclasses import replace
 
 import numpy as np
@@ -264,3 +265,54 @@ def test_cli_calibrate_writes_the_hayati_table(tmp_path, capsys):
     assert d["convention"] == "hayati"
     assert any("beta" in row for row in d["joints"])
     assert "actual parallel-safe table (hayati" in capsys.readouterr().out
+
+
+# --------------------------------------------------------------------------- what the data fix at a short step
+def _rot(axis, t):
+    c, s = math.cos(t), math.sin(t)
+    i, j = {"x": (1, 2), "y": (2, 0), "z": (0, 1)}[axis]
+    T = np.eye(4)
+    T[i, i], T[i, j], T[j, i], T[j, j] = c, -s, s, c
+    return T
+
+
+def _trans(x=0.0, y=0.0):
+    T = np.eye(4)
+    T[:2, 3] = x, y
+    return T
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_cartesian_form_of_a_hayati_step_is_the_same_geometry(seed):
+    """Rz(t) Tx(a) Rx(al) Ry(b) Rz(tn) == Tx(x) Ty(y) Rx(al') Ry(b') Rz(tn') (4x4 products written out here)."""
+    from poe2dh.calibration.uncertainty import _cartesian
+
+    g = np.random.default_rng(seed)
+    t, a, al, b, tn = g.uniform(-math.pi, math.pi), g.uniform(0, 2), *g.uniform(-0.7, 0.7, 2), g.uniform(-3, 3)
+    polar = _rot("z", t) @ _trans(a) @ _rot("x", al) @ _rot("y", b) @ _rot("z", tn)
+    x, y, al2, b2, tn2 = _cartesian([t, a, al, b, tn])
+    cart = _trans(x, y) @ _rot("x", al2) @ _rot("y", b2) @ _rot("z", tn2)
+    assert np.abs(cart - polar).max() < 1e-14
+
+
+@pytest.mark.parametrize("loop", ["puma_loop", "ur5e_loop"])
+def test_fragile_polar_angles_name_what_the_data_fix(loop, request):
+    """At a crossing point a off the axis, the tangential 1-sigma is a * sigma(theta) and the radial one
+    sigma(a): both come out at the noise level in (x, y), and the frame after the step at the median angle's."""
+    cal, _ = request.getfixturevalue(loop)
+    hp = cal.hayati_params
+    std = dict(zip(hp.names, hp.std))
+    val = dict(zip(hp.names, hp.values))
+    median_angle = float(np.median([s for s, k, st in zip(hp.std, hp.kinds, hp.status) if k == "angle" and st == "ok"]))
+    rows = {n.rsplit(".", 1)[0] for n in hp.fragile if n.rsplit(".", 1)[0] + ".beta" in std}
+    assert rows  # the nominal models' coincident base and tool steps
+    for row in rows:
+        note = hp.notes[f"{row}.theta"]
+        m = re.search(r"\(x, y\) = \((\S+), (\S+)\) \+- \((\S+), (\S+)\) \S+ and the frame after the step to (\S+) rad",
+                      note)
+        x, y, sx, sy, sf = map(float, m.groups())
+        a, t = val[f"{row}.a"], val[f"{row}.theta"]
+        assert math.isclose(math.hypot(x, y), a, rel_tol=1e-5) and abs(math.atan2(y, x) - t) < 1e-5
+        radial, tangential = std[f"{row}.a"], a * std[f"{row}.theta"]
+        assert 0.5 * min(radial, tangential) <= min(sx, sy) and max(sx, sy) <= 2 * max(radial, tangential)
+        assert sf <= 10 * median_angle < std[f"{row}.theta"]

@@ -97,6 +97,37 @@ def _unit_free_covariance(A: np.ndarray, sigma: float):
     return std, null
 
 
+def _covariance(A: np.ndarray, D: np.ndarray, keep: np.ndarray, sigma: float) -> np.ndarray:
+    """Covariance (own units) of the kept parameters, over A's numerical range (as _unit_free_covariance)."""
+    _, s, Vt = np.linalg.svd(A[:, keep] * D[keep], full_matrices=False)
+    rank, _, _ = numerical_rank(A[:, keep] * D[keep], s)
+    W = Vt[:rank].T / s[:rank] * D[keep][:, None]
+    C = np.zeros((len(D), len(D)))
+    C[np.ix_(keep, keep)] = sigma ** 2 * (W @ W.T)
+    return C
+
+
+def _cartesian(p) -> np.ndarray:
+    """Hayati step (theta, a, alpha, beta) and the next row's theta -> the same geometry as
+    Tx(x) Ty(y) Rx(alpha') Ry(beta') Rz(theta'): the crossing point in Cartesian coordinates and the
+    frame after the step without the polar turn (regular at a = 0, where theta is not)."""
+    th, a, al, be, tn = (float(x) for x in p)
+    R = (hy.step_matrix(hy.HAYATI_STEP, (th, 0.0, al, be)) @ hy.step_matrix(hy.DH_STEP, (tn, 0.0, 0.0, 0.0)))[:3, :3]
+    g = R[:, 2]
+    be2, al2 = math.atan2(g[0], math.hypot(g[1], g[2])), math.atan2(-g[1], g[2])
+    rest = hy.step_matrix(hy.HAYATI_STEP, (0.0, 0.0, al2, be2))[:3, :3].T @ R
+    return np.array([a * math.cos(th), a * math.sin(th), al2, be2, math.atan2(rest[1, 0], rest[0, 0])])
+
+
+def _cartesian_std(values, cov, cols, L: float) -> np.ndarray:
+    """1-sigma of _cartesian's five numbers: its derivative by central differences (a closed form, smooth
+    for a > 0), times the covariance of the five table parameters."""
+    p0 = values[cols]
+    steps = np.array([1e-7, 1e-7 * L, 1e-7, 1e-7, 1e-7])
+    Jm = np.column_stack([(_cartesian(p0 + e) - _cartesian(p0 - e)) / (2 * h) for e, h in zip(np.diag(steps), steps)])
+    return np.sqrt(np.maximum(np.diag(Jm @ cov[np.ix_(cols, cols)] @ Jm.T), 0.0))
+
+
 @dataclass(eq=False)
 class ParameterTable:
     """One table's parameters in Jacobian column order: values, 1-sigma (own units), amplification, status.
@@ -250,15 +281,27 @@ def hayati_uncertainty(table: hy.HayatiModel, actual: POEModel, meas: Measuremen
         elif k < table.n and alpha not in (0.0, math.pi):
             _flag(status, notes, index, (f"{row}.theta", f"{row}.alpha", f"{nxt}.theta"),
                   f"{row}.a is within 3 sigma of 0: theta may flip by pi and alpha change sign")
+    keep = np.array([nm not in fixed for nm in names])
+    cov, unit = None, table.length_unit or "length units"
     for k in range(table.n + 1):  # why an angle of a short crossing-point offset is fragile: sigma / a
         row, nxt = rows[k], (table.names[k] if k < table.n else "tool")
         a = values[index[f"{row}.a"]]
         if table.kinds[k] != hy.HAYATI_STEP or a >= 0.1 * L:
             continue
-        for nm in (f"{row}.theta", f"{row}.alpha", f"{row}.beta", f"{nxt}.theta"):
-            if status[index[nm]] == "fragile" and notes.get(nm, "").endswith("median of its kind"):
-                notes[nm] += (f": the crossing point of step {row} is {a / L:.2g} L off the axis, "
-                              "so its direction is known only to ~sigma / a")
+        flagged = [nm for nm in (f"{row}.theta", f"{row}.alpha", f"{row}.beta", f"{nxt}.theta")
+                   if status[index[nm]] == "fragile" and notes.get(nm, "").endswith("median of its kind")]
+        if not flagged:
+            continue
+        # The polar rule's theta turns every later frame and the next row's theta turns it back: the data
+        # fix the crossing point and the frame after the step, not how the polar rule splits them.
+        cov = _covariance(A, D, keep, sigma_u) if cov is None else cov
+        cols = [index[f"{row}.{p}"] for p in ("theta", "a", "alpha", "beta")] + [index[f"{nxt}.theta"]]
+        x, y, *_ = _cartesian(values[cols])
+        sd = _cartesian_std(values, cov, cols, L)
+        for nm in flagged:
+            notes[nm] += (f": the crossing point of step {row} is {a / L:.2g} L off the axis, so its direction is "
+                          f"known only to ~sigma / a; the data fix the point (x, y) = ({x:.6g}, {y:.6g}) "
+                          f"+- ({sd[0]:.2g}, {sd[1]:.2g}) {unit} and the frame after the step to {sd[2:].max():.2g} rad")
     return ParameterTable(names, kinds, values, std_u * D, amp, tuple(status), notes)
 
 
