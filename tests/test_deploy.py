@@ -281,3 +281,85 @@ def test_report_in_degrees_with_units(tmp_path, capsys):
     assert float(row.split()[1]) == pytest.approx(90.0, abs=1e-9) and " deg " in row
     row = next(ln for ln in out.splitlines() if ln.startswith("shoulder_pan_joint.d "))
     assert float(row.split()[1]) == pytest.approx(0.1625, abs=1e-12) and " m " in row
+
+
+# --- calibrated tables keep the nominal's joint limits; -o names the table format -------------------
+
+def _urdf_limits(path):
+    """{joint: (lower, upper)} straight from the URDF's <limit> elements (ElementTree, not poe2dh)."""
+    import xml.etree.ElementTree as ET
+
+    out = {}
+    for j in ET.parse(path).getroot().iter("joint"):
+        lim = j.find("limit")
+        if j.get("type") in ("revolute", "prismatic") and lim is not None:
+            out[j.get("name")] = (float(lim.get("lower")), float(lim.get("upper")))
+    return out
+
+
+@pytest.mark.parametrize("name", ["stanford_arm.urdf", "panda.urdf"])
+def test_calibrated_tables_carry_the_limits_in_every_table_format(name, tmp_path, capsys):
+    src = str(ROBOTS / name)
+    expected = _urdf_limits(src)
+    meas = str(tmp_path / "m.csv")
+    assert cli.main(["simulate", src, "--perturb", "0.002", "--noise", "1e-5", "--samples", "30", "-o", meas]) == 0
+    tables = {}
+    for ext, conv in ((".json", "standard"), (".yaml", "standard"), (".csv", "standard"), (".json", "hayati"),
+                      (".csv", "hayati")):
+        out = str(tmp_path / f"a_{conv}{ext}")
+        assert cli.main(["calibrate", src, "--measurements", meas, "-o", out, "--convention", conv]) == 0
+        t = read_table(out)
+        assert {nm: (lo, up) for nm, lo, up in zip(t.names, t.lower, t.upper)} == expected, out
+        tables[(ext, conv)] = t
+    ref = tables[(".json", "standard")]
+    for key, t in tables.items():
+        if key[1] == "standard":
+            assert np.array_equal(t.joints, ref.joints) and np.array_equal(t.base, ref.base), key
+    # a table as the nominal model: its limits carry over the same way
+    nominal = str(tmp_path / "nominal.json")
+    assert cli.main(["convert", src, "--format", "json", "-o", nominal]) == 0
+    again = str(tmp_path / "again.yaml")
+    assert cli.main(["calibrate", nominal, "--measurements", meas, "-o", again]) == 0
+    t = read_table(again)
+    assert {nm: (lo, up) for nm, lo, up in zip(t.names, t.lower, t.upper)} == expected
+    capsys.readouterr()
+
+
+@pytest.mark.parametrize("out", ["a.urdf", "a.txt", "a.m", "a.xml"])
+def test_calibrate_refuses_an_export_name_before_fitting(out, tmp_path, capsys):
+    import time
+
+    meas = str(tmp_path / "m.csv")
+    assert cli.main(["simulate", str(ROBOTS / "ur5e.urdf"), "--perturb", "0.002", "--noise", "0", "--samples", "30", "-o", meas]) == 0
+    capsys.readouterr()
+    t0 = time.perf_counter()
+    assert cli.main(["calibrate", str(ROBOTS / "ur5e.urdf"), "--measurements", meas, "-o", str(tmp_path / out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "calibrate -o writes the actual table as .json, .csv or .yaml" in err
+    assert "--urdf-output" in err and not (tmp_path / out).exists()
+
+
+def test_a_table_source_samples_within_its_limits(tmp_path):
+    """verify/simulate draw q from a table's own limits (an unbounded side at the default pi)."""
+    from poe2dh.formats.registry import load
+
+    doc = json.loads(cli_text(["convert", str(ROBOTS / "scara.urdf"), "--format", "json"]))
+    for j in doc["joints"]:
+        j.pop("lower", None), j.pop("upper", None)
+    doc["joints"][0].update(lower=0.25, upper=0.5)
+    doc["joints"][1].update(lower=-0.125)
+    f = tmp_path / "t.json"
+    f.write_text(json.dumps(doc))
+    lo, up = load(str(f)).limits
+    assert lo.tolist()[:2] == [0.25, -0.125] and up.tolist()[:2] == [0.5, math.pi]
+    assert lo[2:].tolist() == [-x for x in up[2:].tolist()]
+
+
+def cli_text(args):
+    import contextlib
+    import io
+
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        assert cli.main(args) == 0
+    return buf.getvalue()

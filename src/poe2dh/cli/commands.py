@@ -248,12 +248,31 @@ def cmd_simulate(args) -> int:
     return 0
 
 
+#: calibrate -o: the machine table formats, which read back exactly whatever the joint scales.
+TABLE_OUTPUTS = {".json": "json", ".csv": "csv", ".yaml": "yaml", ".yml": "yaml"}
+
+
+def _table_output_format(path: str) -> str:
+    """json, csv or yaml from -o's extension (json for stdout or another name); an export's extension is refused."""
+    from poe2dh.errors import InputError
+    from poe2dh.formats.registry import EXTENSIONS
+
+    ext = os.path.splitext(path)[1].lower() if not _to_stdout(path) else ""
+    if ext in TABLE_OUTPUTS:
+        return TABLE_OUTPUTS[ext]
+    if ext in set(EXTENSIONS.values()) | {".xml", ".xacro"}:
+        stem = os.path.splitext(path)[0]
+        raise InputError(f"{path}: calibrate -o writes the actual table as .json, .csv or .yaml; write -o "
+                         f"{stem}.json, then 'poe2dh convert {stem}.json --format FORMAT' (URDF, MATLAB and "
+                         "rtb need --fix-scale), or --urdf-output for the input URDF with calibrated origins")
+    return "json"
+
+
 def cmd_calibrate(args) -> int:
     """Tables to -o (and --poe-output); the report to stdout, or to stderr when a table goes to stdout (-o -)."""
     from poe2dh.calibration.fit import calibrate
     from poe2dh.calibration.measurements import read_measurements
     from poe2dh.errors import InputError
-    from poe2dh.formats.dh_json import dumps_table
 
     if args.output == "-" and args.poe_output == "-":
         raise InputError("-o - and --poe-output - cannot both go to stdout")
@@ -261,6 +280,7 @@ def cmd_calibrate(args) -> int:
     inputs = (args.input,) if args.measurements == "-" else (args.input, args.measurements)
     outputs = [p for p in (args.output, args.poe_output, args.urdf_output) if p and not _to_stdout(p)]
     check_distinct(outputs)
+    table_format = _table_output_format(args.output)
     for path in outputs:  # refuse before minutes of fitting, not after
         check_output(path, inputs, args.force)
     src = _load(args)
@@ -281,12 +301,12 @@ def cmd_calibrate(args) -> int:
         from poe2dh.formats.urdf.calibrated import calibrated_urdf
 
         urdf_text = calibrated_urdf(src.chain, res.actual)
-    if args.convention == "hayati":
-        from poe2dh.formats.registry import export
+    from poe2dh.formats._table import with_limits
+    from poe2dh.formats.registry import export
 
-        table_text = export(res.hayati, "json", "hayati", args.angles)
-    else:
-        table_text = dumps_table(res.dh, args.convention, args.angles)
+    limits = src.joint_limits()  # calibration moves the axes, not the joint readings: the nominal's limits hold
+    table = res.hayati if args.convention == "hayati" else res.dh
+    table_text = export(with_limits(table, limits), table_format, args.convention, args.angles)
     write_output(args.output, table_text, inputs=inputs, force=args.force)
     if args.poe_output:
         from poe2dh.formats.poe_matrix import matrix_text

@@ -257,7 +257,8 @@ def build_parser() -> argparse.ArgumentParser:
     cb.add_argument("--rotation-weight", type=decimal, default=None, metavar="LENGTH_PER_RAD",
                     help="weight of rotation residuals (default: the model's length scale)")
     cb.add_argument("-o", "--output", required=True,
-                    help="actual robot as a D-H JSON table; written atomically (-: stdout, the report to stderr)")
+                    help="actual robot as a table: .json (also any other name), .csv or .yaml; written atomically "
+                         "(-: JSON on stdout, the report to stderr)")
     cb.add_argument("--poe-output", help="also write the actual POE model (.json: poe2dh/poe/v1; .txt: 6 x (n+1) matrix)")
     cb.add_argument("--convention", choices=["standard", "modified", "hayati"], default="standard",
                     help="table convention of -o (hayati: the parallel-safe table, regular where consecutive "

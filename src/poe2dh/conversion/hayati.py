@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -132,15 +133,20 @@ def hayati_to_poe(table: HayatiModel) -> POEModel:
                     tip_link=table.tip_link, length_unit=table.length_unit)
 
 
+def _same_limits(table, source):
+    # the same joints read the same way: a table's limits (in q's unit) hold for the other table
+    return table if source.lower is None else replace(table, lower=source.lower, upper=source.upper)
+
+
 def hayati_from_dh(dh) -> HayatiModel:
-    """Standard (or modified) general D-H -> canonical mixed table of the same robot, via its POE model."""
+    """Standard (or modified) general D-H -> canonical mixed table of the same robot (and limits), via its POE model."""
     from poe2dh.conversion.standard import dh_to_poe
 
-    return poe_to_hayati(dh_to_poe(dh))
+    return _same_limits(poe_to_hayati(dh_to_poe(dh)), dh)
 
 
 def hayati_to_dh(table: HayatiModel):
-    """Mixed table -> standard general D-H of the same robot (ill-conditioned wherever the table has Hayati steps)."""
+    """Mixed table -> standard general D-H of the same robot and limits (ill-conditioned wherever the table has Hayati steps)."""
     from poe2dh.conversion.standard import poe_to_dh
 
-    return poe_to_dh(hayati_to_poe(table))
+    return _same_limits(poe_to_dh(hayati_to_poe(table)), table)

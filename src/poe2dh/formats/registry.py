@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import importlib
+import math
 import os
 from dataclasses import dataclass, replace
+
+import numpy as np
 
 from poe2dh.core.dh import DHModel
 from poe2dh.errors import InputError, expect
@@ -113,8 +116,31 @@ class Source:
 
     @property
     def limits(self):
-        """(lower, upper) joint limits of a URDF or MJCF source, else (None, None): the samplers' defaults."""
-        return (self.chain.lower, self.chain.upper) if self.chain is not None else (None, None)
+        """(lower, upper) joint limits for the samplers: a URDF or MJCF chain's, or a table's (an unbounded
+        side at the samplers' default, pi or the length scale), else (None, None): the defaults."""
+        if self.chain is not None:
+            return self.chain.lower, self.chain.upper
+        table = self.dh if self.dh is not None else self.hayati
+        if table is None or table.lower is None:
+            return None, None
+        from poe2dh.core.joints import PRISMATIC
+        from poe2dh.core.poe import length_scale
+
+        L = length_scale(self.model)
+        default = np.array([L if t == PRISMATIC else math.pi for t in table.types])
+        return (np.where(np.isfinite(table.lower), table.lower, -default),
+                np.where(np.isfinite(table.upper), table.upper, default))
+
+    def joint_limits(self) -> dict:
+        """{joint name: (lower, upper)} of the joints the source bounds (chain or table), in q's unit: what a
+        table of the same joints (a calibrated one) carries."""
+        if self.chain is not None:
+            return chain_limits(self.chain)
+        table = self.dh if self.dh is not None else self.hayati
+        if table is None or table.lower is None:
+            return {}
+        return {nm: (float(lo), float(up)) for nm, lo, up in zip(table.names, table.lower, table.upper)
+                if math.isfinite(lo) or math.isfinite(up)}
 
     def __repr__(self) -> str:  # the dataclass repr would dump the URDF chain and every array
         return f"<Source {self.kind} {self.path!r}: {self.model!r}>"
