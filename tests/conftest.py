@@ -42,3 +42,33 @@ def erd():
     if p is None:
         pytest.fail("example-robot-data is a test dependency (pip install -e '.[test]')")
     return p
+
+
+def cli_run(*args, cwd=None):
+    """poe2dh ARGS in this process (cli.main, what the console script calls) -> its exit status and output.
+
+    In-process for speed (bulk checks); the process-level behaviour (exit codes of the interpreter,
+    signals, pipes, start-up) is tested in subprocesses in test_hostile*.py and test_startup.py.
+    A fresh warnings state per call, so a warning shows as in a new process.
+    """
+    import contextlib
+    import io
+    import subprocess
+    import warnings
+
+    from poe2dh import cli
+
+    out, err = io.StringIO(), io.StringIO()
+    here = os.getcwd()
+    try:
+        if cwd is not None:
+            os.chdir(cwd)
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err), warnings.catch_warnings():
+            warnings.simplefilter("default")
+            try:
+                rc = cli.main([str(a) for a in args])
+            except SystemExit as e:  # argparse: usage errors and --help
+                rc = e.code if isinstance(e.code, int) else 0 if e.code is None else 2
+    finally:
+        os.chdir(here)
+    return subprocess.CompletedProcess(["poe2dh", *map(str, args)], rc, out.getvalue(), err.getvalue())

@@ -1,4 +1,4 @@
-"""The command line: ``poe2dh convert | dh2poe | verify`` in a subprocess.
+"""The command line: ``poe2dh convert | dh2poe | verify`` run in-process through cli.main.
 
 Output formats (text table, SPEC section 6 JSON, POE JSON and the seed's
 matrix) are read back and checked against the library's own conversion and
@@ -9,8 +9,6 @@ from __future__ import annotations
 
 import json
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +23,7 @@ from poe2dh.core.poe import ToolPOE, from_tool, length_scale
 from poe2dh.formats.poe_matrix import model_from_matrix, parse_matrix
 from poe2dh.formats.poe_json import poe_from_json_dict
 from poe2dh.formats.dh_json import from_dict
+from conftest import cli_run
 from test_golden import POE_NOMINAL, matrix_text
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -49,8 +48,7 @@ TYPE_NAMES = {"R": "revolute", "P": "prismatic", "H": "helical"}
 
 
 def run(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "poe2dh.cli", *map(str, args)], capture_output=True,
-                          text=True, cwd=cwd, timeout=120)
+    return cli_run(*args, cwd=cwd)
 
 
 def ok(res):

@@ -13,8 +13,6 @@ from __future__ import annotations
 
 import math
 import os
-import subprocess
-import sys
 import textwrap
 import warnings
 import xml.etree.ElementTree as ET
@@ -31,6 +29,8 @@ import poe2dh.core.poe
 import poe2dh.formats.urdf.reader
 import poe2dh.checks.verify
 from poe2dh.formats.urdf.reader import InputNote
+
+from conftest import cli_run
 
 ROOT = Path(__file__).resolve().parents[1]
 ROBOTS = ROOT / "robots"
@@ -597,8 +597,7 @@ def test_xacro_package_resolution_in_process(tmp_path):
 
 
 def _cli(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "poe2dh.cli", *args], capture_output=True, text=True,
-                          cwd=cwd, timeout=120)
+    return cli_run(*args, cwd=cwd)
 
 
 def test_xacro_package_option_on_the_cli(tmp_path):
@@ -646,3 +645,12 @@ def test_xacro_mesh_in_an_unknown_package_does_not_matter(tmp_path):
     u = poe2dh.formats.urdf.reader.load_chain(_write(tmp_path, text, "mesh.urdf"))
     x = poe2dh.formats.urdf.reader.load_chain(_write(tmp_path, text, "mesh.xacro"))
     _same_chain(x, u)
+
+
+def test_package_folders_do_not_outlive_the_read(tmp_path):
+    """xacrodoc's package finder is process-wide: a --package given to one read must not serve the next."""
+    pkg = "poe2dh_test_pkg_state"
+    main, d = _package(tmp_path, pkg)
+    assert poe2dh.formats.registry.load(main, packages={pkg: d}).model.n == 3
+    with pytest.raises(poe2dh.InputError, match=pkg):
+        poe2dh.formats.registry.load(main)

@@ -9,6 +9,8 @@ from pathlib import Path
 
 import pytest
 
+from conftest import cli_run
+
 ROOT = Path(__file__).resolve().parents[1]
 ROBOTS = ROOT / "robots"
 
@@ -16,6 +18,9 @@ LIMIT = '<limit lower="-1" upper="1" effort="1" velocity="1"/>'
 
 
 def run(*args, env=None, cwd=None):
+    """In-process (conftest.cli_run) unless a test needs another environment (a subprocess then)."""
+    if env is None:
+        return cli_run(*args, cwd=cwd)
     return subprocess.run([sys.executable, "-m", "poe2dh.cli", *map(str, args)], capture_output=True,
                           text=True, env=env, cwd=cwd, timeout=120)
 
