@@ -1,12 +1,13 @@
 """Hostile and broken input: clear errors, nothing leaked, nothing lost.
 
 * Every file in tests/data/bad/ (see its README.md) goes through the CLI in a
-  subprocess, ``poe2dh convert FILE -o OUT`` and ``poe2dh verify FILE``: exit 2,
+  process of its own, ``poe2dh convert FILE -o OUT`` and ``poe2dh verify FILE``: exit 2,
   exactly one line ``poe2dh: error: ...`` on stderr naming the file, no
   traceback, no control characters, nothing on stdout, no output file and no
   temporary file left, and never the text of tests/data/secret_for_xxe.txt,
-  which the external-entity files point at.  The subprocesses run in parallel
-  (one per file and command) from a session fixture.
+  which the external-entity files point at.  The processes run in parallel
+  (one per file and command) from a session fixture, each forked from a warmed-up
+  interpreter (tests/_forkserver.py) with its own folder, memory limit and streams.
 * What lxml (yourdfpy's parser), ElementTree (the loader's structure pass) and
   Pinocchio (urdfdom + tinyxml2) do with entity files by default, recorded as
   tests: the reason the DOCTYPE guard must run before any of them.
@@ -20,6 +21,7 @@
 
 from __future__ import annotations
 
+import atexit
 import errno
 import json
 import math
@@ -30,6 +32,8 @@ import shutil
 import stat
 import subprocess
 import sys
+import tempfile
+import threading
 import time
 import unicodedata
 import warnings
@@ -89,6 +93,56 @@ def run_cli(args, cwd=None, timeout=60, preexec_fn=None):
             time.perf_counter() - t0)
 
 
+class _ForkServers:
+    """A few tests/_forkserver.py processes (one per corpus thread), started on first use, stopped at exit."""
+
+    def __init__(self):
+        import queue
+
+        self.idle, self.all, self.lock = queue.Queue(), [], threading.Lock()
+
+    def _start(self):
+        p = subprocess.Popen([sys.executable, str(Path(__file__).with_name("_forkserver.py"))], stdin=subprocess.PIPE,
+                             stdout=subprocess.PIPE, env=ENV, text=True, cwd=str(BAD))
+        with self.lock:
+            self.all.append(p)
+        return p
+
+    def run(self, job: dict) -> dict:
+        try:
+            p = self.idle.get_nowait()
+        except Exception:
+            p = self._start()
+        try:
+            p.stdin.write(json.dumps(job) + "\n")
+            p.stdin.flush()
+            reply = json.loads(p.stdout.readline())
+        finally:
+            self.idle.put(p)
+        return reply
+
+    def stop(self):
+        for p in self.all:
+            p.stdin.close()
+            p.wait(10)
+
+
+FORK_SERVERS = _ForkServers()
+atexit.register(FORK_SERVERS.stop)
+
+
+def forked_cli(args, cwd=None, timeout=60, memory_mib=768):
+    """poe2dh ARGS in a process of its own, forked from a warmed interpreter (tests/_forkserver.py) ->
+    (rc, stdout, stderr, seconds) as run_cli gives them; rc None if it timed out.  For the corpora: the
+    same isolation (own process, cwd, memory limit, stdin, stdout, stderr) without ~0.3 s of imports each."""
+    with tempfile.TemporaryDirectory(prefix="poe2dh-corpus-") as d:
+        job = dict(args=[str(a) for a in args], cwd=str(cwd) if cwd else None, stdout=f"{d}/out", stderr=f"{d}/err",
+                   timeout=timeout, memory_mib=memory_mib)
+        reply = FORK_SERVERS.run(job)
+        read = (lambda f: Path(f).read_bytes().decode("utf-8", "replace") if os.path.exists(f) else "")
+        return reply["rc"], read(job["stdout"]), read(job["stderr"]), reply["seconds"]
+
+
 def run_main(argv, capsys):
     """poe2dh.cli.main in-process -> (rc, stdout, stderr); argparse's SystemExit becomes rc."""
     capsys.readouterr()
@@ -135,7 +189,7 @@ def report(problems, out, err) -> str:
     return "; ".join(problems) + f"\n--- stderr:\n{err[:2000]}\n--- stdout:\n{out[:500]}"
 
 
-# --------------------------------------------------------------------------- the corpus, in subprocesses
+# --------------------------------------------------------------------------- the corpus, a process per case
 
 
 @dataclass
@@ -163,7 +217,7 @@ def _run_corpus_file(base: Path, command: str, name: str) -> Run:
         args = ["calibrate", ROBOTS / "scara.urdf", "--measurements", BAD / name, "-o", out_file]
     # cwd=BAD: if a guard failed, the relative SYSTEM ids ("../secret_for_xxe.txt") would
     # resolve to the canary from the document's folder and from the working directory alike.
-    rc, out, err, secs = run_cli(args, cwd=BAD, timeout=60, preexec_fn=_limit_memory)
+    rc, out, err, secs = forked_cli(args, cwd=BAD, timeout=60)
     exists = out_file.exists()
     text = out_file.read_text(encoding="utf-8", errors="replace") if exists else ""
     leftovers = sorted(p.name for p in folder.iterdir() if p.name != "table.out")
@@ -171,7 +225,7 @@ def _run_corpus_file(base: Path, command: str, name: str) -> Run:
 
 
 def run_parallel(fn, jobs) -> list:
-    """fn over jobs in parallel threads (each job one CLI subprocess): a few more than the cores, at most 8."""
+    """fn over jobs in parallel threads (each job one CLI process): a few more than the cores, at most 8."""
     with ThreadPoolExecutor(max_workers=max(2, min(8, (os.cpu_count() or 2) + 1))) as ex:
         return list(ex.map(fn, jobs))
 
@@ -184,7 +238,7 @@ def readme_listing(folder: Path) -> set:
 @pytest.fixture(scope="session")
 def corpus_runs(tmp_path_factory):
     """{(command, file): Run}: convert for every corpus file, verify for the bombs, calibrate for every
-    measurement CSV; parallel subprocesses (one per run), each limited to 768 MiB and 60 s."""
+    measurement CSV; parallel processes (one per run, forked_cli), each limited to 768 MiB and 60 s."""
     base = tmp_path_factory.mktemp("corpus")
     jobs = ([("convert", n) for n in CORPUS] + [("verify", n) for n in sorted(BOMBS)]
             + [("calibrate", f"measurements/{n}") for n in MEASUREMENTS])

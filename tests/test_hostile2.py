@@ -36,8 +36,8 @@ from poe2dh.formats.urdf.reader import load_chain
 from poe2dh.formats.xacro import read_urdf_text
 from poe2dh.formats.xacro_safe import Refused, evaluate
 
-from test_hostile import (ROBOTS, SECRET, _limit_memory, control_chars, one_line_error_problems, readme_listing,
-                          report, run_cli, run_parallel)
+from test_hostile import (ROBOTS, SECRET, control_chars, forked_cli, one_line_error_problems,
+                          readme_listing, report, run_cli, run_parallel)
 
 DATA = Path(__file__).resolve().parent / "data"
 BAD2 = DATA / "bad2"
@@ -57,8 +57,7 @@ def _run(base: Path, name: str):
     shutil.copytree(BAD2, folder / "in")  # a private copy: the attack's relative 'touch' lands here if it runs
     out_file = folder / "out" / "table.out"
     out_file.parent.mkdir()
-    rc, out, err, _ = run_cli(["convert", folder / "in" / name, "-o", out_file], cwd=folder / "in", timeout=60,
-                              preexec_fn=_limit_memory)
+    rc, out, err, _ = forked_cli(["convert", folder / "in" / name, "-o", out_file], cwd=folder / "in", timeout=60)
     return name, folder, rc, out, err, out_file
 
 
@@ -134,8 +133,24 @@ def test_package_option_opens_a_folder(tmp_path):
     (main / "m.xacro").write_text(x)
     text = read_urdf_text(str(main / "m.xacro"), packages={"other_pkg": str(other)})
     assert 'name="extra_0.089"' in text
+    with pytest.raises(InputError, match="Package not found: other_pkg"):  # the --package is not remembered
+        read_urdf_text(str(main / "m.xacro"))
+
+
+def test_a_package_found_on_the_ros_path_is_still_outside(tmp_path, monkeypatch):
+    """xacro finds other_pkg through ROS_PACKAGE_PATH, yet its files are not the model's: refused."""
+    other = tmp_path / "ros" / "other_pkg"
+    shutil.copytree(PKG / "config", other)
+    (other / "package.xml").write_text("<package><name>other_pkg</name></package>")
+    main = tmp_path / "robot"
+    main.mkdir()
+    x = (BAD2 / "xacro_load_yaml_parent.xacro").read_text().replace(
+        "${xacro.load_yaml('../secret_for_xxe.txt')}", "${xacro.load_yaml('$(find other_pkg)/limits.yaml').offsets[0]}")
+    (main / "m.xacro").write_text(x)
+    monkeypatch.setenv("ROS_PACKAGE_PATH", str(tmp_path / "ros"))
     with pytest.raises(InputError, match="outside the model's folder"):
         read_urdf_text(str(main / "m.xacro"))
+    assert 'name="extra_0.089"' in read_urdf_text(str(main / "m.xacro"), trust_xacro=True)
 
 
 # --------------------------------------------------------------------------- real xacro still expands

@@ -27,8 +27,8 @@ from poe2dh.core import dh as dh_mod
 from poe2dh.core.poe import length_scale
 from poe2dh.formats.registry import convert_source, load, read_table
 
-from test_hostile import (SECRET, _limit_memory, one_line_error_problems, readme_listing, report, run_cli, run_main,
-                          run_parallel)
+from test_hostile import (SECRET, _limit_memory, forked_cli, one_line_error_problems, readme_listing, report, run_cli,
+                          run_main, run_parallel)
 
 mujoco = pytest.importorskip("mujoco", reason="mujoco is a test dependency (pip install -e '.[test]')")
 
@@ -237,8 +237,7 @@ def _convert(base: Path, name: str):
     folder = base / name
     folder.mkdir()
     out_file = folder / "table.out"
-    rc, out, err, _ = run_cli(["convert", BADM / name, "-o", out_file], cwd=BADM, timeout=60,
-                              preexec_fn=_limit_memory)
+    rc, out, err, _ = forked_cli(["convert", BADM / name, "-o", out_file], cwd=BADM, timeout=60)
     return name, rc, out, err, sorted(os.listdir(folder))
 
 

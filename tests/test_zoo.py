@@ -153,6 +153,10 @@ def _source_pin(rel: str, text: str) -> PinFK:
 _DONE: set = set()
 
 
+#: The same for the CLI test (verify, compare): (tip, table) pairs already run.
+_CLI_DONE: set = set()
+
+
 #: Per chain, for the survey: largest standard |d| and hayati length (x reach), FK errors (x reach).
 STATS: dict = {}
 
@@ -313,6 +317,14 @@ def test_zoo_verify_and_compare_with_the_urdf_export(rel, tip, names, erd, tmp_p
     export = tmp_path / "export.urdf"
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
+        src = load(orig, tip=tip)
+        conv = convert_source(src, warn=False)
+        # A sibling file's identical chain (talos_*, ur*_robot, alex_*) went through these commands already;
+        # test_zoo_chain still holds this chain's own table to Pinocchio's parse of this file.
+        key = (tip, exporters.export(replace(conv.dh, robot=""), "json"))
+        if key in _CLI_DONE:
+            return
+        _CLI_DONE.add(key)
         rc = cli.main(["convert", orig, "--tip", tip, "--format", "urdf", "-o", str(export)])
         assert rc == 0, capsys.readouterr().err
         rc = cli.main(["verify", orig, "--tip", tip, "--samples", "30"])
@@ -320,8 +332,6 @@ def test_zoo_verify_and_compare_with_the_urdf_export(rel, tip, names, erd, tmp_p
         assert rc == 0, out.out + out.err
         # A table that had to snap a near-parallel pair is the same robot within its documented bound
         # (verify says so); compare is then held to that bound, and to 1e-9 otherwise.
-        src = load(orig, tip=tip)
-        conv = convert_source(src, warn=False)
         tol = max(1e-9, 2 * rotation_bound(conv), 2 * error_bound(conv) / length_scale(src.model))
         rc = cli.main(["compare", orig, str(export), "--tip", tip, "--samples", "30", "--tolerance", f"{tol:.3g}"])
         out = capsys.readouterr()

@@ -89,6 +89,7 @@ def read_urdf_text(path: str, packages: dict | None = None, trust_xacro: bool = 
             # matter for kinematics, so package:// paths are left unresolved.
             full = os.path.abspath(path)  # before the chdir: path may be relative to the caller's folder
             cwd = os.getcwd()
+            xpackages.reset()  # each read starts from the default look-up (ROS_PACKAGE_PATH as it is now)
             try:
                 if packages:  # before the chdir too: relative package folders are the caller's
                     xpackages.update_package_cache(packages)
