@@ -51,15 +51,6 @@ def _on_signal(signum, frame):
         os._exit(code)
 
 
-def _silence_stdout() -> None:
-    """After EPIPE, point stdout at devnull so the interpreter's final flush does not fail again."""
-    try:
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
-    except (OSError, ValueError, AttributeError):  # stdout is not a real file (captured in tests)
-        pass
-
-
 def main(argv=None) -> int:
     old = {}
     for sig in _SIGNALS:
@@ -102,7 +93,9 @@ def _main(argv) -> int:
         sys.stderr.write(f"{PROG}: error: input too large or too deeply nested ({type(e).__name__})\n")
         return 2
     except BrokenPipeError:  # the reader of stdout went away (| head): not an error of ours
-        _silence_stdout()
+        from poe2dh.formats._io import silence_stdout
+
+        silence_stdout()  # so the interpreter's final flush does not fail again
         return 0
     except Exception as e:  # a bug: one line, not a traceback, unless asked for
         if os.environ.get("POE2DH_DEBUG"):

@@ -98,8 +98,8 @@ def _check_limits(n, lower, upper, label) -> dict:
 
 
 @dataclass(frozen=True, eq=False, repr=False)
-class DHModel(Shown):
-    """Standard general D-H: base (4,) = theta, d, alpha, a; joints (n, 4) = theta, d, alpha, a; tool (2,) = theta, d."""
+class _Rows(Shown):
+    """The fields both D-H forms share; each form says what its base, joint and tool rows hold."""
 
     base: np.ndarray
     joints: np.ndarray
@@ -114,9 +114,6 @@ class DHModel(Shown):
     length_unit: str = ""
     lower: np.ndarray | None = None  # joint limits in q's unit (rad or length unit), -inf/inf where unbounded
     upper: np.ndarray | None = None
-
-    def __post_init__(self):
-        _validate(self, (4,), (2,), "D-H model")
 
     @property
     def n(self) -> int:
@@ -124,29 +121,19 @@ class DHModel(Shown):
 
 
 @dataclass(frozen=True, eq=False, repr=False)
-class ModifiedDHModel(Shown):
-    """Modified (Craig) D-H: base (2,) = theta, d; joints (n, 4) = alpha, a, theta, d; tool (4,) = alpha, a, theta, d."""
+class DHModel(_Rows):
+    """Standard general D-H: base (4,) = theta, d, alpha, a; joints (n, 4) = theta, d, alpha, a; tool (2,) = theta, d."""
 
-    base: np.ndarray
-    joints: np.ndarray
-    tool: np.ndarray
-    types: tuple
-    pitch: np.ndarray | None = None
-    scale: np.ndarray | None = None
-    names: tuple = ()
-    robot: str = ""
-    base_link: str = "base"
-    tip_link: str = "tool"
-    length_unit: str = ""
-    lower: np.ndarray | None = None  # joint limits in q's unit (rad or length unit), -inf/inf where unbounded
-    upper: np.ndarray | None = None
+    def __post_init__(self):
+        _validate(self, (4,), (2,), "D-H model")
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class ModifiedDHModel(_Rows):
+    """Modified (Craig) D-H: base (2,) = theta, d; joints (n, 4) = alpha, a, theta, d; tool (4,) = alpha, a, theta, d."""
 
     def __post_init__(self):
         _validate(self, (2,), (4,), "modified D-H model")
-
-    @property
-    def n(self) -> int:
-        return self.joints.shape[0]
 
 
 def _meta(m) -> dict:

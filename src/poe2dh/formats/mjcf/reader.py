@@ -44,6 +44,7 @@ from poe2dh.core import lie
 from poe2dh.core.joints import PRISMATIC, REVOLUTE
 from poe2dh.core.poe import LocalPOE, POEModel, from_local, length_scale
 from poe2dh.errors import InputError
+from poe2dh.formats._chain import Chain
 from poe2dh.formats._io import _refuse_entities
 from poe2dh.formats.urdf.reader import InputNote, _excerpt, _floats
 
@@ -67,18 +68,9 @@ JOINT_TYPES = ("hinge", "slide", "ball", "free")
 
 
 @dataclass(frozen=True, eq=False)
-class MJCFChain:
-    """A serial chain read from an MJCF file: local and base forms, joint limits (radians/metres, q = qpos)."""
+class MJCFChain(Chain):
+    """A serial chain read from an MJCF file (q = qpos), and the model's text for MuJoCo."""
 
-    path: str
-    robot: str
-    base_link: str
-    tip_link: str
-    local: LocalPOE
-    model: POEModel
-    lower: np.ndarray
-    upper: np.ndarray
-    continuous: tuple
     mjcf_text: str  # the model with every <include> inlined
     limited: tuple = ()  # per joint: True when the file gives it a range (else lower/upper are the samplers')
 

@@ -15,6 +15,7 @@ import numpy as np
 from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE
 from poe2dh.core.poe import LocalPOE, POEModel, from_local
 from poe2dh.errors import InputError, InputNote
+from poe2dh.formats._chain import Chain
 from poe2dh.formats._io import is_number
 from poe2dh.formats.xacro import read_urdf_text
 
@@ -32,18 +33,9 @@ KNOWN = set(MOVABLE) | {"fixed", "floating", "planar"}
 
 
 @dataclass(frozen=True, eq=False)
-class URDFChain:
-    """A serial chain read from a URDF: its local form, base form and joint limits (URDF units and sign)."""
+class URDFChain(Chain):
+    """A serial chain read from a URDF (URDF units and sign), and the text Pinocchio is given for it."""
 
-    path: str
-    robot: str
-    base_link: str
-    tip_link: str
-    local: LocalPOE
-    model: POEModel
-    lower: np.ndarray
-    upper: np.ndarray
-    continuous: tuple
     urdf_text: str
 
 
