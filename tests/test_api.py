@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import html.parser
 import json
+import math
 import re
 import struct
 import sys
@@ -113,6 +114,17 @@ def test_export_options_and_inputs(ur5e):
         poe2dh.export(conv, "docx")
     with pytest.raises(InputError, match="export takes"):
         poe2dh.export(np.zeros(3), "json")
+
+
+def test_export_of_an_mjcf_source_carries_its_ranges():
+    """The MJCF leg's knee has range="0 150" (degrees, the file's compiler default): every writer that holds
+    limits gets [0, 150 deg] from the Source itself, as from a URDF Source."""
+    src = poe2dh.load(str(Path(__file__).parent / "data" / "mjcf" / "leg.xml"))
+    knee = src.model.names.index("knee")
+    doc = json.loads(poe2dh.export(src, "json"))
+    assert doc["joints"][knee]["lower"] == 0.0 and doc["joints"][knee]["upper"] == pytest.approx(math.radians(150), abs=1e-15)
+    urdf = poe2dh.export(src, "urdf")
+    assert f'<limit lower="0.0" upper="{math.radians(150)!r}"' in urdf
 
 
 # ------------------------------------------------------------------------------------ verify

@@ -96,7 +96,7 @@ def convert(model, target: float | None = None, warn: bool = True) -> Conversion
 
 
 def _table(table) -> tuple[DHModel, dict | None]:
-    """The standard D-H table of whatever export() was given, and the URDF joint limits it carries."""
+    """The standard D-H table of whatever export() was given, and the joint limits of its URDF or MJCF chain."""
     from poe2dh.conversion import Conversion
     from poe2dh.core.dh import DHModel, ModifiedDHModel, to_standard
     from poe2dh.core.poe import POEModel
@@ -104,10 +104,10 @@ def _table(table) -> tuple[DHModel, dict | None]:
 
     limits = None
     if isinstance(table, Source):
-        if table.chain is not None:
-            from poe2dh.formats.urdf.writer import urdf_limits
+        if table.chain is not None:  # the table has the positions; effort and velocity come from the file
+            from poe2dh.formats.registry import chain_limits
 
-            limits = urdf_limits(table.chain.urdf_text)
+            limits = chain_limits(table.chain)
         table = convert(table)
     if isinstance(table, POEModel):
         table = convert(table)
@@ -126,8 +126,8 @@ def export(table, format: str = "text", *, convention: str = "standard", angle_u
 
     format: text, json, csv, yaml, markdown, latex, matlab, rtb, urdf (``poe2dh.formats.FORMATS``);
     convention standard or modified; angle_unit rad or deg; precision in significant digits
-    (default 6 for text, markdown and latex, full precision otherwise).  A Source from a URDF gives
-    the URDF writer its joint limits unless limits is given.
+    (default 6 for text, markdown and latex, full precision otherwise).  A Source from a URDF or MJCF
+    gives the URDF and MJCF writers its joint limits unless limits is given.
     """
     from poe2dh.formats import export as _export_table
 
