@@ -83,14 +83,19 @@ def _dh_values(dh: DHModel) -> np.ndarray:
     return np.array(vals + list(dh.tool), dtype=float)
 
 
+def _range(A: np.ndarray):
+    """(s, Vt, rank): A's SVD (Vt complete when A has fewer rows than columns) and its numerical rank."""
+    _, s, Vt = np.linalg.svd(A, full_matrices=A.shape[0] < A.shape[1])
+    return s, Vt, numerical_rank(A, s)[0]
+
+
 def _unit_free_covariance(A: np.ndarray, sigma: float):
     """(std (p,), null-space weight (p,)) of least-squares parameters with unit-free Jacobian A and noise sigma.
 
     The covariance is sigma^2 (A^T A)^+ over A's numerical range; a
     parameter with weight in the null space is not determined at all.
     """
-    _, s, Vt = np.linalg.svd(A, full_matrices=A.shape[0] < A.shape[1])
-    rank, _, _ = numerical_rank(A, s)
+    s, Vt, rank = _range(A)
     V = Vt[:rank].T
     std = sigma * np.sqrt(np.sum((V / s[:rank]) ** 2, axis=1))
     null = np.linalg.norm(Vt[rank:].T, axis=1) if rank < A.shape[1] else np.zeros(A.shape[1])
@@ -98,9 +103,8 @@ def _unit_free_covariance(A: np.ndarray, sigma: float):
 
 
 def _covariance(A: np.ndarray, D: np.ndarray, keep: np.ndarray, sigma: float) -> np.ndarray:
-    """Covariance (own units) of the kept parameters, over A's numerical range (as _unit_free_covariance)."""
-    _, s, Vt = np.linalg.svd(A[:, keep] * D[keep], full_matrices=False)
-    rank, _, _ = numerical_rank(A[:, keep] * D[keep], s)
+    """Covariance (own units) of the kept parameters: sigma^2 (A^T A)^+ as in _unit_free_covariance, scaled by D."""
+    s, Vt, rank = _range(A[:, keep] * D[keep])
     W = Vt[:rank].T / s[:rank] * D[keep][:, None]
     C = np.zeros((len(D), len(D)))
     C[np.ix_(keep, keep)] = sigma ** 2 * (W @ W.T)

@@ -263,8 +263,8 @@ def _table_output_format(path: str) -> str:
     if ext in set(EXTENSIONS.values()) | {".xml", ".xacro"}:
         stem = os.path.splitext(path)[0]
         raise InputError(f"{path}: calibrate -o writes the actual table as .json, .csv or .yaml; write -o "
-                         f"{stem}.json, then 'poe2dh convert {stem}.json --format FORMAT' (URDF, MATLAB and "
-                         "rtb need --fix-scale), or --urdf-output for the input URDF with calibrated origins")
+                         f"{stem}.json, then 'poe2dh convert {stem}.json --format FORMAT' (for URDF, MATLAB or rtb, "
+                         "calibrate with --fix-scale), or --urdf-output for the input URDF with calibrated origins")
     return "json"
 
 

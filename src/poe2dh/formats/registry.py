@@ -115,12 +115,17 @@ class Source:
     hayati: object = None  # the HayatiModel as read, for a hayati table (same kinds; dh is then None)
 
     @property
+    def _table(self):
+        """The table as read (D-H or hayati), or None for a model file."""
+        return self.dh if self.dh is not None else self.hayati
+
+    @property
     def limits(self):
         """(lower, upper) joint limits for the samplers: a URDF or MJCF chain's, or a table's (an unbounded
         side at the samplers' default, pi or the length scale), else (None, None): the defaults."""
         if self.chain is not None:
             return self.chain.lower, self.chain.upper
-        table = self.dh if self.dh is not None else self.hayati
+        table = self._table
         if table is None or table.lower is None:
             return None, None
         from poe2dh.core.joints import PRISMATIC
@@ -136,7 +141,7 @@ class Source:
         table of the same joints (a calibrated one) carries."""
         if self.chain is not None:
             return chain_limits(self.chain)
-        table = self.dh if self.dh is not None else self.hayati
+        table = self._table
         if table is None or table.lower is None:
             return {}
         return {nm: (float(lo), float(up)) for nm, lo, up in zip(table.names, table.lower, table.upper)
