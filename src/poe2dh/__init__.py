@@ -16,6 +16,13 @@ gives the table as a pandas DataFrame (``pip install "poe2dh[pandas]"``).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # the annotations' names, for type checkers only: at run time they load on first use
+    from poe2dh.conversion import Conversion
+    from poe2dh.core.dh import DHModel
+    from poe2dh.formats import Source
+
 # The names below are imported on first use: the command line installs its signal handlers before
 # numpy and the rest load (an interrupt during start-up is then one line, not a traceback).
 _FACE = {
