@@ -27,8 +27,7 @@ from poe2dh.conversion.hayati import hayati_to_poe, poe_to_hayati
 from poe2dh.core import hayati
 from poe2dh.core import poe
 from poe2dh.errors import ModelError
-from test_conversion_properties import (FAMILIES, UNITS, Geometry, angle_diff, geometries, quat_rotation,
-                                        rotations, scales, seeds, sphere_dirs, unit_floats)
+from test_conversion_properties import (FAMILIES, UNITS, Geometry, angle_diff, geometries, rotations, scales, seeds, sphere_dirs, unit_floats)
 
 PI = math.pi
 FAST = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -191,6 +190,7 @@ def test_table_poe_table_round_trip(fam, data):
     t2 = poe_to_hayati(back)
     assert t2.kinds == t1.kinds and t2.types == t1.types and t2.names == t1.names == model.names
     a1, a2 = table_array(t1), table_array(t2)
+    carry = 0.0  # the previous row's polar turn, which this row's theta turns back
     for i in range(t1.n + 1):
         kind = t1.kinds[i]
         lengths = [1, 3] if kind == hayati.DH_STEP else [1]
@@ -198,9 +198,12 @@ def test_table_poe_table_round_trip(fam, data):
         assert np.abs(a1[i, lengths] - a2[i, lengths]).max() <= 1e-11 * L, (i, a1[i], a2[i])
         # theta is the direction to the crossing point, conditioned by eps L / a; a frame turned by
         # that turns every later theta back by as much, so angles get the round-trip tolerance of
-        # the D-H tests (1e-9), plus eps L / a on the row itself
-        theta_tol = 1e-9 + (1e-12 * L / abs(a1[i, 1]) if kind == hayati.HAYATI_STEP and a1[i, 1] else 0.0)
-        tols = [theta_tol] + [1e-11] * (len(angles) - 1)
+        # the D-H tests (1e-9), plus eps L / a on the row itself.  alpha and beta are read from
+        # u = Rz(-theta) w, so a turn delta of theta moves them by at most delta (|u_x| <= |u_yz| in
+        # a Hayati step): they get the same eps L / a.
+        polar = 1e-12 * L / abs(a1[i, 1]) if kind == hayati.HAYATI_STEP and a1[i, 1] else 0.0
+        tols = [1e-9 + polar + carry] + [1e-11 + polar] * (len(angles) - 1)
+        carry = polar
         if kind == hayati.DH_STEP and a1[i, 3] != 0.0 and abs(math.sin(a1[i, 2])) < 1e-9:
             tols[0] = 1e-9 + 1e-12 * L / abs(a1[i, 3])
         assert np.all(angle_diff(a1[i, angles], a2[i, angles]) <= tols), (i, a1[i], a2[i])

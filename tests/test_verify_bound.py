@@ -11,7 +11,6 @@ import dataclasses
 import warnings
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from poe2dh.conversion.standard import convert, rotation_bound

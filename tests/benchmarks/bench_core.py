@@ -369,7 +369,7 @@ def print_report(res: dict, file=sys.stdout) -> None:
       f"tolerance {CHECK_TOLERANCE:g} x reach / rad")
     p("")
     cv = res["convert"]
-    p(f"2. Conversion poe2dh.convert(model, warn=False), random R/P/H chains (scale 1)")
+    p("2. Conversion poe2dh.convert(model, warn=False), random R/P/H chains (scale 1)")
     hdr = f"   {'n':>6}  {'R/P/H':<14}{'total':>11}{'per joint':>12}{'calls/repeat':>14}"
     p(hdr)
     p("   " + "-" * (len(hdr) - 3))
