@@ -261,7 +261,10 @@ def _theta_conditioning(conv) -> np.ndarray:
     in-plane offset a: an input error of eps (L + |F origin|) turns theta by
     that over |a|.  Inherent to the table (a nearly coincident axis has an
     ill-defined direction to it), not to the converter, so it widens the
-    angle tolerance of a round trip for those rows only (theta, column 0).
+    angle tolerance of a round trip for those rows (theta, column 0), and for
+    the theta of every later row: the frames after the step are turned by as
+    much, and the first later row whose theta is free (or the tool's, which
+    is what is left) turns them back.
     """
     tab = table(conv.dh)
     out = np.zeros(tab.shape[0])
@@ -269,8 +272,7 @@ def _theta_conditioning(conv) -> np.ndarray:
         theta, d, alpha, a = tab[i]
         if (alpha in (0.0, PI) or i == conv.dh.n) and a != 0.0:
             out[i] = 256 * np.finfo(float).eps * (conv.length_scale + st_.origin_distance) / abs(a)
-    out[-1] = out[-2]  # the tool's theta is what is left of the last step's
-    return out
+    return out + np.concatenate([[0.0], np.maximum.accumulate(out)[:-1]])
 
 
 def assert_tables_close(t1, t2, L, rel, what="", angle_tol=None):
