@@ -17,6 +17,27 @@ settings.register_profile("deterministic", derandomize=True, print_blob=True)
 settings.register_profile("explore", derandomize=False, print_blob=True)
 settings.load_profile("explore" if os.environ.get("POE2DH_HYPOTHESIS_EXPLORE") else "deterministic")
 
+
+def _import_the_package() -> None:
+    """Every poe2dh module, imported before the first test: Hypothesis draws some values from the
+    literals of the project modules loaded at that moment, so without this a test's "deterministic"
+    examples would depend on which tests ran before it (a selection, or another order)."""
+    import importlib
+    import pkgutil
+
+    import poe2dh
+
+    for mod in pkgutil.walk_packages(poe2dh.__path__, "poe2dh."):
+        if mod.name.endswith("__main__"):  # runs the command line when imported
+            continue
+        try:
+            importlib.import_module(mod.name)
+        except ImportError:  # an optional extra that is not installed: its module is not loaded anywhere
+            pass
+
+
+_import_the_package()
+
 ROOT = Path(__file__).resolve().parents[1]
 ROBOTS = ROOT / "robots"
 
