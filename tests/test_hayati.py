@@ -178,6 +178,40 @@ def test_lengths_stay_at_the_robots_scale(fam, data):
     assert step_lengths(t).max() <= 2 * L * (1 + 1e-12)
 
 
+def _fan():
+    """Found by the near-parallel family in explore mode: four intersecting axes each 0.1 rad further from
+    the first, the fourth 1 mm off the origin, then three more (lengths in m, unit 1e-3)."""
+    return Geometry(
+        types=("R",) * 7,
+        dirs=np.array([[-0.6281736227227391, 0.7780731968879212, 0.0],
+                       [-0.6250353711269125, 0.774186071794671, -0.09983341664682815],
+                       [-0.6219127977173747, 0.7575502945561149, -0.19834823733346219],
+                       [-0.6188058241684982, 0.7284788596433474, -0.2939352020903147],
+                       [1.0, 0.0, 0.0], [-0.7202784714566918, 0.6936850319532718, 0.0], [1.0, 0.0, 0.0]]),
+        points=np.array([[0.0, 0.0, 0.0]] * 3 + [[0.0, 0.001, 0.0]] + [[0.0, 0.0, 0.0]] * 3),
+        pitches=np.zeros(7), scales=np.ones(7),
+        M=np.array([[0.0, -0.8414709848078965, 0.5403023058681398, 0.0],
+                    [0.0, 0.5403023058681398, 0.8414709848078965, 0.0], [-1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]]),
+        unit=0.001, family="near_parallel", seed=0)
+
+
+@pytest.mark.xfail(strict=True, reason="the 2 L bound is not general: the frame origins drift along the fan's "
+                   "axes and one crossing point lands 2.06 L out")
+def test_lengths_within_2L_on_a_near_parallel_fan():
+    model = _fan().model()
+    assert step_lengths(poe_to_hayati(model)).max() <= 2 * poe.length_scale(model)
+
+
+def test_lengths_on_a_near_parallel_fan_stay_a_few_L():
+    model = _fan().model()
+    t = poe_to_hayati(model)
+    assert step_lengths(t).max() <= 3 * poe.length_scale(model)
+    Q = np.random.default_rng(0).uniform(-PI, PI, (50, 7))
+    T1, T2 = hayati.fk(t, Q), poe.fk(model, Q)
+    assert np.abs(T1[:, :3, 3] - T2[:, :3, 3]).max() <= 1e-12 * poe.length_scale(model)
+    assert np.abs(T1[:, :3, :3] - T2[:, :3, :3]).max() <= 1e-12
+
+
 @pytest.mark.parametrize("fam", ALL)
 @FAST
 @given(data=st.data())
