@@ -55,7 +55,11 @@ def pin_fk_urdf(urdf_text: str, base: str, tip: str, names, Q) -> np.ndarray:
     """Pinocchio's own parse of a URDF: placement of tip relative to base at each q (joints by name)."""
     with quiet_fd2():
         pm = pin.buildModelFromXML(urdf_text)
-    data = pm.createData()
+    return pin_placements(pm, pm.createData(), base, tip, names, Q)
+
+
+def pin_placements(pm, data, base: str, tip: str, names, Q) -> np.ndarray:
+    """(N, 4, 4) placement of frame tip relative to frame base in Pinocchio model pm at each q (joints by name)."""
     fb, ft = pm.getFrameId(base), pm.getFrameId(tip)
     slots = [(pm.joints[pm.getJointId(n)].idx_q, pm.joints[pm.getJointId(n)].nq) for n in names]
     out = np.empty((len(Q), 4, 4))

@@ -17,7 +17,6 @@ every length within a few x reach, and every export read back as above
 
 from __future__ import annotations
 
-import math
 import functools
 import warnings
 import zlib
@@ -44,7 +43,7 @@ from poe2dh.formats.poe_json import poe_json_text, poe_to_json_dict
 from poe2dh.checks.verify import _quiet_stderr
 from poe2dh.core import hayati
 from poe2dh.formats.registry import hayati_source
-from test_exporters import matlab_tree_fk
+from test_exporters import matlab_tree_fk, pin_placements
 
 TOL = 1e-12
 HAYATI_TOL = 1e-13  # the hayati table vs Pinocchio: rounding only, no near-parallel bound
@@ -114,20 +113,7 @@ class PinFK:
         self.data = self.pm.createData()
 
     def __call__(self, base: str, tip: str, names, Q) -> np.ndarray:
-        pm, data = self.pm, self.data
-        fb, ft = pm.getFrameId(base), pm.getFrameId(tip)
-        slots = [(pm.joints[pm.getJointId(n)].idx_q, pm.joints[pm.getJointId(n)].nq) for n in names]
-        out = np.empty((len(Q), 4, 4))
-        for k, q in enumerate(Q):
-            qp = pin.neutral(pm)
-            for (iq, nq), x in zip(slots, q):
-                if nq == 2:
-                    qp[iq], qp[iq + 1] = math.cos(x), math.sin(x)
-                else:
-                    qp[iq] = x
-            pin.framesForwardKinematics(pm, data, qp)
-            out[k] = data.oMf[fb].actInv(data.oMf[ft]).homogeneous
-        return out
+        return pin_placements(self.pm, self.data, base, tip, names, Q)
 
 
 def _err(T, T_ref):
