@@ -50,7 +50,7 @@ def pinocchio_tool(urdf_text, tip, Q):
     out = []
     for q in Q:
         pin.framesForwardKinematics(pm, data, q)
-        out.append(data.oMf[fid].homogeneous)
+        out.append(data.oMf[fid].homogeneous.copy())
     return np.array(out)
 
 

@@ -12,10 +12,10 @@ import json
 import math
 
 import numpy as np
-import pinocchio as pin
 import pytest
 
 from conftest import ROBOTS
+from test_api import pinocchio_tool
 from poe2dh import cli
 from poe2dh.core import lie, poe
 from poe2dh.core import dh as dhmod
@@ -35,15 +35,6 @@ VENDOR = ROBOTS.parent / "tests" / "data" / "vendor"
 H = math.pi / 2
 
 
-def _pin_fk(urdf_text, tip, Q):
-    m = pin.buildModelFromXML(urdf_text)
-    d = m.createData()
-    fid = m.getFrameId(tip)
-    out = []
-    for q in Q:
-        pin.framesForwardKinematics(m, d, q)
-        out.append(d.oMf[fid].homogeneous.copy())
-    return np.array(out)
 
 
 def _rel_err(Ta, Tb, L):
@@ -144,7 +135,7 @@ def test_like_ur5e_published_table(tmp_path, capsys):
     np.testing.assert_array_equal(t.joints[:, 3], UR5E["a"])
     Q = np.random.default_rng(0).uniform(-math.pi, math.pi, (200, 6))
     text = open(ROBOTS / "ur5e.urdf").read()
-    assert _rel_err(dhmod.fk(t, Q), _pin_fk(text, "tool0", Q), 1.0) <= 1e-13
+    assert _rel_err(dhmod.fk(t, Q), pinocchio_tool(text, "tool0", Q), 1.0) <= 1e-13
 
 
 def test_like_panda_published_table(tmp_path):
@@ -160,7 +151,7 @@ def test_like_panda_published_table(tmp_path):
     np.testing.assert_array_equal(t.tool, [0, 0, 0, 0.107])
     Q = np.random.default_rng(1).uniform(-math.pi, math.pi, (200, 7))
     text = open(ROBOTS / "panda.urdf").read()
-    assert _rel_err(dhmod.fk(t, Q), _pin_fk(text, "panda_link8", Q), 1.0) <= 1e-13
+    assert _rel_err(dhmod.fk(t, Q), pinocchio_tool(text, "panda_link8", Q), 1.0) <= 1e-13
 
 
 def _flipped(dh: DHModel, flips):
@@ -222,7 +213,7 @@ def test_urdf_output_fk_and_surgical_diff(tmp_path, capsys):
     cal = from_dict(json.load(open(actual)), actual)
     Q = np.random.default_rng(2).uniform(-2, 2, (100, 7))
     reach = poe.length_scale(load_chain(str(src)).model)
-    assert _rel_err(_pin_fk(new, "panda_link8", Q), dhmod.fk(cal, Q), reach) <= 1e-12
+    assert _rel_err(pinocchio_tool(new, "panda_link8", Q), dhmod.fk(cal, Q), reach) <= 1e-12
     changed = [ln for ln in difflib.unified_diff(old.splitlines(), new.splitlines(), n=0, lineterm="")
                if ln[:1] in "+-" and not ln.startswith(("+++", "---"))]
     assert changed and all(ln[1:].strip().startswith("<origin ") for ln in changed), changed
@@ -326,13 +317,15 @@ def test_calibrated_tables_carry_the_limits_in_every_table_format(name, tmp_path
 
 
 @pytest.mark.parametrize("out", ["a.urdf", "a.txt", "a.m", "a.xml"])
-def test_calibrate_refuses_an_export_name_before_fitting(out, tmp_path, capsys):
-    import time
-
+def test_calibrate_refuses_an_export_name_before_fitting(out, tmp_path, capsys, monkeypatch):
     meas = str(tmp_path / "m.csv")
     assert cli.main(["simulate", str(ROBOTS / "ur5e.urdf"), "--perturb", "0.002", "--noise", "0", "--samples", "30", "-o", meas]) == 0
     capsys.readouterr()
-    t0 = time.perf_counter()
+
+    def no_fit(*a, **k):
+        raise AssertionError("the fit ran before the output name was refused")
+
+    monkeypatch.setattr("poe2dh.calibration.fit.calibrate", no_fit)
     assert cli.main(["calibrate", str(ROBOTS / "ur5e.urdf"), "--measurements", meas, "-o", str(tmp_path / out)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "calibrate -o writes the actual table as .json, .csv or .yaml" in err

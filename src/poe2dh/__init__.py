@@ -104,27 +104,12 @@ def convert(model, target: float | None = None, warn: bool = True) -> Conversion
 
 def _table(table) -> tuple[DHModel, dict | None]:
     """The standard D-H table of whatever export() was given, and the joint limits of its URDF or MJCF chain."""
-    from poe2dh.conversion import Conversion
-    from poe2dh.core.dh import DHModel, ModifiedDHModel, to_standard
-    from poe2dh.core.poe import POEModel
     from poe2dh.formats import Source
+    from poe2dh.formats.registry import chain_limits, standard_table
 
-    limits = None
-    if isinstance(table, Source):
-        if table.chain is not None:  # the table has the positions; effort and velocity come from the file
-            from poe2dh.formats.registry import chain_limits
-
-            limits = chain_limits(table.chain)
-        table = convert(table)
-    if isinstance(table, POEModel):
-        table = convert(table)
-    if isinstance(table, Conversion):
-        table = table.dh
-    if isinstance(table, ModifiedDHModel):
-        table = to_standard(table)
-    if not isinstance(table, DHModel):
-        raise _input_error(f"export takes a D-H table, a Conversion, a POE model or a Source, got {type(table).__name__}")
-    return table, limits
+    # the table has the positions; effort and velocity come from the file
+    limits = chain_limits(table.chain) if isinstance(table, Source) and table.chain is not None else None
+    return standard_table(table, "export takes"), limits
 
 
 def export(table, format: str = "text", *, convention: str = "standard", angle_unit: str = "rad",

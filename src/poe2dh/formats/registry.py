@@ -366,6 +366,26 @@ def convert_source(src: Source, warn: bool = True, target: float | None = None):
     return replace(conv, dh=_with_chain_limits(conv.dh, src)) if src.chain is not None else conv
 
 
+def standard_table(table, what: str, warn: bool = True) -> DHModel:
+    """The standard D-H table of a DHModel, ModifiedDHModel, Conversion, POEModel or loaded Source (converted with
+    warn); anything else is an InputError: '<what> a D-H table, a Conversion, a POE model or a Source, got ...'."""
+    from poe2dh.conversion.standard import Conversion, convert
+    from poe2dh.core.dh import ModifiedDHModel, to_standard
+    from poe2dh.core.poe import POEModel
+
+    if isinstance(table, Source):
+        table = convert_source(table, warn=warn)
+    if isinstance(table, POEModel):
+        table = convert(table, warn=warn)
+    if isinstance(table, Conversion):
+        table = table.dh
+    if isinstance(table, ModifiedDHModel):
+        table = to_standard(table)
+    if not isinstance(table, DHModel):
+        raise InputError(f"{what} a D-H table, a Conversion, a POE model or a Source, got {type(table).__name__}")
+    return table
+
+
 def read_table(path: str) -> DHModel:
     """A D-H table file (JSON, CSV or YAML, any convention) -> standard DHModel (a hayati table converted)."""
     from poe2dh.core.hayati import HayatiModel

@@ -122,26 +122,6 @@ def parse_view(view) -> tuple[float, float]:
     return elev, azim
 
 
-def _standard_table(table) -> DHModel:
-    """The standard D-H table of a DHModel, ModifiedDHModel, Conversion, POEModel or loaded Source."""
-    from poe2dh.conversion.standard import Conversion, convert
-    from poe2dh.core.dh import ModifiedDHModel, to_standard
-    from poe2dh.core.poe import POEModel
-    from poe2dh.formats.registry import Source, convert_source
-
-    if isinstance(table, Source):
-        table = convert_source(table, warn=False)
-    if isinstance(table, POEModel):
-        table = convert(table, warn=False)
-    if isinstance(table, Conversion):
-        table = table.dh
-    if isinstance(table, ModifiedDHModel):
-        table = to_standard(table)
-    if not isinstance(table, DHModel):
-        raise InputError(f"plot: expected a D-H table, Conversion, POE model or Source, got {type(table).__name__}")
-    return table
-
-
 def render(model: DHModel, path_or_format: str, q=None, convention: str = "standard",
            title: str | None = None, view=None, dpi: int | None = None) -> bytes:
     """Image bytes (png, svg or pdf, from the extension or the name) of the robot's D-H frames at q."""
@@ -165,7 +145,9 @@ def figure(table, q=None, convention: str = "standard", title: str | None = None
     ('iso', 'front', 'side', 'top') or (elevation, azimuth) in degrees.  No pyplot: the figure is
     shown by Jupyter as it is, or saved with ``fig.savefig(path)``.
     """
-    model = _standard_table(table)
+    from poe2dh.formats.registry import standard_table
+
+    model = standard_table(table, "plot: expected", warn=False)
     if convention not in ("standard", "modified"):
         raise InputError(f"unknown convention {convention!r} (expected standard or modified)")
     elev, azim = parse_view(view)
