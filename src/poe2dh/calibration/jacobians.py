@@ -43,6 +43,9 @@ _EX_TRANS = np.array([0.0, 0, 0, 1, 0, 0])
 _EY_ROT = np.array([0.0, 1, 0, 0, 0, 0])
 
 
+_EY_TRANS = np.array([0.0, 0, 0, 0, 1, 0])
+
+
 def _perpendicular_pair(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Unit u (3,) -> (u1, u2) with (u1, u2, u) right-handed orthonormal; deterministic."""
     k = int(np.argmin(np.abs(u)))  # the base axis least aligned with u keeps u x e_k well conditioned
@@ -274,9 +277,9 @@ def hayati_jacobian(table: HayatiModel, Q, pitch: bool = True, scale: bool = Tru
     """(spatial-twist Jacobian (N, 6, p), names, kinds) of a mixed D-H / Hayati table at q (N, n).
 
     As :func:`dh_jacobian`: every factor is exp(x zeta) for a fixed unit twist zeta, its column
-    Ad(prefix through that factor) zeta.  A Hayati step Rz(theta) Tx(a) Rx(alpha) Ry(beta) gives
-    columns e_z (rot), e_x (trans), e_x (rot) and e_y (rot); the joint's own Rz(j x) Tz(k x)
-    commutes with Rz(theta), so the step's prefix is the running frame times the joint motion.
+    Ad(prefix through that factor) zeta.  A Hayati step Tx(x) Ty(y) Rx(alpha) Ry(beta) gives
+    columns e_x, e_y (trans) at the prefix (the translations commute), e_x (rot) after them and
+    e_y (rot) after Rx(alpha); the step's prefix is the running frame times the joint motion.
     Columns: Hb 4, per joint its step's 4 (names from :data:`poe2dh.core.hayati.PARAMETERS`),
     the pitch of H joints and the scale (each optional), Ht 2: the order of :func:`dh_jacobian`.
     """
@@ -291,18 +294,17 @@ def hayati_jacobian(table: HayatiModel, Q, pitch: bool = True, scale: bool = Tru
 
     def step(F, kind, params, label):
         """Columns of one step after the prefix F (N, 4, 4) (joint motion included); returns F . step."""
-        theta, p1, alpha, p3 = params
-        G = F @ dh_matrix(theta, 0.0, 0.0, 0.0)
+        p0, p1, alpha, p3 = params
         if kind == DH_STEP:
+            G = F @ dh_matrix(p0, p1, 0.0, 0.0)
             add(lie.adjoint_apply(F, _EZ_ROT), f"{label}.theta", ANGLE)
             add(lie.adjoint_apply(F, _EZ_TRANS), f"{label}.d", LENGTH)
-            G = G @ dh_matrix(0.0, p1, 0.0, 0.0)
             add(lie.adjoint_apply(G, _EX_ROT), f"{label}.alpha", ANGLE)
             add(lie.adjoint_apply(G, _EX_TRANS), f"{label}.a", LENGTH)  # Rx(alpha) keeps e_x
             return G @ dh_matrix(0.0, 0.0, alpha, p3)
-        add(lie.adjoint_apply(F, _EZ_ROT), f"{label}.theta", ANGLE)
-        add(lie.adjoint_apply(G, _EX_TRANS), f"{label}.a", LENGTH)
-        G = G @ dh_matrix(0.0, 0.0, 0.0, p1)
+        add(lie.adjoint_apply(F, _EX_TRANS), f"{label}.x", LENGTH)
+        add(lie.adjoint_apply(F, _EY_TRANS), f"{label}.y", LENGTH)
+        G = F @ step_matrix(HAYATI_STEP, (p0, p1, 0.0, 0.0))
         add(lie.adjoint_apply(G, _EX_ROT), f"{label}.alpha", ANGLE)
         G = G @ dh_matrix(0.0, 0.0, alpha, 0.0)
         add(lie.adjoint_apply(G, _EY_ROT), f"{label}.beta", ANGLE)

@@ -102,36 +102,6 @@ def _unit_free_covariance(A: np.ndarray, sigma: float):
     return std, null
 
 
-def _covariance(A: np.ndarray, D: np.ndarray, keep: np.ndarray, sigma: float) -> np.ndarray:
-    """Covariance (own units) of the kept parameters: sigma^2 (A^T A)^+ as in _unit_free_covariance, scaled by D."""
-    s, Vt, rank = _range(A[:, keep] * D[keep])
-    W = Vt[:rank].T / s[:rank] * D[keep][:, None]
-    C = np.zeros((len(D), len(D)))
-    C[np.ix_(keep, keep)] = sigma ** 2 * (W @ W.T)
-    return C
-
-
-def _cartesian(p) -> np.ndarray:
-    """Hayati step (theta, a, alpha, beta) and the next row's theta -> the same geometry as
-    Tx(x) Ty(y) Rx(alpha') Ry(beta') Rz(theta'): the crossing point in Cartesian coordinates and the
-    frame after the step without the polar turn (regular at a = 0, where theta is not)."""
-    th, a, al, be, tn = (float(x) for x in p)
-    R = (hy.step_matrix(hy.HAYATI_STEP, (th, 0.0, al, be)) @ hy.step_matrix(hy.DH_STEP, (tn, 0.0, 0.0, 0.0)))[:3, :3]
-    g = R[:, 2]
-    be2, al2 = math.atan2(g[0], math.hypot(g[1], g[2])), math.atan2(-g[1], g[2])
-    rest = hy.step_matrix(hy.HAYATI_STEP, (0.0, 0.0, al2, be2))[:3, :3].T @ R
-    return np.array([a * math.cos(th), a * math.sin(th), al2, be2, math.atan2(rest[1, 0], rest[0, 0])])
-
-
-def _cartesian_std(values, cov, cols, L: float) -> np.ndarray:
-    """1-sigma of _cartesian's five numbers: its derivative by central differences (a closed form, smooth
-    for a > 0), times the covariance of the five table parameters."""
-    p0 = values[cols]
-    steps = np.array([1e-7, 1e-7 * L, 1e-7, 1e-7, 1e-7])
-    Jm = np.column_stack([(_cartesian(p0 + e) - _cartesian(p0 - e)) / (2 * h) for e, h in zip(np.diag(steps), steps)])
-    return np.sqrt(np.maximum(np.diag(Jm @ cov[np.ix_(cols, cols)] @ Jm.T), 0.0))
-
-
 @dataclass(eq=False)
 class ParameterTable:
     """One table's parameters in Jacobian column order: values, 1-sigma (own units), amplification, status.
@@ -257,55 +227,37 @@ def hayati_uncertainty(table: hy.HayatiModel, actual: POEModel, meas: Measuremen
                        position_only: bool, sigma_u: float, L: float) -> ParameterTable:
     """The actual hayati table's parameters (see the module docstring).
 
-    A D-H step keeps the D-H sign rule.  A Hayati step's (a, theta) are the
-    polar coordinates of its crossing point: with a within 3 sigma of 0 the
-    direction theta (and so alpha, beta and the next row's theta, measured from
-    it) is picked by noise.  Fixed by convention: the position of the step into
-    a prismatic joint (d, a of a D-H step; theta, a of a Hayati step).
+    A D-H step keeps the D-H sign rule; its flip turns the frame after it by pi about z, which
+    the next D-H row's theta (or the tool's) takes and every Hayati row before it passes on
+    (x, y, alpha, beta change sign), so all of those are picked by noise with it.  A Hayati step
+    has no rule to pick by noise: its (x, y, alpha, beta) are regular at coincident and
+    near-coincident axes.  Fixed by convention: the position of the step into a prismatic joint
+    (d, a of a D-H step; x, y of a Hayati step).
     """
     J, names, kinds = hayati_jacobian(table, meas.q)
     A, D = _residual_A(J, actual, meas, w, position_only, kinds, L)
-    rows = ["base"] + list(table.names)
+    rows = ["base"] + list(table.names) + ["tool"]
     fixed = set()
     for i, t in enumerate(table.types):
         if t == PRISMATIC:
-            fixed |= {f"{rows[i]}.{p}" for p in (("d", "a") if table.kinds[i] == hy.DH_STEP else ("theta", "a"))}
+            fixed |= {f"{rows[i]}.{p}" for p in (("d", "a") if table.kinds[i] == hy.DH_STEP else ("x", "y"))}
     std_u, amp, status, notes = _classify(names, kinds, A, fixed, sigma_u, D)
     values = _values([table.base] + list(table.joints), table)
     index = {nm: i for i, nm in enumerate(names)}
-    for k in range(table.n + 1):  # the steps into joints 1..n and the tool's step
-        row, nxt = rows[k], (table.names[k] if k < table.n else "tool")
-        ia = index[f"{row}.a"]
-        if status[ia] not in ("ok", "fragile") or abs(values[ia]) > 3 * std_u[ia] * D[ia]:
-            continue
+    for k in range(table.n):  # the D-H steps into joints 1..n; the tool step (Lemma 4) has no sign rule
         kind, (_, _, alpha, _) = table.step(k)
-        if kind == hy.HAYATI_STEP:
-            _flag(status, notes, index, (f"{row}.theta", f"{row}.alpha", f"{row}.beta", f"{nxt}.theta"),
-                  f"{row}.a is within 3 sigma of 0: the direction theta of the crossing point is noise")
-        elif k < table.n and alpha not in (0.0, math.pi):
-            _flag(status, notes, index, (f"{row}.theta", f"{row}.alpha", f"{nxt}.theta"),
-                  f"{row}.a is within 3 sigma of 0: theta may flip by pi and alpha change sign")
-    keep = np.array([nm not in fixed for nm in names])
-    cov, unit = None, table.length_unit or "length units"
-    for k in range(table.n + 1):  # why an angle of a short crossing-point offset is fragile: sigma / a
-        row, nxt = rows[k], (table.names[k] if k < table.n else "tool")
-        a = values[index[f"{row}.a"]]
-        if table.kinds[k] != hy.HAYATI_STEP or a >= 0.1 * L:
+        ia = index.get(f"{rows[k]}.a")
+        if kind != hy.DH_STEP or status[ia] not in ("ok", "fragile") or alpha in (0.0, math.pi) \
+                or abs(values[ia]) > 3 * std_u[ia] * D[ia]:
             continue
-        flagged = [nm for nm in (f"{row}.theta", f"{row}.alpha", f"{row}.beta", f"{nxt}.theta")
-                   if status[index[nm]] == "fragile" and notes.get(nm, "").endswith("median of its kind")]
-        if not flagged:
-            continue
-        # The polar rule's theta turns every later frame and the next row's theta turns it back: the data
-        # fix the crossing point and the frame after the step, not how the polar rule splits them.
-        cov = _covariance(A, D, keep, sigma_u) if cov is None else cov
-        cols = [index[f"{row}.{p}"] for p in ("theta", "a", "alpha", "beta")] + [index[f"{nxt}.theta"]]
-        x, y, *_ = _cartesian(values[cols])
-        sd = _cartesian_std(values, cov, cols, L)
-        for nm in flagged:
-            notes[nm] += (f": the crossing point of step {row} is {a / L:.2g} L off the axis, so its direction is "
-                          f"known only to ~sigma / a; the data fix the point (x, y) = ({x:.6g}, {y:.6g}) "
-                          f"+- ({sd[0]:.2g}, {sd[1]:.2g}) {unit} and the frame after the step to {sd[2:].max():.2g} rad")
+        flipped = [f"{rows[k]}.theta", f"{rows[k]}.alpha"]
+        j = k + 1
+        while j <= table.n and table.kinds[j] == hy.HAYATI_STEP:
+            flipped += [f"{rows[j]}.{p}" for p in hy.PARAMETERS[hy.HAYATI_STEP]]
+            j += 1
+        flipped.append(f"{rows[j]}.theta")
+        _flag(status, notes, index, flipped, f"{rows[k]}.a is within 3 sigma of 0: theta may flip by pi and "
+                                             "alpha change sign")
     return ParameterTable(names, kinds, values, std_u * D, amp, tuple(status), notes)
 
 

@@ -29,51 +29,41 @@ def _clean_beta(x: float) -> float:
     return 0.0 if abs(x) <= ANGLE_SNAP else x + 0.0
 
 
-def _direction_angles(theta: float, w) -> tuple[float, float]:
-    """(alpha, beta) with Rz(theta) (sin b, -sin a cos b, cos a cos b) = w (unit): u = Rz(-theta) w."""
-    c, s = math.cos(theta), math.sin(theta)
+def _direction_angles(w) -> tuple[float, float]:
+    """(alpha, beta) with (sin b, -sin a cos b, cos a cos b) = w (unit, in the current frame)."""
     wx, wy, wz = (float(x) for x in w)
-    ux, uy = c * wx + s * wy, -s * wx + c * wy
-    beta = math.atan2(ux, math.hypot(uy, wz))
-    alpha = math.atan2(-uy, wz)
+    beta = math.atan2(wx, math.hypot(wy, wz))
+    alpha = math.atan2(-wy, wz)
     return _clean_angle(alpha), _clean_beta(beta)
 
 
+def _crossing(p, tol_len: float) -> tuple[float, float]:
+    """(x, y) of a crossing point, each an exact 0 within tol_len (a coincident axis crosses at the origin)."""
+    return _clean_length(float(p[0]), tol_len), _clean_length(float(p[1]), tol_len)
+
+
 def _hayati_screw(w, v, tol_len: float):
-    """(theta, a, alpha, beta) putting F's z on the line of unit w with twist (w, v) (|w_z| > 1/sqrt 2 here)."""
+    """(x, y, alpha, beta) putting F's z on the line of unit w with twist (w, v) (|w_z| > 1/sqrt 2 here)."""
     w = w / np.linalg.norm(w)
     h = float(w @ v)
     tol_len = tol_len + LENGTH_SNAP * abs(h)  # v carries h w: its rounding ~eps |h| is noise in p
     r0 = np.cross(w, v)  # the axis point nearest F's origin
     p = r0 - (float(r0[2]) / float(w[2])) * w  # where the axis crosses F's xy-plane
-    a = math.hypot(float(p[0]), float(p[1]))
-    if a <= tol_len:  # coincident (or through F's origin): theta = 0 by rule
-        a, theta = 0.0, 0.0
-    else:
-        theta = _clean_angle(math.atan2(float(p[1]), float(p[0])))
-    alpha, beta = _direction_angles(theta, w)
-    return theta, a + 0.0, alpha, beta
+    return (*_crossing(p, tol_len), *_direction_angles(w))
 
 
 def _hayati_prismatic(v):
-    """A prismatic axis has no position: it goes through F's origin, a = theta = 0."""
+    """A prismatic axis has no position: it goes through F's origin, x = y = 0."""
     v = v / np.linalg.norm(v)
-    alpha, beta = _direction_angles(0.0, v)
-    return 0.0, 0.0, alpha, beta
+    return (0.0, 0.0, *_direction_angles(v))
 
 
 def _hayati_tool(G, tol_len: float):
-    """G = Rz(t1) Tx(a1) Rx(al1) Ry(b1) . Rz(tt) Tz(dt): the tool z-line crosses F's xy-plane at (a1, t1)."""
+    """G = Tx(x) Ty(y) Rx(al) Ry(b) . Rz(tt) Tz(dt): the tool z-line crosses F's xy-plane at (x, y)."""
     g = G[:3, 2]
     b = G[:3, 3]
     p = b - (float(b[2]) / float(g[2])) * g
-    a = math.hypot(float(p[0]), float(p[1]))
-    if a <= tol_len:
-        a, theta = 0.0, 0.0
-    else:
-        theta = _clean_angle(math.atan2(float(p[1]), float(p[0])))
-    alpha, beta = _direction_angles(theta, g)
-    ln = (theta, a + 0.0, alpha, beta)
+    ln = (*_crossing(p, tol_len), *_direction_angles(g))
     rest = lie.inv(step_matrix(HAYATI_STEP, ln)) @ G  # Rz(tt) Tz(dt) to rounding
     tt = _clean_angle(math.atan2(float(rest[1, 0]), float(rest[0, 0])))
     return ln, (tt, _clean_length(float(rest[2, 3]), tol_len))

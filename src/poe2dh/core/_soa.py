@@ -54,8 +54,8 @@ def mul_const(F: list, T: np.ndarray) -> list:
     return out
 
 
-def mul_dh(F: list, ct, st, d, calpha: float, salpha: float, a: float) -> list:
-    """F @ Rz(theta) Tz(d) Rx(alpha) Tx(a) with (cos, sin) of theta given."""
+def mul_dh(F: list, ct, st, d, calpha: float, salpha: float, a: float, b: float = 0.0) -> list:
+    """F @ Rz(theta) Tz(d) Tx(a) Ty(b) Rx(alpha) with (cos, sin) of theta given (b = 0: Rz Tz Rx Tx, Tx and Rx commute)."""
     x = [F[0], F[3], F[6]]
     y = [F[1], F[4], F[7]]
     z = [F[2], F[5], F[8]]
@@ -63,6 +63,8 @@ def mul_dh(F: list, ct, st, d, calpha: float, salpha: float, a: float) -> list:
     x1 = [ct * x[i] + st * y[i] for i in range(3)]
     y1 = [ct * y[i] - st * x[i] for i in range(3)]
     p1 = [p[i] + d * z[i] + a * x1[i] for i in range(3)]
+    if b != 0.0:
+        p1 = [p1[i] + b * y1[i] for i in range(3)]
     y2 = [calpha * y1[i] + salpha * z[i] for i in range(3)]
     z2 = [calpha * z[i] - salpha * y1[i] for i in range(3)]
     return [x1[0], y2[0], z2[0], x1[1], y2[1], z2[1], x1[2], y2[2], z2[2], p1[0], p1[1], p1[2]]

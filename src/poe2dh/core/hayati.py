@@ -5,9 +5,9 @@ model, ``Q_i(x) = Rz(j x) Tz(k x)``, ``Ht = Rz(tt) Tz(dt)``; each of ``Hb``,
 ``L_1 .. L_n`` is either
 
 * a D-H step ``Rz(theta) Tz(d) Rx(alpha) Tx(a)``, parameters (theta, d, alpha, a), or
-* a Hayati step ``Rz(theta) Tx(a) Rx(alpha) Ry(beta)``, parameters (theta, a, alpha, beta):
-  the new z-axis crosses the current xy-plane at ``(a cos theta, a sin theta, 0)``
-  with direction ``Rz(theta) (sin beta, -sin alpha cos beta, cos alpha cos beta)``.
+* a Hayati step ``Tx(x) Ty(y) Rx(alpha) Ry(beta)``, parameters (x, y, alpha, beta):
+  the new z-axis crosses the current xy-plane at ``(x, y, 0)`` with direction
+  ``(sin beta, -sin alpha cos beta, cos alpha cos beta)``.
 
 A D-H step's d runs off to offset / sin(angle) where the two z-axes are
 near-parallel; a Hayati step has no d and is regular there, but its crossing
@@ -15,13 +15,21 @@ point runs off where the axes are near-perpendicular.  So the canonical table
 takes a Hayati step exactly when the two z-axes are closer to parallel than to
 perpendicular (|cos| > sin of the angle between them, anti-parallel included),
 a D-H step otherwise: no tuning constant, and every step is at least 45 degrees
-away from its own singularity.
+away from its own singularity.  The crossing point is Cartesian, not polar
+``(a, theta)`` as in Hayati's published step ``Rz(theta) Tx(a) Rx(alpha) Ry(beta)``:
+at a coincident pair (a = 0) the polar theta is undefined and only turns the
+frames as the next row's theta does, and at a short offset it is known only
+to sigma / a.  Nothing turns about z at a Cartesian step, so the frame after
+it is fixed by the new axis alone.  :func:`cartesian_steps` rewrites polar
+rows (files written before, the literature) as the same transforms.
 
 Angles in radians, lengths in the model's unit.
 """
 
 from __future__ import annotations
 
+import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,9 +38,10 @@ from poe2dh.core import _soa
 from poe2dh.core._render import Shown
 from poe2dh.core.dh import _validate, cos_sin, dh_matrix, jk
 from poe2dh.core.poe import check_q
-from poe2dh.errors import ModelError
+from poe2dh.errors import InputNote, ModelError
 
-__all__ = ['HayatiModel', 'DH_STEP', 'HAYATI_STEP', 'STEP_KINDS', 'PARAMETERS', 'step_matrix', 'fk', 'rows', 'from_rows']
+__all__ = ['HayatiModel', 'DH_STEP', 'HAYATI_STEP', 'STEP_KINDS', 'PARAMETERS', 'POLAR_PARAMETERS', 'step_matrix',
+           'polar_step', 'cartesian_steps', 'hayati_row_fields', 'polar_note', 'fk', 'rows', 'from_rows']
 
 
 DH_STEP, HAYATI_STEP = "dh", "hayati"
@@ -42,7 +51,11 @@ STEP_KINDS = (DH_STEP, HAYATI_STEP)
 
 
 #: Parameter names of each step kind, in the order they are stored.
-PARAMETERS = {DH_STEP: ("theta", "d", "alpha", "a"), HAYATI_STEP: ("theta", "a", "alpha", "beta")}
+PARAMETERS = {DH_STEP: ("theta", "d", "alpha", "a"), HAYATI_STEP: ("x", "y", "alpha", "beta")}
+
+
+#: Hayati's published (polar) step Rz(theta) Tx(a) Rx(alpha) Ry(beta): read, and rewritten as a Cartesian step.
+POLAR_PARAMETERS = ("theta", "a", "alpha", "beta")
 
 
 TOOL_PARAMETERS = ("theta", "d")
@@ -53,7 +66,7 @@ class HayatiModel(Shown):
     """Mixed table: base (4,), joints (n, 4), tool (2,) = theta, d; kinds[0] is Hb's kind, kinds[i] L_i's.
 
     A row's four numbers are (theta, d, alpha, a) for a ``"dh"`` step and
-    (theta, a, alpha, beta) for a ``"hayati"`` step.  Joint metadata (types,
+    (x, y, alpha, beta) for a ``"hayati"`` step.  Joint metadata (types,
     pitch, scale, names) and the link/unit fields are as in the D-H model.
     """
 
@@ -100,14 +113,75 @@ def _ry(beta) -> np.ndarray:
 
 
 def step_matrix(kind: str, params) -> np.ndarray:
-    """4x4 of one step: "dh" Rz(theta) Tz(d) Rx(alpha) Tx(a); "hayati" Rz(theta) Tx(a) Rx(alpha) Ry(beta)."""
+    """4x4 of one step: "dh" Rz(theta) Tz(d) Rx(alpha) Tx(a); "hayati" Tx(x) Ty(y) Rx(alpha) Ry(beta)."""
     p0, p1, p2, p3 = (float(x) for x in params)
     if kind == DH_STEP:
         return dh_matrix(p0, p1, p2, p3)
     if kind == HAYATI_STEP:
-        # Tx and Rx commute: Rz Tx Rx Ry = [Rz Tz(0) Rx Tx] Ry, a D-H step with d = 0 followed by Ry.
-        return dh_matrix(p0, 0.0, p2, p1) @ _ry(p3)
+        # Tx and Rx commute: Tx(x) Ty(y) Rx(alpha) is the D-H step Rx(alpha) Tx(x) moved by y along the current y.
+        T = dh_matrix(0.0, 0.0, p2, p0)
+        T[1, 3] = p1
+        return T @ _ry(p3)
     raise ModelError(f"unknown step kind {kind!r} (expected 'dh' or 'hayati')")
+
+
+# --------------------------------------------------------------------------- polar rows -> Cartesian
+def _wrap(x: float) -> float:
+    """An angle in (-pi, pi], never -0.0."""
+    x = math.remainder(x, 2 * math.pi)
+    return (math.pi if x <= -math.pi else x) + 0.0
+
+
+def _turned(turn: float, x: float, y: float, alpha: float, beta: float) -> tuple:
+    """Rz(turn) Tx(x) Ty(y) Rx(alpha) Ry(beta) = Tx(x') Ty(y') Rx(alpha') Ry(beta') Rz(turn'): (x', y', alpha', beta', turn').
+
+    Rz(turn) moves the crossing point and turns the frame about the current z; alpha', beta' follow
+    the canonical rule from the new axis direction u (beta' = atan2(u_x, |u_yz|), alpha' =
+    atan2(-u_y, u_z)), and turn' is what is left: a turn about the new z-axis.
+    """
+    if turn == 0.0:
+        return x, y, alpha, beta, 0.0
+    ct, st = (float(v) for v in cos_sin(turn))
+    R = dh_matrix(turn, 0.0, alpha, 0.0)[:3, :3] @ _ry(beta)[:3, :3]
+    u = R[:, 2]
+    alpha2 = math.atan2(-float(u[1]), float(u[2]))
+    beta2 = math.atan2(float(u[0]), math.hypot(float(u[1]), float(u[2])))
+    rest = (dh_matrix(0.0, 0.0, alpha2, 0.0)[:3, :3] @ _ry(beta2)[:3, :3]).T @ R
+    return (ct * x - st * y + 0.0, st * x + ct * y + 0.0, _wrap(alpha2), beta2 + 0.0,
+            math.atan2(float(rest[1, 0]), float(rest[0, 0])) + 0.0)
+
+
+def polar_step(theta: float, a: float, alpha: float, beta: float) -> tuple:
+    """Hayati's polar step -> (x, y, alpha', beta', turn): Rz(theta) Tx(a) Rx(alpha) Ry(beta) = Tx(x) Ty(y) Rx(alpha') Ry(beta') Rz(turn)."""
+    # Rz(theta) Tx(a) = Tx(a cos theta) Ty(a sin theta) Rz(theta): the polar step is a Cartesian one turned by theta.
+    return _turned(float(theta), float(a), 0.0, float(alpha), float(beta))
+
+
+def cartesian_steps(kinds, steps, polar, tool) -> tuple[list, list]:
+    """Rows as read -> (steps, tool) of the same transforms with every Hayati step Cartesian.
+
+    ``steps`` (n+1 rows of 4: Hb, L_1 .. L_n), ``kinds`` their kinds, ``polar[k]`` True where
+    step k is a Hayati step given in polar form (theta, a, alpha, beta); ``tool`` (theta_t, d_t).
+    A polar step leaves a turn about the new z-axis (:func:`polar_step`).  It commutes with the
+    joint's own Rz Tz, so it passes into the next row: a D-H row's theta or the tool's theta takes
+    it, a Hayati row is turned by it (its crossing point and direction, :func:`_turned`) and passes
+    on what is left.  Rows before the first polar one are kept as they are.
+    """
+    out, turn = [], 0.0
+    for kind, p, is_polar in zip(kinds, steps, polar):
+        p = [float(v) for v in p]
+        if kind == DH_STEP:
+            out.append([_wrap(p[0] + turn), p[1], p[2], p[3]] if turn else p)
+            turn = 0.0
+            continue
+        if is_polar:
+            theta, a, alpha, beta = p
+            x, y, alpha, beta, turn = _turned(_wrap(theta + turn), a, 0.0, alpha, beta)
+        else:
+            x, y, alpha, beta, turn = _turned(turn, *p)
+        out.append([x, y, alpha, beta])
+    tool = [float(v) for v in tool]
+    return out, ([_wrap(tool[0] + turn), tool[1]] if turn else tool)
 
 
 # --------------------------------------------------------------------------- table -> POE
@@ -141,14 +215,14 @@ def fk(table: HayatiModel, q) -> np.ndarray:
         kind, (p0, p1, p2, p3) = table.step(i + 1)
         j, k = jk(table.types[i], table.pitch[i])
         x = table.scale[i] * Q[:, i]
-        th = p0 + j * x if j else p0
-        # Q_i L_i = Rz(j x + theta) Tz(k x + d) Rx(alpha) Tx(a) [Ry(beta)], a Hayati step having d = 0
-        # (Tx and Rx commute, so its Tx(a) Rx(alpha) is the D-H step's Rx(alpha) Tx(a)).
-        d, a = (p1, p3) if kind == DH_STEP else (0.0, p1)
+        # Q_i L_i = Rz(j x + theta) Tz(k x + d) Rx(alpha) Tx(a) for a D-H step; for a Hayati step
+        # Rz(j x) Tz(k x) Tx(x) Ty(y) Rx(alpha) Ry(beta) (theta = d = 0; Tx and Rx commute).
+        theta, d, a, b = (p0, p1, p3, 0.0) if kind == DH_STEP else (0.0, 0.0, p0, p1)
+        th = theta + j * x if j else theta
         dd = d + k * x if k else d
         ca, sa = cos_sin(p2)
         ct, st = _soa.cos_sin(th) if np.ndim(th) else cos_sin(th)
-        F = _soa.mul_dh(F, ct, st, dd, float(ca), float(sa), a)
+        F = _soa.mul_dh(F, ct, st, dd, float(ca), float(sa), a, b)
         if kind == HAYATI_STEP and p3 != 0.0:
             cb, sb = cos_sin(p3)
             F = _mul_ry(F, float(cb), float(sb))
@@ -174,8 +248,33 @@ def rows(table: HayatiModel) -> list[dict]:
     return out
 
 
+def hayati_row_fields(keys, where: str) -> tuple[tuple, bool]:
+    """(fields, polar) of a Hayati row with the given keys: x, y, alpha, beta, or Hayati's polar theta, a, alpha, beta.
+
+    A row that has x or y is Cartesian; one that has theta or a (and neither) polar; ModelError
+    naming ``where`` if it has both, since which of them is meant is then unknown.
+    """
+    keys = set(keys)
+    cartesian, polar = keys & {"x", "y"}, keys & {"theta", "a"}
+    if cartesian and polar:
+        raise ModelError(f"{where}: a hayati step has x, y (its crossing point) or Hayati's polar theta, a, "
+                         f"not both (found {', '.join(sorted(cartesian | polar))})")
+    return (POLAR_PARAMETERS, True) if polar else (PARAMETERS[HAYATI_STEP], False)
+
+
+def polar_note(where: str, labels) -> str:
+    """The one-line note of a read that rewrote polar Hayati rows (labels: 'base', joint names)."""
+    return (f"{where}: hayati rows {', '.join(labels)} were given in Hayati's polar form (theta, a) and are "
+            "rewritten as x, y (the crossing point; the joint zero moves to the frames and the next theta): "
+            "the same robot")
+
+
 def from_rows(table_rows: list[dict], **meta) -> HayatiModel:
-    """Inverse of :func:`rows` (meta: robot, base_link, tip_link, length_unit); ModelError naming the row if malformed."""
+    """Inverse of :func:`rows` (meta: robot, base_link, tip_link, length_unit); ModelError naming the row if malformed.
+
+    A Hayati row may also be in Hayati's polar form (theta, a, alpha, beta): it is rewritten as the
+    same transform in the Cartesian form (:func:`cartesian_steps`), with an InputNote warning.
+    """
     if len(table_rows) < 3:
         raise ModelError(f"Hayati table: {len(table_rows)} rows, expected base, at least one joint, tool")
 
@@ -185,19 +284,26 @@ def from_rows(table_rows: list[dict], **meta) -> HayatiModel:
             raise ModelError(f"Hayati table: row {label!r} has no {missing[0]!r}")
         return [float(r[k]) for k in names]
 
-    steps, kinds = [], []
+    steps, kinds, polar = [], [], []
     for r in table_rows[:-1]:
         label = r.get("row", "?")
         kind = r.get("kind")
         if kind not in STEP_KINDS:
             raise ModelError(f"Hayati table: row {label!r} has step kind {kind!r} (expected 'dh' or 'hayati')")
+        fields, is_polar = (hayati_row_fields(r, f"Hayati table: row {label!r}") if kind == HAYATI_STEP
+                            else (PARAMETERS[kind], False))
         kinds.append(kind)
-        steps.append(values(r, PARAMETERS[kind], label))
+        polar.append(is_polar)
+        steps.append(values(r, fields, label))
+    tool = values(table_rows[-1], TOOL_PARAMETERS, table_rows[-1].get("row", "tool"))
+    if any(polar):
+        steps, tool = cartesian_steps(kinds, steps, polar, tool)
+        warnings.warn(polar_note("Hayati table", [r.get("row", "?") for r, p in zip(table_rows, polar) if p]),
+                      InputNote, stacklevel=2)
     joints = table_rows[1:-1]
     return HayatiModel(
         base=np.array(steps[0]), joints=np.array(steps[1:]).reshape(len(joints), 4),
-        tool=np.array(values(table_rows[-1], TOOL_PARAMETERS, table_rows[-1].get("row", "tool"))),
-        kinds=tuple(kinds), types=tuple(r.get("type", "R") for r in joints),
+        tool=np.array(tool), kinds=tuple(kinds), types=tuple(r.get("type", "R") for r in joints),
         pitch=np.array([float(r.get("pitch", 0.0)) for r in joints]),
         scale=np.array([float(r.get("scale", 1.0)) for r in joints]),
         names=tuple(r["row"] for r in joints) if all("row" in r for r in joints) else (), **meta)

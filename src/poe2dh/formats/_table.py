@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 
 from poe2dh.core.dh import DHModel, ModifiedDHModel, to_modified, to_standard
 from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE, TYPE_NAMES
-from poe2dh.errors import InputError, ModelError
+from poe2dh.errors import InputError, InputNote, ModelError
 from poe2dh.formats import _escape as escape
 
 __all__ = ['ExportNote']
@@ -16,7 +17,7 @@ __all__ = ['ExportNote']
 
 #: The row expression of each convention, for headers.
 ROW_FORM = {"standard": "Rz(theta) Tz(d) Rx(alpha) Tx(a)", "modified": "Rx(alpha) Tx(a) Rz(theta) Tz(d)",
-            "hayati": "Rz(theta) Tz(d) Rx(alpha) Tx(a) for a dh step, Rz(theta) Tx(a) Rx(alpha) Ry(beta) for a hayati step"}
+            "hayati": "Rz(theta) Tz(d) Rx(alpha) Tx(a) for a dh step, Tx(x) Ty(y) Rx(alpha) Ry(beta) for a hayati step"}
 
 
 class ExportNote(UserWarning):
@@ -60,7 +61,7 @@ def _rows(model: DHModel, convention: str, angle_unit: str) -> list[dict]:
 
 def _units(model: DHModel, angle_unit: str) -> dict:
     lu = model.length_unit or "length"
-    return {"theta": angle_unit, "alpha": angle_unit, "beta": angle_unit, "d": lu, "a": lu}
+    return {"theta": angle_unit, "alpha": angle_unit, "beta": angle_unit, "d": lu, "a": lu, "x": lu, "y": lu}
 
 
 def _variable(kind: str) -> str:
@@ -193,9 +194,9 @@ ANGLE_UNITS = ("rad", "deg")
 FIELDS = {
     "standard": {"base": ("theta", "d", "alpha", "a"), "joint": ("theta", "d", "alpha", "a"), "tool": ("theta", "d")},
     "modified": {"base": ("theta", "d"), "joint": ("alpha", "a", "theta", "d"), "tool": ("alpha", "a", "theta", "d")},
-    # hayati: the columns of both step kinds; a dh row leaves beta empty, a hayati row d.
-    "hayati": {"base": ("theta", "d", "alpha", "a", "beta"), "joint": ("theta", "d", "alpha", "a", "beta"),
-               "tool": ("theta", "d")},
+    # hayati: the columns of both step kinds; a dh row leaves x, y, beta empty, a hayati row theta, d, a.
+    "hayati": {"base": ("theta", "d", "alpha", "a", "x", "y", "beta"),
+               "joint": ("theta", "d", "alpha", "a", "x", "y", "beta"), "tool": ("theta", "d")},
 }
 
 
@@ -252,7 +253,7 @@ def to_dict(model: DHModel, convention: str = "standard", angle_unit: str = "rad
 
 
 def _hayati_dict(table, angle_unit: str) -> dict:
-    """HayatiModel -> JSON document: a hayati row has theta, a, alpha, beta; a dh row theta, d, alpha, a."""
+    """HayatiModel -> JSON document: a hayati row has x, y, alpha, beta; a dh row theta, d, alpha, a."""
     from poe2dh.core.hayati import PARAMETERS, HayatiModel
 
     if not isinstance(table, HayatiModel):
@@ -278,11 +279,18 @@ def _hayati_dict(table, angle_unit: str) -> dict:
     }
 
 
-def hayati_fields(row_has_beta: bool) -> tuple:
-    """The fields of one row of a hayati table, by the reading rule: a row with beta is a hayati step."""
-    from poe2dh.core.hayati import DH_STEP, HAYATI_STEP, PARAMETERS
+def hayati_fields(keys, where: str) -> tuple[tuple, str, bool]:
+    """(fields, kind, polar) of one row of a hayati table with the given keys, by the reading rule: a row
+    with beta is a hayati step (x, y, alpha, beta, or Hayati's polar theta, a, alpha, beta), else a dh step."""
+    from poe2dh.core.hayati import DH_STEP, HAYATI_STEP, PARAMETERS, hayati_row_fields
 
-    return PARAMETERS[HAYATI_STEP if row_has_beta else DH_STEP]
+    if "beta" not in keys:
+        return PARAMETERS[DH_STEP], DH_STEP, False
+    try:
+        fields, polar = hayati_row_fields(keys, where)
+    except ModelError as e:
+        raise InputError(str(e)) from None
+    return fields, HAYATI_STEP, polar
 
 
 def _limit_fields(m, i: int, angle_unit: str) -> dict:
@@ -332,12 +340,21 @@ def limits_from_fields(lows: list, ups: list):
             np.array([math.inf if x is None else x for x in ups]))
 
 
-def build(convention: str, base, rows, tool, meta: dict, where: str, kinds: tuple = ()):
-    """Rows of a convention (angles in rad) -> standard DHModel, or HayatiModel (kinds: base's, then each row's)."""
+def build(convention: str, base, rows, tool, meta: dict, where: str, kinds: tuple = (), polar: tuple = ()):
+    """Rows of a convention (angles in rad) -> standard DHModel, or HayatiModel (kinds: base's, then each row's).
+
+    ``polar[k]`` marks a hayati step k given in Hayati's polar form: the rows are rewritten as the same
+    transforms with Cartesian steps, and an InputNote says so (naming the file and the rows).
+    """
     try:
         if convention == "hayati":
-            from poe2dh.core.hayati import HayatiModel
+            from poe2dh.core.hayati import HayatiModel, cartesian_steps, polar_note
 
+            if any(polar):
+                steps, tool = cartesian_steps(kinds, [base] + list(rows), polar, tool)
+                base, rows = steps[0], steps[1:]
+                labels = ["base"] + list(meta.get("names") or [f"joint{i + 1}" for i in range(len(rows))])
+                warnings.warn(polar_note(where, [lb for lb, p in zip(labels, polar) if p]), InputNote, stacklevel=3)
             return HayatiModel(np.array(base, dtype=float), np.array(rows, dtype=float).reshape(len(rows), 4),
                                np.array(tool, dtype=float), kinds=tuple(kinds), **meta)
         if convention == "standard":

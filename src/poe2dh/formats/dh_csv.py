@@ -42,8 +42,8 @@ def csv_text(model: DHModel, convention: str = "standard", angle_unit: str = "ra
     to), the convention's four fields in its order, pitch, scale.  Fields a
     base or tool row does not have are empty.  Convention "hayati" takes a
     HayatiModel and adds a 'step' column (dh or hayati) after 'variable'; the
-    columns are then theta, d, alpha, a, beta, a row leaving empty what its
-    step does not have (beta of a dh step, d of a hayati step).
+    columns are then theta, d, alpha, a, x, y, beta, a row leaving empty what its
+    step does not have (x, y, beta of a dh step; theta, d, a of a hayati step).
     """
     fields = FIELDS[convention]["joint"]
     unit = _units(model, angle_unit)
@@ -72,8 +72,15 @@ def csv_text(model: DHModel, convention: str = "standard", angle_unit: str = "ra
     return out.getvalue()
 
 
-COLUMNS = ("row", "name", "type", "variable", "step", "theta", "d", "alpha", "a", "beta", "pitch", "scale", "lower",
-           "upper")
+COLUMNS = ("row", "name", "type", "variable", "step", "theta", "d", "alpha", "a", "x", "y", "beta", "pitch", "scale",
+           "lower", "upper")
+
+
+#: The numeric cells of a step row, and those only a hayati table has.
+STEP_CELLS = ("theta", "d", "alpha", "a", "x", "y", "beta")
+
+
+_HAYATI_ONLY = ("x", "y", "beta")
 
 
 META_KEYS = ("schema", "robot", "base_link", "tip_link", "convention", "length_unit", "angle_unit")
@@ -165,7 +172,8 @@ def dh_from_csv(text: str, where: str):
     """D-H CSV table -> standard DHModel (HayatiModel for convention hayati); InputError naming file and line.
 
     In a hayati table a row's step is its 'step' cell, or without that column
-    'hayati' exactly when its beta cell is filled.
+    'hayati' exactly when its beta cell is filled.  A hayati row with theta, a
+    and no x, y is Hayati's polar form: rewritten as the same transforms, with a note.
     """
     meta = _metadata(text, where)
     if "schema" in meta and meta["schema"] != DH_SCHEMA:
@@ -196,9 +204,10 @@ def dh_from_csv(text: str, where: str):
                          "without it")
     if convention not in TABLE_CONVENTIONS:
         raise InputError(f"{where}: unknown convention {convention!r} (expected standard, modified or hayati)")
-    if convention != "hayati" and ("beta" in cols or "step" in cols):
+    extra = [c for c in ("step",) + _HAYATI_ONLY if c in cols]
+    if convention != "hayati" and extra:
         raise InputError(f"{where}:{head_no}: a {convention} D-H table has no "
-                         f"{'beta' if 'beta' in cols else 'step'} column (it belongs to the hayati convention)")
+                         f"{extra[0]} column (it belongs to the hayati convention)")
     angle_units = {units[k].lower() for k in ("theta", "alpha", "beta") if k in units}
     if meta.get("angle_unit"):
         angle_units.add(meta["angle_unit"])
@@ -210,16 +219,17 @@ def dh_from_csv(text: str, where: str):
     au = angle_units.pop()
     if au not in ("rad", "deg"):
         raise InputError(f"{where}: unknown angle unit {au!r} (expected rad or deg)")
-    length_units = {units[k] for k in ("d", "a") if k in units}
+    length_units = {units[k] for k in ("d", "a", "x", "y") if k in units}
     if len(length_units) > 1:
-        raise InputError(f"{where}: length units of d and a disagree ({', '.join(sorted(length_units))})")
+        raise InputError(f"{where}: length units of {', '.join(k for k in ('d', 'a', 'x', 'y') if k in units)} "
+                         f"disagree ({', '.join(sorted(length_units))})")
     lu = length_units.pop() if length_units else ""
     if meta.get("length_unit") and lu and meta["length_unit"] != lu:
         raise InputError(f"{where}: length unit {lu!r} in the header but {meta['length_unit']!r} in the metadata")
     lu = lu or meta.get("length_unit", "")
 
     f = dict(FIELDS[convention])
-    kinds = []
+    kinds, polar = [], []
 
     def step_fields(cell, lw, label):
         """A hayati table's row fields (its step's), the kind appended to kinds; the convention's otherwise."""
@@ -229,13 +239,19 @@ def dh_from_csv(text: str, where: str):
         if kind not in ("dh", "hayati"):
             raise InputError(f"{lw}: unknown step {cell['step']!r} (expected dh or hayati)")
         if kind == "hayati" and cell.get("d") and _number(cell["d"], f"{lw}: d", False) != 0:
-            raise InputError(f"{lw}: a hayati step has no d (its row form is Rz(theta) Tx(a) Rx(alpha) Ry(beta))")
-        if kind == "dh" and cell.get("beta") and _number(cell["beta"], f"{lw}: beta", True) != 0:
-            raise InputError(f"{lw}: a dh step has no beta (write step 'hayati' for a hayati step)")
+            raise InputError(f"{lw}: a hayati step has no d (its row form is Tx(x) Ty(y) Rx(alpha) Ry(beta))")
+        for k in _HAYATI_ONLY:
+            if kind == "dh" and cell.get(k) and _number(cell[k], f"{lw}: {k}", k in ANGLES) != 0:
+                raise InputError(f"{lw}: a dh step has no {k} (write step 'hayati' for a hayati step)")
+        # a hayati row's filled cells decide between x, y and Hayati's polar theta, a
+        keys = {k for k in ("theta", "a", "x", "y") if cell.get(k)} | {"beta"} if kind == "hayati" else ()
+        names, _, is_polar = hayati_fields(keys, lw)
         kinds.append(kind)
-        return hayati_fields(kind == "hayati")
+        polar.append(is_polar)
+        return names
 
     base = tool = None
+    base_fields = f["base"]
     end_names = {}
     rows, types, pitch, scale, names, lows, ups = [], [], [], [], [], [], []
     for lineno, line in lines[1:]:
@@ -250,8 +266,9 @@ def dh_from_csv(text: str, where: str):
         label = cell.get("row", "").lower()
         if label in ("base", "tool"):
             fields = step_fields(cell, lw, label) if label == "base" else f[label]
+            base_fields = fields if label == "base" else base_fields
             values = {}
-            for k in ("theta", "d", "alpha", "a", "beta"):
+            for k in STEP_CELLS:
                 if k not in cell:
                     continue
                 if k in fields:
@@ -320,11 +337,13 @@ def dh_from_csv(text: str, where: str):
     if convention == "hayati":
         if base is None:  # no base row: the identity, a dh step of zeros
             kinds.insert(0, "dh")
-        f["base"] = hayati_fields(kinds[0] == "hayati")
+            polar.insert(0, False)
+            base_fields = FIELDS["standard"]["base"]
+        f["base"] = base_fields
     base = radians(base, f["base"]) if base is not None else [0.0] * len(f["base"])
     tool = radians(tool, f["tool"]) if tool is not None else [0.0] * len(f["tool"])
     kw = dict(types=tuple(types), pitch=np.array(pitch), scale=np.array(scale), names=tuple(names),
               robot=meta.get("robot", ""), base_link=meta.get("base_link") or end_names.get("base", "base"),
               tip_link=meta.get("tip_link") or end_names.get("tool", "tool"), length_unit=lu)
     kw["lower"], kw["upper"] = limits_from_fields(lows, ups)
-    return build(convention, base, rows, tool, kw, where, tuple(kinds))
+    return build(convention, base, rows, tool, kw, where, tuple(kinds), tuple(polar))

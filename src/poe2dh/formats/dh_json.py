@@ -65,7 +65,8 @@ def from_dict(doc: dict, where: str):
     """JSON document (any convention, either angle unit) -> standard DHModel, or HayatiModel for "hayati".
 
     In a hayati table a row (base or joint) with "beta" is a hayati step
-    (theta, a, alpha, beta), a row without it a D-H step (theta, d, alpha, a).
+    (x, y, alpha, beta; or Hayati's polar theta, a, alpha, beta, rewritten as
+    the same transforms with a note), a row without it a D-H step (theta, d, alpha, a).
     """
     if not isinstance(doc, dict):
         raise InputError(f"{where}: top level must be a JSON object")
@@ -80,18 +81,20 @@ def from_dict(doc: dict, where: str):
         raise InputError(f"{where}: unknown angle_unit {au!r} (expected rad or deg)")
     f = FIELDS[convention]
     hayati = convention == "hayati"
-    kinds = []
+    kinds, polar = [], []
 
     def fields(obj, part):
         """The row's fields: fixed by the convention, or in a hayati table by whether the row has beta."""
         if not hayati or part == "tool":
             return f[part]
-        has_beta = isinstance(obj, dict) and "beta" in obj
-        if has_beta and "d" in obj:
-            raise InputError(f"{where}: {'base' if part == 'base' else 'joints[' + str(len(kinds) - 1) + ']'}: "
-                             "a hayati step (a row with 'beta') has no 'd'")
-        kinds.append("hayati" if has_beta else "dh")
-        return hayati_fields(has_beta)
+        row = f"{where}: {'base' if part == 'base' else 'joints[' + str(len(kinds) - 1) + ']'}"
+        keys = obj.keys() if isinstance(obj, dict) else ()
+        if "beta" in keys and "d" in keys:
+            raise InputError(f"{row}: a hayati step (a row with 'beta') has no 'd'")
+        names, kind, is_polar = hayati_fields(keys, row)
+        kinds.append(kind)
+        polar.append(is_polar)
+        return names
 
     bobj = _field(doc, "base", where)
     base = [_num(bobj, k, f"{where}: base", au) for k in fields(bobj, "base")]
@@ -121,4 +124,4 @@ def from_dict(doc: dict, where: str):
                 tip_link=text_field(doc, "tip_link", where, "tool"),
                 length_unit=text_field(doc, "length_unit", where, ""))
     meta["lower"], meta["upper"] = limits_from_fields(lows, ups)
-    return build(convention, base, rows, tool, meta, where, tuple(kinds))
+    return build(convention, base, rows, tool, meta, where, tuple(kinds), tuple(polar))

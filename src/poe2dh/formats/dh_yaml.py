@@ -31,14 +31,15 @@ def yaml_text(model: DHModel, convention: str = "standard", angle_unit: str = "r
               precision: int | None = None) -> str:
     """The poe2dh/general-dh/v1 document as YAML (same keys), one flow mapping per row; readable by any YAML parser.
 
-    Convention "hayati" takes a HayatiModel: each row has its step's keys (beta for a hayati step, d for a dh step).
+    Convention "hayati" takes a HayatiModel: each row has its step's keys (x, y, alpha, beta for a hayati step,
+    theta, d, alpha, a for a dh step).
     """
     doc = to_dict(model, convention, angle_unit)
     f = FIELDS[convention]
 
     def flow(d, keys):
         parts = []
-        for k in (k for k in keys if k in d):  # a hayati table's row has d or beta, not both
+        for k in (k for k in keys if k in d):  # a hayati table's row has its own step's keys only
             v = d[k]
             parts.append(f"{k}: {_yaml_num(v, precision) if isinstance(v, float) else _yaml_str(v)}")
         return "{" + ", ".join(parts) + "}"
@@ -59,7 +60,7 @@ _YAML_INT = re.compile(r"^[-+]?[0-9]+$")
 _YAML_FLOAT = re.compile(r"^[-+]?(?:[0-9]+\.[0-9]*|\.[0-9]+|[0-9]+(?:\.[0-9]*)?[eE][-+]?[0-9]+)$")
 
 
-_NUMERIC_KEYS = ("theta", "d", "alpha", "a", "beta", "pitch", "scale", "lower", "upper")
+_NUMERIC_KEYS = ("theta", "d", "alpha", "a", "x", "y", "beta", "pitch", "scale", "lower", "upper")
 
 
 def _limit_keys(j: dict) -> tuple:

@@ -82,7 +82,7 @@ def _dh_rows(dh, convention: str) -> list[dict]:
 
 # ----------------------------------------------------------------------------- parallel-safe table
 def _hayati_body(t) -> tuple[list, list]:
-    names = ("theta", "d", "alpha", "a", "beta")
+    names = ("theta", "d", "alpha", "a", "x", "y", "beta")
     cols = ["row", "name", "type", "kind"] + list(names) + ["pitch", "scale"]
     body = []
     steps = [("base", t.base_link, "fixed", t.kinds[0], dict(zip(PARAMETERS[t.kinds[0]], t.base)), None)]
@@ -97,7 +97,7 @@ def _hayati_body(t) -> tuple[list, list]:
     return cols, body
 
 
-_HAYATI_FORM = "row = Rz(theta) Tz(d) Rx(alpha) Tx(a) (dh step) or Rz(theta) Tx(a) Rx(alpha) Ry(beta) (hayati step)"
+_HAYATI_FORM = "row = Rz(theta) Tz(d) Rx(alpha) Tx(a) (dh step) or Tx(x) Ty(y) Rx(alpha) Ry(beta) (hayati step)"
 
 
 def _hayati_text(t) -> str:

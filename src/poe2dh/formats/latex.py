@@ -17,15 +17,16 @@ def latex_text(model: DHModel, convention: str = "standard", angle_unit: str = "
                precision: int | None = 6) -> str:
     """A plain LaTeX tabular (no packages needed): a caption row (convention, units), then the table.
 
-    Convention "hayati" (a HayatiModel) adds a 'step' column (dh / hayati) and a beta column.
+    Convention "hayati" (a HayatiModel) adds a 'step' column (dh / hayati) and x, y, beta columns.
     """
-    sym = {"theta": r"\theta_i", "d": "d_i", "alpha": r"\alpha_i", "a": "a_i", "beta": r"\beta_i"}
+    sym = {"theta": r"\theta_i", "d": "d_i", "alpha": r"\alpha_i", "a": "a_i", "x": "x_i", "y": "y_i",
+           "beta": r"\beta_i"}
     fields = FIELDS[convention]["joint"]
     unit = _units(model, angle_unit)
     tex_form = {"standard": r"R_z(\theta_i)\,T_z(d_i)\,R_x(\alpha_i)\,T_x(a_i)",
                 "modified": r"R_x(\alpha_i)\,T_x(a_i)\,R_z(\theta_i)\,T_z(d_i)",
                 "hayati": r"R_z(\theta_i)\,T_z(d_i)\,R_x(\alpha_i)\,T_x(a_i)\ \mathrm{(dh)\ or}\ "
-                          r"R_z(\theta_i)\,T_x(a_i)\,R_x(\alpha_i)\,R_y(\beta_i)\ \mathrm{(hayati)}"}[convention]
+                          r"T_x(x_i)\,T_y(y_i)\,R_x(\alpha_i)\,R_y(\beta_i)\ \mathrm{(hayati)}"}[convention]
     step = ["step"] if convention == "hayati" else []
     ncol = 3 + len(step) + len(fields)
     # TeX reads ^^M as a line end even inside a comment: break every ^^ in the names.

@@ -13,9 +13,9 @@ def markdown_text(model: DHModel, convention: str = "standard", angle_unit: str 
                   precision: int | None = 6) -> str:
     """GitHub-flavoured Markdown: a caption line (convention, units) and a table; variable cells read 'q1 + offset'.
 
-    Convention "hayati" (a HayatiModel) adds a 'step' column (dh / hayati) and a β column.
+    Convention "hayati" (a HayatiModel) adds a 'step' column (dh / hayati) and x, y, β columns.
     """
-    sym = {"theta": "θ", "d": "d", "alpha": "α", "a": "a", "beta": "β"}
+    sym = {"theta": "θ", "d": "d", "alpha": "α", "a": "a", "x": "x", "y": "y", "beta": "β"}
     fields = FIELDS[convention]["joint"]
     unit = _units(model, angle_unit)
     form = ROW_FORM[convention].replace("theta", "θ").replace("alpha", "α").replace("beta", "β")

@@ -20,7 +20,7 @@ def text_table(model: DHModel, convention: str = "standard", angle_unit: str = "
     """Aligned table: header with robot, links, convention and units; base row, joint rows, tool row.
 
     Convention "hayati" takes a HayatiModel: a 'step' column says dh or hayati per row, and each row fills
-    the columns of its step (theta d alpha a, or theta a alpha beta).
+    the columns of its step (theta d alpha a, or x y alpha beta).
     """
     if convention == "hayati":
         return _hayati_table(model, angle_unit, digits)
@@ -70,7 +70,8 @@ def _hayati_table(table, angle_unit: str, digits: int | None) -> str:
             body.append([r["label"], visible(r["name"]), "-", "-", r["step"] or "-"] + cells + ["-", "-"])
     head = (f"# {visible(table.robot or 'robot')}: {visible(table.base_link)} -> {visible(table.tip_link)}, "
             f"{table.n} joints, parallel-safe (hayati) table ({ROW_FORM['hayati']}), lengths in {lu}, angles in "
-            f"{angle_unit}; the joint variable moves the 'variable' column of its own row (a hayati row's d is 0)")
+            f"{angle_unit}; the joint variable moves the 'variable' column of its own row (a hayati row has no theta or "
+            "d: there the variable turns or slides along z just before the row's step)")
     return _aligned(head, cols, body, 5)
 
 

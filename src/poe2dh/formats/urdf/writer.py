@@ -62,9 +62,10 @@ def urdf_text(model: DHModel, convention: str = "standard", angle_unit: str = "r
     standard base) Rz Tz Rx Tx, whose rpy is exact (no Euler extraction);
     so a modified row, Rx Tx Rz Tz, is split at an intermediate link.
     Helical joints are written in Drake's screw extension.  Convention
-    "hayati" takes a HayatiModel: each step's Rz(theta) [Tz(d)] Rx(alpha) Tx(a)
-    is one exact origin (rpy (alpha, 0, theta)), and a hayati step's Ry(beta)
-    the origin (rpy (0, beta, 0)) of the next joint.
+    "hayati" takes a HayatiModel: a dh step Rz(theta) Tz(d) Rx(alpha) Tx(a) and
+    a hayati step's Tx(x) Ty(y) Rx(alpha) are each one exact origin (rpy
+    (alpha, 0, theta) or (alpha, 0, 0)), and a hayati step's Ry(beta) the origin
+    (rpy (0, beta, 0)) of the next joint.
     """
     if angle_unit != "rad":
         raise InputError("--format urdf is always in radians (URDF has no angle unit); drop --angles deg")
@@ -84,7 +85,7 @@ def urdf_text(model: DHModel, convention: str = "standard", angle_unit: str = "r
     model = with_limits(model, limits)  # positions from the table; effort and velocity from the dictionary
     limits = limits or {}
     doc = to_dict(model, convention, "rad")
-    lengths = [abs(float(x)) for j in doc["joints"] for key, x in j.items() if key in ("d", "a")]
+    lengths = [abs(float(x)) for j in doc["joints"] for key, x in j.items() if key in ("d", "a", "x", "y")]
     reach_m = k * max([1.0] + lengths)
 
     def n(x):
@@ -149,9 +150,11 @@ def urdf_text(model: DHModel, convention: str = "standard", angle_unit: str = "r
     b, t = doc["base"], doc["tool"]
 
     def step_origin(r):
-        """Rz(theta) Tz(d) Rx(alpha) Tx(a) (d = 0 for a hayati step: its Tx and Rx commute): rpy (alpha, 0, theta)."""
+        """Rz(theta) Tz(d) Rx(alpha) Tx(a): rpy (alpha, 0, theta); a hayati step's Tx(x) Ty(y) Rx(alpha): rpy (alpha, 0, 0)."""
+        if "x" in r:
+            return origin((k * r["x"], k * r["y"], 0.0), (r["alpha"], 0.0, 0.0))
         c, s = math.cos(r["theta"]), math.sin(r["theta"])
-        return origin((k * r["a"] * c, k * r["a"] * s, k * r.get("d", 0.0)), (r["alpha"], 0.0, r["theta"]))
+        return origin((k * r["a"] * c, k * r["a"] * s, k * r["d"]), (r["alpha"], 0.0, r["theta"]))
 
     if convention == "hayati":
         f0 = link("dh_frame_0")
