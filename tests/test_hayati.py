@@ -1,10 +1,11 @@
 """The parallel-safe (Hayati) table: properties over random chains, and hand-computed cases.
 
-A Hayati step ``Rz(theta) Tx(a) Rx(alpha) Ry(beta)`` puts the new z-axis
-through ``(a cos theta, a sin theta, 0)`` with direction
-``Rz(theta) (sin beta, -sin alpha cos beta, cos alpha cos beta)``; the table
-takes it wherever the two z-axes are closer to parallel than to
-perpendicular, a D-H step elsewhere.  Families: the random / aligned / robot
+A Hayati step ``Tx(x) Ty(y) Rx(alpha) Ry(beta)`` puts the new z-axis
+through ``(x, y, 0)`` with direction ``(sin beta, -sin alpha cos beta,
+cos alpha cos beta)``; the table takes it wherever the two z-axes are closer
+to parallel than to perpendicular, a D-H step elsewhere.  The step matrices,
+the frames and the canonical rows are recomputed here from elementary
+rotations and translations and from the geometry's own lines.  Families: the random / aligned / robot
 chains of test_conversion_properties.py, and ``near_parallel``: arms whose
 consecutive axes (base z, joints, tool z) are often 1e-1 ... 1e-12 rad from
 parallel or anti-parallel, at length units 1e-3 ... 1e3, turned and moved off
@@ -100,12 +101,37 @@ def z_lines(g: Geometry) -> list:
 
 
 def step_lengths(t: hayati.HayatiModel) -> np.ndarray:
-    """|a| of every step and |d| of every D-H step and of the tool."""
+    """|x|, |y| of every Hayati step, |d|, |a| of every D-H step, and the tool's |d|."""
     out = [abs(t.tool[1])]
     for i in range(t.n + 1):
         kind, p = t.step(i)
-        out += [abs(p[1])] + ([abs(p[3])] if kind == hayati.DH_STEP else [])
+        out += [abs(p[0]), abs(p[1])] if kind == hayati.HAYATI_STEP else [abs(p[1]), abs(p[3])]
     return np.array(out)
+
+
+#: The lengths of each step kind's row: (x, y) of a Hayati step, (d, a) of a D-H step.
+LENGTHS = {hayati.HAYATI_STEP: [0, 1], hayati.DH_STEP: [1, 3]}
+
+
+def rot(axis: str, t: float) -> np.ndarray:
+    c, s = math.cos(t), math.sin(t)
+    T = np.eye(4)
+    i, j = {"x": (1, 2), "y": (2, 0), "z": (0, 1)}[axis]
+    T[i, i], T[i, j], T[j, i], T[j, j] = c, -s, s, c
+    return T
+
+
+def trans(x=0.0, y=0.0, z=0.0) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, 3] = x, y, z
+    return T
+
+
+def plain_step(kind: str, p) -> np.ndarray:
+    """A step as the product of its elementary transforms: D-H Rz Tz Rx Tx, Hayati Tx Ty Rx Ry."""
+    if kind == hayati.DH_STEP:
+        return rot("z", p[0]) @ trans(z=p[1]) @ rot("x", p[2]) @ trans(x=p[3])
+    return trans(x=p[0]) @ trans(y=p[1]) @ rot("x", p[2]) @ rot("y", p[3])
 
 
 def table_array(t: hayati.HayatiModel) -> np.ndarray:
@@ -127,15 +153,16 @@ def test_fk_equals_poe_fk(fam, data):
     assert np.abs(T[:, :3, :3] - T_poe[:, :3, :3]).max() <= 1e-12
     np.testing.assert_array_equal(T[:, 3], np.broadcast_to([0, 0, 0, 1.0], (len(q), 4)))
     np.testing.assert_array_equal(hayati.fk(t, q[3]), T[3])
-    # FK through the step matrices one by one (not the structure-of-arrays path)
+    # FK as a plain product of the rows' elementary transforms (none of the package's matrices)
     k = 5
-    F = hayati.step_matrix(*t.step(0))
+    F = plain_step(*t.step(0))
     for i in range(t.n):
-        j, kk = poe2dh.core.dh.jk(t.types[i], t.pitch[i])
         x = t.scale[i] * q[k, i]
-        F = F @ poe2dh.core.dh.dh_matrix(j * x, kk * x, 0.0, 0.0) @ hayati.step_matrix(*t.step(i + 1))
-    F = F @ poe2dh.core.dh.dh_matrix(t.tool[0], t.tool[1], 0.0, 0.0)
+        motion = {"R": rot("z", x), "P": trans(z=x), "H": rot("z", x) @ trans(z=t.pitch[i] * x)}[t.types[i]]
+        F = F @ motion @ plain_step(*t.step(i + 1))
+    F = F @ rot("z", t.tool[0]) @ trans(z=t.tool[1])
     assert np.abs(F[:3, 3] - T_poe[k, :3, 3]).max() <= 1e-12 * L
+    assert np.abs(F[:3, :3] - T_poe[k, :3, :3]).max() <= 1e-12
 
 
 @pytest.mark.parametrize("fam", ALL)
@@ -149,19 +176,29 @@ def test_kind_follows_the_rule_and_rows_are_canonical(fam, data):
         c, s = abs(float(u @ w)), float(np.linalg.norm(np.cross(u, w)))
         assume(abs(c - s) > 1e-9)  # not at the 45-degree tie within rounding
         assert t.kinds[i] == (hayati.HAYATI_STEP if c > s else hayati.DH_STEP), (i, c, s, t.kinds)
+    # each Hayati row by the rule, from the next line of the geometry seen in the frame the rows before it build
+    L = poe.length_scale(g.model())
+    F = np.eye(4)
     for i in range(t.n + 1):
-        kind, (theta, p1, alpha, p3) = t.step(i)
-        for x in (theta, alpha):
-            assert -PI < x <= PI
-        for x in (theta, p1, alpha, p3):
+        kind, p = t.step(i)
+        for x in p:
             assert not (x == 0.0 and math.copysign(1.0, x) < 0), f"-0.0 in step {i}"
         if kind == hayati.HAYATI_STEP:
-            assert p1 >= 0.0 and -PI / 2 <= p3 <= PI / 2
-            if p1 == 0.0:
-                assert theta == 0.0
-        # a prismatic joint's next axis: a Hayati step to a P axis has a = theta = 0
-        if i < t.n and g.types[i] == "P" and kind == hayati.HAYATI_STEP:
-            assert theta == 0.0 and p1 == 0.0
+            x, y, alpha, beta = p
+            assert -PI < alpha <= PI and -PI / 2 <= beta <= PI / 2
+            prismatic = i < t.n and g.types[i] == "P"
+            u_b, r_b = (g.dirs[i], g.points[i]) if i < t.n else (g.M[:3, 2], g.M[:3, 3])
+            u, r = F[:3, :3].T @ u_b, F[:3, :3].T @ (r_b - F[:3, 3])
+            assert abs(beta - math.atan2(u[0], math.hypot(u[1], u[2]))) <= 1e-11, (i, p, u)
+            assert angle_diff(alpha, math.atan2(-u[1], u[2])) <= 1e-11, (i, p, u)
+            if prismatic:  # a prismatic axis has no position: through the current origin
+                assert x == 0.0 and y == 0.0
+            else:
+                c = r - r[2] / u[2] * u  # where the line crosses the current xy-plane
+                assert abs(x - c[0]) <= 1e-11 * L and abs(y - c[1]) <= 1e-11 * L, (i, p, c)
+        else:
+            assert -PI < p[0] <= PI and -PI < p[2] <= PI
+        F = F @ plain_step(kind, p)  # the frame of the next joint at q = 0
     assert -PI < t.tool[0] <= PI
 
 
@@ -169,7 +206,7 @@ def test_kind_follows_the_rule_and_rows_are_canonical(fam, data):
 @FAST
 @given(data=st.data())
 def test_lengths_stay_at_the_robots_scale(fam, data):
-    """Every |a| and every D-H |d| within 2 L, however close to parallel the axes are
+    """Every |x|, |y| and every D-H |d|, |a| within 2 L on these examples, however close to parallel the axes are
     (standard D-H gives |d| ~ offset / angle: up to 1e12 L in this family)."""
     g = family(fam, data)
     model = g.model()
@@ -196,7 +233,8 @@ def _fan():
 
 
 @pytest.mark.xfail(strict=True, reason="the 2 L bound is not general: the frame origins drift along the fan's "
-                   "axes and one crossing point lands 2.06 L out")
+                   "axes (each on the next axis where it crosses the current xy-plane, the same points in the "
+                   "polar and the Cartesian step) and the tool step's D-H d comes back 2.06 L")
 def test_lengths_within_2L_on_a_near_parallel_fan():
     model = _fan().model()
     assert step_lengths(poe_to_hayati(model)).max() <= 2 * poe.length_scale(model)
@@ -224,24 +262,16 @@ def test_table_poe_table_round_trip(fam, data):
     t2 = poe_to_hayati(back)
     assert t2.kinds == t1.kinds and t2.types == t1.types and t2.names == t1.names == model.names
     a1, a2 = table_array(t1), table_array(t2)
-    carry = 0.0  # the previous row's polar turn, which this row's theta turns back
     for i in range(t1.n + 1):
         kind = t1.kinds[i]
-        lengths = [1, 3] if kind == hayati.DH_STEP else [1]
-        angles = [0, 2] if kind == hayati.DH_STEP else [0, 2, 3]
+        lengths = LENGTHS[kind]
+        angles = [0, 2] if kind == hayati.DH_STEP else [2, 3]
         assert np.abs(a1[i, lengths] - a2[i, lengths]).max() <= 1e-11 * L, (i, a1[i], a2[i])
-        # theta is the direction to the crossing point, conditioned by eps L / a; a frame turned by
-        # that turns every later theta back by as much, so angles get the round-trip tolerance of
-        # the D-H tests (1e-9), plus eps L / a on the row itself.  alpha and beta are read from
-        # u = Rz(-theta) w, so a turn delta of theta moves them by at most delta (|u_x| <= |u_yz| in
-        # a Hayati step): they get the same eps L / a.
-        polar = 1e-12 * L / abs(a1[i, 1]) if kind == hayati.HAYATI_STEP and a1[i, 1] else 0.0
-        tols = [1e-9 + polar + carry] + [1e-11 + polar] * (len(angles) - 1)
-        carry = polar
-        if kind == hayati.DH_STEP and a1[i, 3] != 0.0 and abs(math.sin(a1[i, 2])) < 1e-9:
-            tols[0] = 1e-9 + 1e-12 * L / abs(a1[i, 3])
+        # No polar angle any more: a Hayati row's alpha and beta come from the axis direction alone,
+        # and a D-H theta gets the round-trip tolerance of the D-H tests (1e-9).
+        tols = [1e-9, 1e-11] if kind == hayati.DH_STEP else [1e-11, 1e-11]
         assert np.all(angle_diff(a1[i, angles], a2[i, angles]) <= tols), (i, a1[i], a2[i])
-    assert angle_diff(t1.tool[0], t2.tool[0]) <= 1e-9 + 1e-12 * L / max(abs(t1.joints[-1, 1]), 1e-300)
+    assert angle_diff(t1.tool[0], t2.tool[0]) <= 1e-9
     assert abs(t1.tool[1] - t2.tool[1]) <= 1e-11 * L
     np.testing.assert_allclose(t2.scale, t1.scale, rtol=1e-13)
     np.testing.assert_allclose(t2.pitch, t1.pitch, rtol=0, atol=1e-12 * L)
@@ -269,7 +299,7 @@ def test_same_robot_in_mm_and_m_gives_the_same_table(fam, data):
     assert t1.kinds == t2.kinds
     L = poe.length_scale(g.model())
     for i in range(t1.n + 1):
-        lengths = [1, 3] if t1.kinds[i] == hayati.DH_STEP else [1]
+        lengths = LENGTHS[t1.kinds[i]]
         np.testing.assert_allclose(table_array(t2)[i, lengths], 1e3 * table_array(t1)[i, lengths],
                                    rtol=0, atol=1e-9 * L * 1e3)
         # an exact zero (a rule's 0) is a zero in both units
@@ -284,7 +314,8 @@ def test_rows_round_trip_and_dh_bridges(fam, data):
     t = poe_to_hayati(g.model())
     r = hayati.rows(t)
     assert [x["kind"] for x in r] == list(t.kinds) + ["tool"]
-    assert all(("beta" in x) == (x["kind"] == "hayati") and ("d" in x) == (x["kind"] in ("dh", "tool")) for x in r)
+    assert all(("beta" in x) == ("x" in x) == ("y" in x) == (x["kind"] == "hayati") and
+               ("d" in x) == (x["kind"] in ("dh", "tool")) and ("a" in x) == (x["kind"] == "dh") for x in r)
     back = hayati.from_rows(r, robot=t.robot, length_unit=t.length_unit)
     for name in ("base", "joints", "tool", "pitch", "scale"):
         np.testing.assert_array_equal(getattr(back, name), getattr(t, name))
@@ -306,28 +337,32 @@ def _model(twists, tool_origin, types=None):
 @pytest.mark.parametrize("unit", [1.0, 1e-3, 1e3])
 def test_two_parallel_axes_one_unit_apart(unit):
     # joint 1: the base z-axis; joint 2: parallel, through (1, 0, 0); tool 0.5 up joint 2's axis.
-    # Hb: coincident -> Hayati, a = theta = 0, alpha = beta = 0.  L_1: joint 2 crosses joint 1's
-    # xy-plane at (1, 0, 0): a = 1, theta = 0, u = e_z: alpha = beta = 0.  L_2: coincident with
+    # Hb: coincident -> Hayati, x = y = 0, alpha = beta = 0.  L_1: joint 2 crosses joint 1's
+    # xy-plane at (1, 0, 0): x = 1, y = 0, u = e_z: alpha = beta = 0.  L_2: coincident with
     # the tool z: all 0; Ht = (0, 0.5).
     m = _model([_twist_R([0, 0, 1], [0, 0, 0]), _twist_R([0, 0, 1], [unit, 0, 0])], [unit, 0, 0.5 * unit])
     t = poe_to_hayati(m)
     assert t.kinds == ("hayati",) * 3
     assert t.base.tolist() == [0.0, 0.0, 0.0, 0.0]
-    assert t.joints.tolist() == [[0.0, unit, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]]
+    assert t.joints.tolist() == [[unit, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]]
     assert t.tool.tolist() == [0.0, 0.5 * unit]
 
 
 def test_parallel_axis_off_to_the_side_and_anti_parallel():
-    # joint 2 parallel through (0, 1, 0): crossing at polar (1, pi/2) -> a = 1, theta = pi/2.
-    # joint 3 anti-parallel through (0, 3, 0): in joint 2's frame (origin (0, 1, 0), x along +y)
-    # it crosses at (2, 0, 0): a = 2, theta = 0, u = -e_z: beta = atan2(0, 1) = 0, alpha = atan2(0, -1) = pi.
+    # joint 2 parallel through (0, 1, 0): crossing at (0, 1) -> x = 0, y = 1, and nothing turns about z.
+    # joint 3 anti-parallel through (0, 3, 0): in joint 2's frame (origin (0, 1, 0), axes the base's)
+    # it crosses at (0, 2, 0): x = 0, y = 2, u = -e_z: beta = atan2(0, 1) = 0, alpha = atan2(0, -1) = pi.
     m = _model([_twist_R([0, 0, 1], [0, 0, 0]), _twist_R([0, 0, 1], [0, 1, 0]), _twist_R([0, 0, -1], [0, 3, 0])],
                [0, 3, 0])
     t = poe_to_hayati(m)
     assert t.kinds[:3] == ("hayati",) * 3
-    np.testing.assert_allclose(t.joints[0], [PI / 2, 1.0, 0.0, 0.0], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(t.joints[0], [0.0, 1.0, 0.0, 0.0], rtol=0, atol=1e-15)
     np.testing.assert_allclose(t.joints[1], [0.0, 2.0, PI, 0.0], rtol=0, atol=1e-15)
     assert t.joints[1, 2] == PI
+    # the tool (origin on joint 3's line, axes the base's): its z is -z of joint 3's frame Rx(pi), so
+    # L_3 = Rx(pi) again (through the origin) and Ht = (0, 0)
+    assert t.kinds[3] == "hayati" and t.joints[2].tolist() == [0.0, 0.0, PI, 0.0]
+    assert t.tool.tolist() == [0.0, 0.0]
 
 
 @pytest.mark.parametrize("eps", [1e-1, 1e-4, 1e-8, 1e-12])
@@ -339,8 +374,8 @@ def test_tilted_axes_give_alpha_or_beta_equal_to_the_tilt(eps):
         m = _model([_twist_R([0, 0, 1], [0, 0, 0]), _twist_R(u, [1, 0, 0])], [1, 0, 0])
         t = poe_to_hayati(m)
         assert t.kinds[1] == "hayati"
-        theta, a, alpha, beta = t.joints[0]
-        assert theta == 0.0 and abs(a - 1.0) <= 1e-15
+        x, y, alpha, beta = t.joints[0]
+        assert y == 0.0 and abs(x - 1.0) <= 1e-15
         assert abs(alpha - expect[0]) <= 1e-15 * max(eps, 1e-3) and abs(beta - expect[1]) <= 1e-15 * max(eps, 1e-3)
         np.testing.assert_array_equal(hayati.step_matrix("hayati", t.joints[0])[:3, 3], [1.0, 0, 0])
 
@@ -358,33 +393,26 @@ def test_perpendicular_step_is_dh_and_45_degrees_is_dh():
 
 
 def test_prismatic_next_axis_has_no_position():
-    # a P joint tilted 0.2 rad off z towards +x, after an R joint 2 units out: Hayati, a = theta = 0, beta = 0.2.
+    # a P joint tilted 0.2 rad off z towards +x, after an R joint 2 units out: Hayati, x = y = 0, beta = 0.2.
     u = [math.sin(0.2), 0.0, math.cos(0.2)]
     m = _model([_twist_R([0, 0, 1], [2, 0, 0]), np.concatenate([[0, 0, 0], u])], [2, 0, 1], ("R", "P"))
     t = poe_to_hayati(m)
     assert t.kinds[:2] == ("hayati", "hayati")
-    assert t.base.tolist()[:2] == [0.0, 2.0]
-    theta, a, alpha, beta = t.joints[0]
-    assert theta == 0.0 and a == 0.0 and alpha == 0.0 and abs(beta - 0.2) <= 1e-15
+    assert t.base.tolist()[:2] == [2.0, 0.0]
+    x, y, alpha, beta = t.joints[0]
+    assert x == 0.0 and y == 0.0 and alpha == 0.0 and abs(beta - 0.2) <= 1e-15
 
 
 def test_step_matrix_by_the_definition():
-    th, a, al, be = 0.3, 1.7, -0.4, 0.25
-
-    def rot(axis, x):
-        c, s = math.cos(x), math.sin(x)
-        T = np.eye(4)
-        i, j = {"x": (1, 2), "y": (2, 0), "z": (0, 1)}[axis]
-        T[i, i], T[i, j], T[j, i], T[j, j] = c, -s, s, c
-        return T
-
-    Tx = np.eye(4)
-    Tx[0, 3] = a
-    ref = rot("z", th) @ Tx @ rot("x", al) @ rot("y", be)
-    np.testing.assert_allclose(hayati.step_matrix("hayati", (th, a, al, be)), ref, rtol=0, atol=1e-15)
-    # the new z-axis direction of the docstring
-    np.testing.assert_allclose(ref[:3, 2], rot("z", th)[:3, :3] @ [math.sin(be), -math.sin(al) * math.cos(be),
-                                                                  math.cos(al) * math.cos(be)], atol=1e-15)
+    x, y, al, be = 1.7, -0.6, -0.4, 0.25
+    ref = trans(x=x) @ trans(y=y) @ rot("x", al) @ rot("y", be)
+    np.testing.assert_allclose(hayati.step_matrix("hayati", (x, y, al, be)), ref, rtol=0, atol=1e-15)
+    # the new z-axis of the docstring, through (x, y, 0)
+    np.testing.assert_allclose(ref[:3, 2], [math.sin(be), -math.sin(al) * math.cos(be), math.cos(al) * math.cos(be)],
+                               atol=1e-15)
+    np.testing.assert_array_equal(ref[:3, 3], [x, y, 0.0])
+    th, d, a = 0.3, 0.2, 1.1
+    np.testing.assert_allclose(hayati.step_matrix("dh", (th, d, al, a)), plain_step("dh", (th, d, al, a)), atol=1e-15)
     with pytest.raises(ModelError):
         hayati.step_matrix("craig", (0, 0, 0, 0))
 
@@ -414,6 +442,10 @@ def test_bad_tables_raise_model_error():
     with pytest.raises(ModelError, match="joint 1 .*'j1'.*unknown step kind"):
         hayati.HayatiModel(base, joints, tool, ("dh", "craig"), ("R",), names=("j1",))
     with pytest.raises(ModelError, match="row 'base' has no 'beta'"):
-        hayati.from_rows([{"row": "base", "kind": "hayati", "theta": 0, "a": 0, "alpha": 0},
+        hayati.from_rows([{"row": "base", "kind": "hayati", "x": 0, "y": 0, "alpha": 0},
+                          {"row": "j1", "kind": "dh", "theta": 0, "d": 0, "alpha": 0, "a": 0},
+                          {"row": "tool", "kind": "tool", "theta": 0, "d": 0}])
+    with pytest.raises(ModelError, match="row 'base'.* x, y .*or Hayati's polar theta, a, not both"):
+        hayati.from_rows([{"row": "base", "kind": "hayati", "x": 0, "theta": 0, "alpha": 0, "beta": 0},
                           {"row": "j1", "kind": "dh", "theta": 0, "d": 0, "alpha": 0, "a": 0},
                           {"row": "tool", "kind": "tool", "theta": 0, "d": 0}])

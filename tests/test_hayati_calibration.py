@@ -17,7 +17,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from conftest import ROBOTS
+from conftest import ROBOTS, cli_run
 from poe2dh import cli
 from poe2dh.calibration.fit import calibrate
 from poe2dh.calibration.identifiability import identifiability, numerical_rank, parallel_steps
@@ -117,16 +117,16 @@ def test_bundled_ur5e_coincident_pairs_cost_each_convention():
     """The UR5e as shipped: base z on joint 1's line and the tool z on joint 6's (coincident), joints
     2-3-4 parallel.  D-H: 2 per coincident pair (d merges with the next d, theta with the next
     theta), 1 per parallel one: 36 - 2 - 1 - 1 - 2 = 30.  Hayati: the step to a coincident axis has
-    its crossing point at the origin, where the polar angle theta only turns the frame about the
-    common axis, as the next row's theta does: 1 per coincident pair, 0 per parallel: 34."""
+    its crossing point at the origin, x = y = 0, a regular point of Tx(x) Ty(y) (a polar angle
+    there would turn the frame as the next row's theta does): 0 per coincident or parallel pair, 36."""
     rep = identifiability(load(str(ROBOTS / "ur5e.urdf")).model, samples=60, seed=2)
     d = rep.to_dict()
-    assert (d["dh_rank"], d["hayati_rank"], d["formula_count"]) == (30, 34, 36)
+    assert (d["dh_rank"], d["hayati_rank"], d["formula_count"]) == (30, 36, 36)
     text = rep.to_text()
     for pair, cost in (("base -> shoulder_pan_joint", "coincident, costs the standard D-H table 2 ranks, the "
-                                                      "hayati table 1"),
+                                                      "hayati table 0"),
                        ("wrist_3_joint -> tool", "coincident, costs the standard D-H table 2 ranks, the hayati "
-                                                 "table 1"),
+                                                 "table 0"),
                        ("shoulder_lift_joint -> elbow_joint", "parallel, costs the standard D-H table 1 rank, "
                                                               "the hayati table 0")):
         assert f"  {pair}: {cost}" in text
@@ -135,9 +135,9 @@ def test_bundled_ur5e_coincident_pairs_cost_each_convention():
 
 @pytest.mark.parametrize("seed", range(3))
 @pytest.mark.parametrize("types", ["RRRRR", "RRHRP", "RRRRRR"])
-def test_coincident_revolute_axes_cost_dh_two_and_hayati_one(types, seed):
+def test_coincident_revolute_axes_cost_dh_two_and_hayati_nothing(types, seed):
     """Joint 3 on joint 2's line (and, for 6 joints, joint 6 on joint 5's): per coincident pair the
-    D-H table loses 2 and the hayati table 1 (see the test above); the POE chart loses nothing."""
+    D-H table loses 2 and the hayati table nothing (see the test above); nor does the POE chart."""
     model = random_chain(seed, types)
     tw = model.twists.copy()
     pairs = [(1, 2)] + ([(4, 5)] if len(types) == 6 else [])
@@ -147,11 +147,11 @@ def test_coincident_revolute_axes_cost_dh_two_and_hayati_one(types, seed):
     Q = np.random.default_rng(1).uniform(-3, 3, (60, model.n))
     c3, _ = counts(types)
     p, rank = hayati_rank(model, Q)
-    assert rank == c3 - len(pairs)
+    assert rank == c3
     rep = identifiability(model, samples=60, seed=1)
     assert rep.blocks["dh"].rank == c3 - 2 * len(pairs)
     assert rep.blocks["hayati"].rank == rank and rep.blocks["poe"].rank == c3
-    assert rep.to_text().count(": coincident, costs the standard D-H table 2 ranks, the hayati table 1") == len(pairs)
+    assert rep.to_text().count(": coincident, costs the standard D-H table 2 ranks, the hayati table 0") == len(pairs)
 
 
 @pytest.mark.parametrize("seed", range(3))
@@ -191,59 +191,74 @@ def ur5e_loop():
     return calibrate(src.model, simulate(truth, q, 1e-5, None, g)), g.uniform(-math.pi, math.pi, (200, 6))
 
 
-def _polar_of_short_step(cal, name, short=0.1):
-    """Is `name` an angle of a step whose crossing point is less than short * L off the axis, or the theta after it?"""
-    t, L = cal.hayati, poe.length_scale(cal.actual)
-    rows = ["base"] + list(t.names)
-    for k in range(t.n + 1):
-        kind, p = t.step(k)
-        a = p[1] if kind == hy.HAYATI_STEP else p[3]
-        nxt = t.names[k] if k < t.n else "tool"
-        if a < short * L and name in {f"{rows[k]}.theta", f"{rows[k]}.alpha", f"{rows[k]}.beta", f"{nxt}.theta"}:
-            return True
-    return False
-
-
 @pytest.mark.parametrize("loop", ["puma_loop", "ur5e_loop"])
 def test_calibrated_hayati_table(loop, request):
     cal, Q = request.getfixturevalue(loop)
     L = poe.length_scale(cal.actual)
     t, hp = cal.hayati, cal.hayati_params
     # the table is the fitted robot: FK to 1e-12 of L at fresh configurations
-    dp = np.linalg.norm(hy.fk(t, Q)[:, :3, 3] - poe.fk(cal.actual, Q)[:, :3, 3], axis=-1).max()
-    assert dp <= 1e-12 * L
+    T, T_poe = hy.fk(t, Q), poe.fk(cal.actual, Q)
+    assert np.linalg.norm(T[:, :3, 3] - T_poe[:, :3, 3], axis=-1).max() <= 1e-12 * L
+    assert np.abs(T[:, :3, :3] - T_poe[:, :3, :3]).max() <= 1e-12
     # every hayati length stays at the robot's size; the standard table's d runs off at the parallel pairs
     lengths = [abs(v) for n, k, v in zip(hp.names, hp.kinds, hp.values) if k == "length"]
     assert max(lengths) <= L
     assert cal.tables["dh"]["worst_d"] > 2 * L and cal.tables["hayati"]["worst_d"] <= L
-    dh_fragile_d = [n for n in cal.fragile if n.endswith(".d")]
-    assert len(dh_fragile_d) >= 2
-    # no hayati length is fragile; what is left are polar angles of a crossing point close to its axis
-    # (base -> joint 1, joint 6 -> tool: coincident in the nominal model), where 1-sigma is sigma / a
-    assert not [n for n in hp.fragile if n.endswith((".a", ".d"))]
-    assert all(_polar_of_short_step(cal, n) for n in hp.fragile), hp.fragile
-    assert all("off the axis" in hp.notes[n] for n in hp.fragile), hp.notes
-    assert len(hp.fragile) < len(cal.fragile)
-    # the 1-sigma of every hayati parameter is finite and the report shows both tables
+    assert len([n for n in cal.fragile if n.endswith(".d")]) >= 2
+    # The nominal models' base -> joint 1 steps are coincident (and the UR5e's joint 6 -> tool): after the
+    # fit their crossing points are a few 1e-4 L off the axis, where a polar angle was fragile (sigma / a).
+    # The Cartesian (x, y) are as well determined as any other parameter: nothing is fragile, nothing unknown.
+    short = [k for k in range(t.n + 1)
+             if t.kinds[k] == hy.HAYATI_STEP and 0 < math.hypot(*t.step(k)[1][:2]) < 1e-2 * L]
+    assert short[:1] == [0] and (loop == "puma_loop" or short[-1] == t.n), short
+    assert hp.fragile == [] and not hp.unidentified
+    assert set(hp.status) <= {"ok", "convention"}
     assert all(math.isfinite(s) for s, st in zip(hp.std, hp.status) if st != "convention")
     text = cal.to_text()
     assert "actual parallel-safe table (hayati" in text and "hayati parameter" in text
     assert f"worst |d| {cal.tables['hayati']['worst_d']:.6g}" in text
     d = json.loads(cal.to_json())
-    assert [r["name"] for r in d["hayati"]] == list(hp.names) and d["hayati_fragile"] == hp.fragile
+    assert [r["name"] for r in d["hayati"]] == list(hp.names) and d["hayati_fragile"] == []
 
 
-def test_calibrated_tilted_ur5e_hayati_fragile_only_at_the_short_tool_offset():
-    """Tilted base, tool 36 mm off joint 6: no coincident pair, so the hayati table's only fragile
-    parameters are the tool step's polar angle (lever arm 0.036 m, 1-sigma ~ sigma / a) and its
-    compensating tool theta; the D-H table's include d at the parallel pairs 2-3-4."""
+def test_calibrated_tilted_ur5e_has_no_fragile_hayati_parameter():
+    """Tilted base, tool 36 mm off joint 6: no coincident pair.  The polar step's tool angle had a
+    lever arm of 0.036 m (1-sigma ~ sigma / a); the Cartesian step has none.  The D-H table's fragile
+    parameters include d at the parallel pairs 2-3-4."""
     model = tilted_ur5e()
     g = np.random.default_rng(0)
     truth = perturb(model, 1e-3, g)
     q = poe.sample_configurations(model, 100, g)
     cal = calibrate(model, simulate(truth, q, 1e-5, None, g))
-    assert set(cal.hayati_params.fragile) <= {"wrist_3_joint.theta", "tool.theta"}
+    assert cal.hayati_params.fragile == []
     assert {"shoulder_lift_joint.d", "elbow_joint.d"} <= set(cal.fragile)
+
+
+def test_cli_calibrate_leaves_no_fragile_hayati_parameter(tmp_path):
+    """The two cases of the calibration workflow, as a user runs them: the actual PUMA 560 (poses simulated
+    from its POE model, 0.01 mm noise, fitted from the nominal with --helical) and a calibrated UR5e
+    (perturb 1e-3, noise 1e-5).  The JSON report lists no fragile hayati parameter, and the hayati table
+    written (read back) has the FK of the fitted POE model (--poe-output) to 1e-12 of L."""
+    cases = [(["simulate", POE_ACTUAL_FILE, "--unit", "mm", "--perturb", "0", "--noise", "0.01"],
+              ["calibrate", POE_NOMINAL_FILE, "--unit", "mm", "--helical"]),
+             (["simulate", ROBOTS / "ur5e.urdf", "--perturb", "1e-3", "--noise", "1e-5"],
+              ["calibrate", ROBOTS / "ur5e.urdf"])]
+    for k, (sim, cal) in enumerate(cases):
+        meas, table, fitted = (tmp_path / f"{k}{n}" for n in ("m.csv", "table.json", "poe.json"))
+        assert cli_run(*sim, "-o", meas).returncode == 0
+        r = cli_run(*cal, "--measurements", meas, "--convention", "hayati", "--format", "json", "-o", table,
+                    "--poe-output", fitted)
+        assert r.returncode == 0, r.stderr
+        rep = json.loads(r.stdout)
+        assert rep["hayati_fragile"] == [], rep["hayati_fragile"]
+        assert rep["fragile"], "the standard D-H table of the same fit has fragile parameters"
+        back, actual = load(str(table)), load(str(fitted)).model
+        assert back.hayati is not None
+        L = poe.length_scale(actual)
+        Q = np.random.default_rng(k).uniform(-math.pi, math.pi, (100, actual.n))
+        T, T_poe = hy.fk(back.hayati, Q), poe.fk(actual, Q)
+        assert np.abs(T[:, :3, 3] - T_poe[:, :3, 3]).max() <= 1e-12 * L
+        assert np.abs(T[:, :3, :3] - T_poe[:, :3, :3]).max() <= 1e-12
 
 
 def test_cli_calibrate_rejects_unknown_convention(tmp_path, capsys):
@@ -263,56 +278,5 @@ def test_cli_calibrate_writes_the_hayati_table(tmp_path, capsys):
                      "--convention", "hayati"]) == 0
     d = json.loads(out.read_text())
     assert d["convention"] == "hayati"
-    assert any("beta" in row for row in d["joints"])
+    assert any("beta" in row and "x" in row and "y" in row and "theta" not in row for row in d["joints"])
     assert "actual parallel-safe table (hayati" in capsys.readouterr().out
-
-
-# --------------------------------------------------------------------------- what the data fix at a short step
-def _rot(axis, t):
-    c, s = math.cos(t), math.sin(t)
-    i, j = {"x": (1, 2), "y": (2, 0), "z": (0, 1)}[axis]
-    T = np.eye(4)
-    T[i, i], T[i, j], T[j, i], T[j, j] = c, -s, s, c
-    return T
-
-
-def _trans(x=0.0, y=0.0):
-    T = np.eye(4)
-    T[:2, 3] = x, y
-    return T
-
-
-@pytest.mark.parametrize("seed", range(5))
-def test_cartesian_form_of_a_hayati_step_is_the_same_geometry(seed):
-    """Rz(t) Tx(a) Rx(al) Ry(b) Rz(tn) == Tx(x) Ty(y) Rx(al') Ry(b') Rz(tn') (4x4 products written out here)."""
-    from poe2dh.calibration.uncertainty import _cartesian
-
-    g = np.random.default_rng(seed)
-    t, a, al, b, tn = g.uniform(-math.pi, math.pi), g.uniform(0, 2), *g.uniform(-0.7, 0.7, 2), g.uniform(-3, 3)
-    polar = _rot("z", t) @ _trans(a) @ _rot("x", al) @ _rot("y", b) @ _rot("z", tn)
-    x, y, al2, b2, tn2 = _cartesian([t, a, al, b, tn])
-    cart = _trans(x, y) @ _rot("x", al2) @ _rot("y", b2) @ _rot("z", tn2)
-    assert np.abs(cart - polar).max() < 1e-14
-
-
-@pytest.mark.parametrize("loop", ["puma_loop", "ur5e_loop"])
-def test_fragile_polar_angles_name_what_the_data_fix(loop, request):
-    """At a crossing point a off the axis, the tangential 1-sigma is a * sigma(theta) and the radial one
-    sigma(a): both come out at the noise level in (x, y), and the frame after the step at the median angle's."""
-    cal, _ = request.getfixturevalue(loop)
-    hp = cal.hayati_params
-    std = dict(zip(hp.names, hp.std))
-    val = dict(zip(hp.names, hp.values))
-    median_angle = float(np.median([s for s, k, st in zip(hp.std, hp.kinds, hp.status) if k == "angle" and st == "ok"]))
-    rows = {n.rsplit(".", 1)[0] for n in hp.fragile if n.rsplit(".", 1)[0] + ".beta" in std}
-    assert rows  # the nominal models' coincident base and tool steps
-    for row in rows:
-        note = hp.notes[f"{row}.theta"]
-        m = re.search(r"\(x, y\) = \((\S+), (\S+)\) \+- \((\S+), (\S+)\) \S+ and the frame after the step to (\S+) rad",
-                      note)
-        x, y, sx, sy, sf = map(float, m.groups())
-        a, t = val[f"{row}.a"], val[f"{row}.theta"]
-        assert math.isclose(math.hypot(x, y), a, rel_tol=1e-5) and abs(math.atan2(y, x) - t) < 1e-5
-        radial, tangential = std[f"{row}.a"], a * std[f"{row}.theta"]
-        assert 0.5 * min(radial, tangential) <= min(sx, sy) and max(sx, sy) <= 2 * max(radial, tangential)
-        assert sf <= 10 * median_angle < std[f"{row}.theta"]

@@ -20,9 +20,9 @@ Two parameterisations:
   and tool in place of ``Hb`` and ``Ht``.
 * **hayati** (:func:`hayati_jacobian`): the parallel-safe table, each step's
   4 parameters (D-H or Hayati), pitch, scale, ``Ht`` (2).  Measured: at parallel
-  consecutive axes the standard D-H table loses one rank per pair and the
-  hayati table none; at coincident ones the D-H table loses two, the hayati
-  table one (the polar angle theta of a crossing point at the origin).
+  consecutive axes the standard D-H table loses one rank per pair and at
+  coincident ones two; the hayati table loses none at either (its Hayati
+  step carries the crossing point as Cartesian x, y, regular at the origin).
 
 Numerical rank (:func:`numerical_rank`), scale-aware: the v rows are divided
 by the model's length scale ``L`` (:func:`poe2dh.poe.length_scale`) and every
@@ -288,10 +288,10 @@ def parallel_steps(dh: DHModel, L: float) -> list[str]:
 
 #: Rank lost per pair of consecutive z-axes, (standard D-H, hayati): measured over random chains
 #: (tests/test_hayati_calibration.py).  Parallel: Tz(d) and the next row's Tz act along one axis
-#: in a D-H step, while a Hayati step has no d.  Coincident: also the step's polar angle theta
-#: (D-H: the common normal's direction; Hayati: the crossing point's, at the origin) merges with
-#: the next row's theta.
-PAIR_COST = {"parallel": (1, 0), "coincident": (2, 1)}
+#: in a D-H step, while a Hayati step has no d.  Coincident: also the D-H step's theta (the
+#: common normal's direction, undefined) merges with the next row's theta; a Hayati step's
+#: crossing point (x, y) = (0, 0) is a regular point and nothing in it turns about z.
+PAIR_COST = {"parallel": (1, 0), "coincident": (2, 0)}
 
 
 def axis_pair_costs(steps: list[str]) -> list[str]:

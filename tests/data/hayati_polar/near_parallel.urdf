@@ -1,0 +1,14 @@
+<?xml version="1.0"?>
+<robot name="near_parallel">
+  <link name="base"/><link name="l1"/><link name="l2"/><link name="l3"/><link name="l4"/><link name="tool"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+    <origin xyz="0 0 0.3" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0.05 0.1 0.2" rpy="1.5708 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j3" type="revolute"><parent link="l2"/><child link="l3"/>
+    <origin xyz="0.4 0.02 0.01" rpy="0.0003 -0.0002 0.1"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j4" type="prismatic"><parent link="l3"/><child link="l4"/>
+    <origin xyz="0.3 0.01 0.02" rpy="0.0001 0.0002 0"/><axis xyz="0 0 1"/><limit lower="-0.1" upper="0.1" effort="1" velocity="1"/></joint>
+  <joint name="jt" type="fixed"><parent link="l4"/><child link="tool"/>
+    <origin xyz="0.01 0.02 0.1" rpy="0.1 0.2 0.3"/></joint>
+</robot>
