@@ -196,6 +196,10 @@ def test_kind_follows_the_rule_and_rows_are_canonical(fam, data):
             else:
                 c = r - r[2] / u[2] * u  # where the line crosses the current xy-plane
                 assert abs(x - c[0]) <= 1e-11 * L and abs(y - c[1]) <= 1e-11 * L, (i, p, c)
+                # the per-step length bound: within 45 degrees of parallel (u_z^2 > 1/2) the crossing point is
+                # less than sqrt 2 x the distance of the line from the current origin
+                dist = np.linalg.norm(r - (r @ u) * u)
+                assert math.hypot(x, y) <= math.sqrt(2) * dist * (1 + 1e-12) + 1e-12 * L, (i, p, dist)
         else:
             assert -PI < p[0] <= PI and -PI < p[2] <= PI
         F = F @ plain_step(kind, p)  # the frame of the next joint at q = 0

@@ -133,6 +133,22 @@ def test_bundled_ur5e_coincident_pairs_cost_each_convention():
     assert "hayati (parallel-safe) table at this robot" in text
 
 
+@pytest.mark.parametrize("name,opts", [("ur5e.urdf", {}), ("panda.urdf", {}), ("puma560.urdf", {}),
+                                       ("stanford_arm.urdf", {}), ("scara.urdf", {}), ("screw_chain.urdf", {}),
+                                       ("puma560_nominal_poe.txt", {"unit": "mm"}),
+                                       ("puma560_actual_poe.txt", {"unit": "mm"})])
+def test_bundled_robots_hayati_rank_is_the_poe_rank(name, opts):
+    """Every bundled robot at its own table, within its joint limits: hayati rank = POE rank = C3, coincident
+    base and tool steps included (UR5e, Panda, PUMA: base z on joint 1's line); the D-H rank is lower
+    wherever the table has parallel or coincident pairs."""
+    src = load(str(ROBOTS / name), **opts)
+    rep = identifiability(src.model, samples=40, seed=2, lower=src.limits[0], upper=src.limits[1])
+    d = rep.to_dict()
+    assert d["hayati_rank"] == d["poe_rank"] == d["formula_count"] == counts(src.model.types)[0], d
+    assert d["dh_rank"] < d["poe_rank"] or not rep.parallel_steps
+    assert ", the hayati table 1" not in rep.to_text()
+
+
 @pytest.mark.parametrize("seed", range(3))
 @pytest.mark.parametrize("types", ["RRRRR", "RRHRP", "RRRRRR"])
 def test_coincident_revolute_axes_cost_dh_two_and_hayati_nothing(types, seed):

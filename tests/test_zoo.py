@@ -11,8 +11,10 @@ joint limits, or within the conversion's documented error bound where
 near-parallel steps make that larger.  A second read and write of every
 machine format is byte-identical.  Every chain also goes through the
 parallel-safe (hayati) table: exact (1e-13 x reach, no bound to hide behind),
-every length within a few x reach, and every export read back as above
-(matlab by the toolbox's documented rules).  All in-process, FK batched.
+every length within a few x reach, every export read back as above
+(matlab by the toolbox's documented rules), and its identification Jacobian at
+the robot's own table has the POE model's rank (coincident base and tool
+steps included).  All in-process, FK batched.
 """
 
 from __future__ import annotations
@@ -41,6 +43,9 @@ from poe2dh.formats._io import dumps
 from poe2dh.formats.poe_matrix import matrix_text
 from poe2dh.formats.poe_json import poe_json_text, poe_to_json_dict
 from poe2dh.checks.verify import _quiet_stderr
+from poe2dh.calibration.identifiability import numerical_rank
+from poe2dh.calibration.jacobians import hayati_jacobian, poe_chart, poe_jacobian, scaled
+from poe2dh.conversion.hayati import poe_to_hayati
 from poe2dh.core import hayati
 from poe2dh.formats.registry import hayati_source
 from test_exporters import matlab_tree_fk, pin_placements
@@ -148,11 +153,26 @@ STATS: dict = {}
 
 
 def _hayati_lengths(table) -> np.ndarray:
-    """|d| of each dh step and |a| of each step (hayati a is at column 1, dh a at column 3), and the tool d."""
+    """|x|, |y| of each hayati step (columns 0, 1), |d|, |a| of each dh step (columns 1, 3), and the tool d."""
     out = [abs(table.tool[1])]
     for kind, p in (table.step(i) for i in range(table.n + 1)):
-        out += [abs(p[1])] if kind == hayati.HAYATI_STEP else [abs(p[1]), abs(p[3])]
+        out += [abs(p[0]), abs(p[1])] if kind == hayati.HAYATI_STEP else [abs(p[1]), abs(p[3])]
     return np.array(out)
+
+
+def _ranks(model, Q) -> tuple[int, int]:
+    """(POE rank, hayati rank at the robot's own table) of the identification Jacobians, as identifiability has them.
+
+    At the first chart size / 6 + 4 configurations of Q: the hayati Jacobian is the POE one times the
+    derivative of the map from table to model, so the two ranks agree at any configurations where that
+    derivative is onto, and a few more equations than parameters make the POE one full.
+    """
+    L = length_scale(model)
+    chart = poe_chart(model)
+    Q = Q[:chart.size // 6 + 4]
+    J, _, kinds = hayati_jacobian(poe_to_hayati(model), Q)
+    return (numerical_rank(scaled(poe_jacobian(chart, Q), chart.kinds, L))[0],
+            numerical_rank(scaled(J, kinds, L))[0])
 
 
 def _load_text(text: str, name: str):
@@ -216,6 +236,12 @@ def run_chain(erd: Path, rel: str, tip: str, names) -> dict:
     if key in _DONE:
         return {"dh": res["dh"], "hayati": res["hayati"], "duplicate": "ok"}
     _DONE.add(key)
+
+    def ranks():
+        r_poe, r_hayati = _ranks(src.model, Q)
+        assert r_hayati == r_poe, f"hayati rank {r_hayati} at the robot's own table, POE rank {r_poe}"
+
+    attempt("rank", ranks)
 
     def export(fmt):
         text = exporters.export(dh, fmt, limits=limits)
