@@ -202,8 +202,8 @@ def test_verify_of_a_well_conditioned_robot_has_no_tables_line(capsys):
 
 def _doc(**rows):
     doc = {"schema": "poe2dh/general-dh/v1", "convention": "hayati", "length_unit": "m", "angle_unit": "rad",
-           "base": {"theta": 0.0, "a": 0.0, "alpha": 0.0, "beta": 0.0},
-           "joints": [{"name": "j1", "type": "revolute", "theta": 0.0, "a": 0.5, "alpha": 0.1, "beta": 0.2}],
+           "base": {"x": 0.0, "y": 0.0, "alpha": 0.0, "beta": 0.0},
+           "joints": [{"name": "j1", "type": "revolute", "x": 0.5, "y": 0.3, "alpha": 0.1, "beta": 0.2}],
            "tool": {"theta": 0.0, "d": 0.1}}
     doc.update(rows)
     return json.dumps(doc)
@@ -215,10 +215,10 @@ def test_json_row_kind_follows_beta():
     t = _read_text(_doc(base={"theta": 0.0, "d": 0.2, "alpha": 0.0, "a": 0.0}), "t.json").hayati
     assert t.kinds == ("dh", "hayati") and t.base[1] == 0.2
     T = hayati.fk(t, np.zeros(1))
-    # Tz(0.2) Tx(0.5) Rx(0.1) Ry(0.2) Tz(0.1): by hand
+    # Tz(0.2) Tx(0.5) Ty(0.3) Rx(0.1) Ry(0.2) Tz(0.1): by hand
     c, s = np.cos(0.1), np.sin(0.1)
     z = np.array([np.sin(0.2), -s * np.cos(0.2), c * np.cos(0.2)])
-    assert np.allclose(T[:3, 3], np.array([0.5, 0, 0.2]) + 0.1 * z, atol=1e-15)
+    assert np.allclose(T[:3, 3], np.array([0.5, 0.3, 0.2]) + 0.1 * z, atol=1e-15)
 
 
 @pytest.mark.parametrize("bad,match", [
@@ -226,6 +226,12 @@ def test_json_row_kind_follows_beta():
      r"joints\[0\]: a hayati step .* has no 'd'"),
     (dict(joints=[{"name": "j1", "type": "revolute", "theta": 0.0, "a": 0.5, "alpha": 0.1}]),
      r"joints\[0\]: .*'d'"),
+    (dict(joints=[{"name": "j1", "type": "revolute", "x": 0.5, "y": 0.0, "alpha": 0.1}]),
+     r"joints\[0\]: a row with x, y is a hayati step and needs 'beta'"),
+    (dict(joints=[{"name": "j1", "type": "revolute", "x": 0.5, "alpha": 0.1, "beta": 0.2}]),
+     r"joints\[0\]: .*'y'"),
+    (dict(base={"x": 0.0, "y": 0.0, "theta": 0.0, "alpha": 0.0, "beta": 0.0}),
+     r"base: a hayati step has x, y \(its crossing point\) or Hayati's polar theta, a, not both"),
     (dict(convention="hayat"), r"unknown convention 'hayat'"),
 ])
 def test_bad_json_rows_name_the_row(bad, match):
@@ -242,6 +248,17 @@ def test_bad_csv_rows_name_the_line(near_parallel):
     bad[6] = "0.3"  # a d in a hayati row
     with pytest.raises(InputError, match=rf"t.csv:{k + 1}: a hayati step has no d"):
         _read_text("\n".join(lines[:k] + [",".join(bad)] + lines[k + 1:]) + "\n", "t.csv")
+    bad = list(cells)
+    bad[5] = "0.1"  # a theta beside x, y: polar or Cartesian is then unknown
+    with pytest.raises(InputError, match=rf"t.csv:{k + 1}: a hayati step has x, y .* or Hayati's polar theta, a, "
+                                         "not both"):
+        _read_text("\n".join(lines[:k] + [",".join(bad)] + lines[k + 1:]) + "\n", "t.csv")
+    j = next(i for i, ln in enumerate(lines) if ln.startswith("1,"))
+    assert lines[j].split(",")[4] == "dh"
+    bad = lines[j].split(",")
+    bad[9] = "0.2"  # an x in a dh row
+    with pytest.raises(InputError, match=rf"t.csv:{j + 1}: a dh step has no x"):
+        _read_text("\n".join(lines[:j] + [",".join(bad)] + lines[j + 1:]) + "\n", "t.csv")
     bad = list(cells)
     bad[4] = "hayat"
     with pytest.raises(InputError, match=rf"t.csv:{k + 1}: unknown step 'hayat'"):

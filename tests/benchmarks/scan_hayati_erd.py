@@ -55,7 +55,7 @@ for p in sorted(root.rglob("*.urdf")):
     lens = [abs(t.tool[1])]
     for i in range(t.n + 1):
         k, pp = t.step(i)
-        lens += [abs(pp[1])] + ([abs(pp[3])] if k == "dh" else [])
+        lens += [abs(pp[1]), abs(pp[3])] if k == "dh" else [abs(pp[0]), abs(pp[1])]
     nh = sum(k == "hayati" for k in t.kinds)
     snapped = sum(s.snapped and s.sine > 0 for s in conv.steps)
     r = (str(rel), m.n, L, d_dh_only / L, max(lens) / L, e_dh.max_position_relative, e_h.max_position_relative,

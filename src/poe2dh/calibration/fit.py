@@ -424,7 +424,7 @@ def _hayati_lines(cal: Calibration, conv: dict, unit: dict) -> list[str]:
     """The hayati table beside the D-H one: its parameters, 1-sigma, status, and the two tables compared."""
     hp, t = cal.hayati_params, cal.tables
     u = unit[LENGTH]
-    lines = ["actual parallel-safe table (hayati: Rz Tx Rx Ry steps where consecutive axes are nearer parallel "
+    lines = ["actual parallel-safe table (hayati: Tx Ty Rx Ry steps where consecutive axes are nearer parallel "
              "than perpendicular), 1-sigma and amplification as above:"]
     lines += hp.lines(conv, unit, "hayati parameter")
     if hp.fragile:

@@ -6,7 +6,7 @@ Jacobian of the table's own parameters at the measured configurations (the
 equations the POE model was fitted to).  A parameter is fragile when the
 conversion, not the data, limits it: its uncertainty is more than
 :data:`FRAGILE_AMPLIFICATION` times the median of its kind (angle or length)
-in its table, or a sign / polar rule picks it by noise.
+in its table, or a sign rule picks it by noise.
 """
 
 from __future__ import annotations

@@ -131,7 +131,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "(MuJoCo model, D-H frames as bodies)")
     c.add_argument("--convention", choices=["standard", "modified", "hayati"], default="standard",
                    help="standard or modified D-H, or hayati: the parallel-safe table, a hayati step "
-                        "Rz(theta) Tx(a) Rx(alpha) Ry(beta) where consecutive axes are nearer parallel than "
+                        "Tx(x) Ty(y) Rx(alpha) Ry(beta) where consecutive axes are nearer parallel than "
                         "perpendicular (exact where standard D-H is ill-conditioned)")
     c.add_argument("--angles", choices=["rad", "deg"], default="rad", help=ANGLES_HELP)
     c.add_argument("--precision", type=integer, default=None,

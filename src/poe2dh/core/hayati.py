@@ -264,9 +264,8 @@ def hayati_row_fields(keys, where: str) -> tuple[tuple, bool]:
 
 def polar_note(where: str, labels) -> str:
     """The one-line note of a read that rewrote polar Hayati rows (labels: 'base', joint names)."""
-    return (f"{where}: hayati rows {', '.join(labels)} were given in Hayati's polar form (theta, a) and are "
-            "rewritten as x, y (the crossing point; the joint zero moves to the frames and the next theta): "
-            "the same robot")
+    return (f"{where}: hayati rows {', '.join(labels)} are in Hayati's polar form (theta, a): rewritten as x, y "
+            "(the same transforms, the same robot)")
 
 
 def from_rows(table_rows: list[dict], **meta) -> HayatiModel:

@@ -91,6 +91,9 @@ def from_dict(doc: dict, where: str):
         keys = obj.keys() if isinstance(obj, dict) else ()
         if "beta" in keys and "d" in keys:
             raise InputError(f"{row}: a hayati step (a row with 'beta') has no 'd'")
+        if "beta" not in keys and {"x", "y"} & set(keys):
+            raise InputError(f"{row}: a row with x, y is a hayati step and needs 'beta' (a row without it is a "
+                             "dh step: theta, d, alpha, a)")
         names, kind, is_polar = hayati_fields(keys, row)
         kinds.append(kind)
         polar.append(is_polar)
