@@ -1,6 +1,6 @@
 """Scan example-robot-data's URDF default chains: standard D-H vs the Hayati (parallel-safe) table.
 
-Per robot: worst |d| of the standard D-H table and worst length (|a|, D-H |d|, tool d)
+Per robot: worst |d| of the standard D-H table and worst length (|x|, |y|, D-H |d|, |a|, tool d)
 of the Hayati table, both relative to the length scale L, and the FK position error of
 each (and of the POE model) vs Pinocchio's own parse of the URDF, relative to L.
 Run: PYTHONPATH=src python tests/benchmarks/scan_hayati_erd.py
