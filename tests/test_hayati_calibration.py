@@ -296,3 +296,27 @@ def test_cli_calibrate_writes_the_hayati_table(tmp_path, capsys):
     assert d["convention"] == "hayati"
     assert any("beta" in row and "x" in row and "y" in row and "theta" not in row for row in d["joints"])
     assert "actual parallel-safe table (hayati" in capsys.readouterr().out
+
+
+def test_dh_sign_flip_turns_the_hayati_rows_after_it():
+    """Measured from the nominal UR5e itself, joints 1 and 2 still intersect (a = 0 within noise): the D-H
+    sign rule may pick (theta + pi, -alpha, -a), i.e. the same step followed by Rz(pi), and Rz(pi) carried
+    through a Hayati step Tx(x) Ty(y) Rx(alpha) Ry(beta) gives Tx(-x) Ty(-y) Rx(-alpha) Ry(-beta) Rz(pi)
+    (both identities by plain products here).  So the Hayati rows up to the next D-H row are flagged with
+    the D-H step, and that row's theta."""
+    from test_hayati import plain_step, rot
+
+    g = np.random.default_rng(5)
+    th, d, al, a, x, y, al2, be = g.uniform(-1, 1, 8)
+    np.testing.assert_allclose(plain_step("dh", (th + math.pi, d, -al, -a)), plain_step("dh", (th, d, al, a)) @
+                               rot("z", math.pi), atol=1e-14)
+    np.testing.assert_allclose(rot("z", math.pi) @ plain_step("hayati", (x, y, al2, be)),
+                               plain_step("hayati", (-x, -y, -al2, -be)) @ rot("z", math.pi), atol=1e-14)
+    model = load(str(ROBOTS / "ur5e.urdf")).model
+    cal = calibrate(model, simulate(model, g.uniform(-math.pi, math.pi, (40, 6)), 1e-5, None, g))
+    t, hp = cal.hayati, cal.hayati_params
+    assert t.kinds[1:5] == ("dh", "hayati", "hayati", "dh")
+    flagged = set(hp.fragile)
+    assert {"shoulder_pan_joint.theta", "shoulder_pan_joint.alpha", "wrist_1_joint.theta"} <= flagged
+    assert {f"{r}.{p}" for r in ("shoulder_lift_joint", "elbow_joint") for p in ("x", "y", "alpha", "beta")} <= flagged
+    assert "turns the frames after it by pi" in hp.notes["elbow_joint.beta"]

@@ -250,14 +250,13 @@ def hayati_uncertainty(table: hy.HayatiModel, actual: POEModel, meas: Measuremen
         if kind != hy.DH_STEP or status[ia] not in ("ok", "fragile") or alpha in (0.0, math.pi) \
                 or abs(values[ia]) > 3 * std_u[ia] * D[ia]:
             continue
-        flipped = [f"{rows[k]}.theta", f"{rows[k]}.alpha"]
+        why = f"{rows[k]}.a is within 3 sigma of 0: theta may flip by pi and alpha change sign"
         j = k + 1
         while j <= table.n and table.kinds[j] == hy.HAYATI_STEP:
-            flipped += [f"{rows[j]}.{p}" for p in hy.PARAMETERS[hy.HAYATI_STEP]]
+            _flag(status, notes, index, [f"{rows[j]}.{p}" for p in hy.PARAMETERS[hy.HAYATI_STEP]],
+                  f"{why}, which turns the frames after it by pi about z: x, y, alpha and beta change sign")
             j += 1
-        flipped.append(f"{rows[j]}.theta")
-        _flag(status, notes, index, flipped, f"{rows[k]}.a is within 3 sigma of 0: theta may flip by pi and "
-                                             "alpha change sign")
+        _flag(status, notes, index, (f"{rows[k]}.theta", f"{rows[k]}.alpha", f"{rows[j]}.theta"), why)
     return ParameterTable(names, kinds, values, std_u * D, amp, tuple(status), notes)
 
 
