@@ -206,17 +206,34 @@ def test_kind_follows_the_rule_and_rows_are_canonical(fam, data):
     assert -PI < t.tool[0] <= PI
 
 
+def origins(t: hayati.HayatiModel) -> np.ndarray:
+    """Distance of each frame origin (Hb, then after each row, at q = 0) from the base origin, by plain products."""
+    F, out = plain_step(*t.step(0)), []
+    for i in range(t.n):
+        out.append(np.linalg.norm(F[:3, 3]))
+        F = F @ plain_step(*t.step(i + 1))
+    return np.array(out + [np.linalg.norm(F[:3, 3])])
+
+
 @pytest.mark.parametrize("fam", ["aligned", "robot", "near_parallel"])
 @FAST
 @given(data=st.data())
 def test_lengths_stay_at_the_robots_scale(fam, data):
-    """Every |x|, |y| and every D-H |d|, |a| within 2 L on these examples, however close to parallel the axes are
-    (standard D-H gives |d| ~ offset / angle: up to 1e12 L in this family)."""
+    """No length grows like offset / angle, however close to parallel the axes are (standard D-H gives
+    |d| ~ offset / angle: up to 1e12 L in the near-parallel family).  What holds in general: each length
+    is within a few x (L + R), R the largest distance of a frame origin from the base origin (a crossing
+    point is < sqrt 2 x the new axis' distance from the current origin; a D-H a, d and the tool d are
+    sides between frame origins and the axes).  The origins themselves drift along the axes, so no bound
+    in L alone holds in general (measured: near-parallel arms 8.7 L, docs/conventions.md); on the
+    axis-aligned robots, turned or not, every |x|, |y|, |d|, |a| is within 2 L."""
     g = family(fam, data)
     model = g.model()
     t = poe_to_hayati(model)
     L = poe.length_scale(model)
-    assert step_lengths(t).max() <= 2 * L * (1 + 1e-12)
+    R = origins(t).max()
+    assert step_lengths(t).max() <= 3 * (L + R) * (1 + 1e-12)
+    if fam != "near_parallel":
+        assert step_lengths(t).max() <= 2 * L * (1 + 1e-12)
 
 
 def _fan():
