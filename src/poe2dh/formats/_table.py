@@ -286,10 +286,7 @@ def hayati_fields(keys, where: str) -> tuple[tuple, str, bool]:
 
     if "beta" not in keys:
         return PARAMETERS[DH_STEP], DH_STEP, False
-    try:
-        fields, polar = hayati_row_fields(keys, where)
-    except ModelError as e:
-        raise InputError(str(e)) from None
+    fields, polar = hayati_row_fields(keys, where)  # a ModelError (an InputError) naming where, if both forms
     return fields, HAYATI_STEP, polar
 
 
