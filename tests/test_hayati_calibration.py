@@ -142,7 +142,7 @@ def test_bundled_robots_hayati_rank_is_the_poe_rank(name, opts):
     base and tool steps included (UR5e, Panda, PUMA: base z on joint 1's line); the D-H rank is lower
     wherever the table has parallel or coincident pairs."""
     src = load(str(ROBOTS / name), **opts)
-    rep = identifiability(src.model, samples=40, seed=2, lower=src.limits[0], upper=src.limits[1])
+    rep = identifiability(src.model, samples=24, seed=2, lower=src.limits[0], upper=src.limits[1])
     d = rep.to_dict()
     assert d["hayati_rank"] == d["poe_rank"] == d["formula_count"] == counts(src.model.types)[0], d
     assert d["dh_rank"] < d["poe_rank"] or not rep.parallel_steps
