@@ -175,15 +175,54 @@ def cmd_show(args) -> int:
 
 
 def cmd_plot(args) -> int:
-    from poe2dh.conversion.standard import convert
-    from poe2dh.views.plot import parse_q, render
+    from poe2dh.views.plot import parse_q
 
     src = _load(args)
-    dh = convert(src.model).dh
-    q = parse_q(args.q, dh.n) if args.q else None
-    image = render(dh, args.output, q, args.convention, view=args.view, dpi=args.dpi)
+    q = parse_q(args.q, src.model.n) if args.q else None
+    if q is not None and args.angles == "deg":
+        q = _radians(q, src.model.types)
+    if args.output.lower().endswith((".html", ".htm")):
+        from poe2dh.views.page import robot_page
+
+        report = None
+        if args.verify:
+            from poe2dh.checks.verify import verify_source
+            from poe2dh.formats.registry import convert_source
+
+            with batch.progress(args, 1000, "verify", "sample") as bar:
+                report = verify_source(src, convert_source(src), progress=bar.update)
+        page = robot_page(src, args.convention, args.angles, q, _packages(args.package), report,
+                          meshes=not args.no_meshes)
+        write_output(args.output, page, inputs=(args.input,), force=args.force)
+        if report is not None and not report.ok:
+            sys.stderr.write(f"{PROG}: verification failed: {args.input}: {report.summary()}\n")
+            return 1
+        return 0
+    if args.verify:
+        from poe2dh.errors import InputError
+
+        raise InputError("--verify shows verify's figures on an interactive page: write -o FILE.html "
+                         "(or run 'poe2dh verify')")
+    from poe2dh.views.plot import render
+
+    if args.convention == "hayati":
+        from poe2dh.formats.registry import hayati_source
+
+        table = hayati_source(src)
+    else:
+        from poe2dh.conversion.standard import convert
+
+        table = convert(src.model).dh
+    image = render(table, args.output, q, args.convention, view=args.view, dpi=args.dpi)
     write_output(args.output, image, inputs=(args.input,), force=args.force)
     return 0
+
+
+def _radians(q, types):
+    """q given in degrees for revolute and helical joints (prismatic ones keep their length) -> radians."""
+    import numpy as np
+
+    return np.array([x if t == "P" else np.deg2rad(x) for x, t in zip(q, types)])
 
 
 def cmd_identifiability(args) -> int:
@@ -278,7 +317,9 @@ def cmd_calibrate(args) -> int:
         raise InputError("-o - and --poe-output - cannot both go to stdout")
     # "-" is standard input (a pipe from 'poe2dh simulate'), not a file an output could overwrite.
     inputs = (args.input,) if args.measurements == "-" else (args.input, args.measurements)
-    outputs = [p for p in (args.output, args.poe_output, args.urdf_output) if p and not _to_stdout(p)]
+    outputs = [p for p in (args.output, args.poe_output, args.urdf_output, args.report) if p and not _to_stdout(p)]
+    if args.report is not None and _to_stdout(args.report):
+        raise InputError("--report needs a file name (an HTML page), not stdout")
     check_distinct(outputs)
     table_format = _table_output_format(args.output)
     for path in outputs:  # refuse before minutes of fitting, not after
@@ -301,6 +342,11 @@ def cmd_calibrate(args) -> int:
         from poe2dh.formats.urdf.calibrated import calibrated_urdf
 
         urdf_text = calibrated_urdf(src.chain, res.actual)
+    page = None
+    if args.report:  # built before any file is written, as the URDF
+        from poe2dh.views.report import report_page
+
+        page = report_page(res, meas, args.convention, args.angles, limits=src.joint_limits())
     from poe2dh.formats._table import with_limits
     from poe2dh.formats.registry import export
 
@@ -316,6 +362,8 @@ def cmd_calibrate(args) -> int:
         write_output(args.poe_output, text, inputs=inputs, force=args.force)
     if urdf_text is not None:
         write_output(args.urdf_output, urdf_text, inputs=inputs, force=args.force)
+    if page is not None:
+        write_output(args.report, page, inputs=inputs, force=args.force)
     from poe2dh.formats._escape import terminal
 
     report = sys.stderr if "-" in (args.output, args.poe_output) else sys.stdout

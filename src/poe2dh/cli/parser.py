@@ -201,12 +201,23 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--angles", choices=["rad", "deg"], default="rad", help=ANGLES_HELP)
     s.add_argument("--precision", type=integer, default=None, help="significant digits (default 6)")
 
-    g = sub.add_parser("plot", help="picture of the D-H frames (png/svg/pdf; needs matplotlib)")
+    g = sub.add_parser("plot", help="picture of the frames: an image (png/svg/pdf), or an interactive HTML page "
+                                    "with joint sliders and the table (needs the plot extra)")
     _add_input(g)
-    g.add_argument("-o", "--output", required=True, help="image file: .png, .svg or .pdf; written atomically")
-    g.add_argument("--q", nargs="+", metavar="Q", help="configuration, one value per joint (default 0)")
-    g.add_argument("--convention", choices=["standard", "modified"], default="standard",
-                   help="which D-H frames get triads (default standard)")
+    g.add_argument("-o", "--output", required=True,
+                   help="image file (.png, .svg, .pdf) or interactive page (.html: one file that works offline); "
+                        "written atomically")
+    g.add_argument("--q", nargs="+", metavar="Q", help="configuration, one value per joint (default 0), in the "
+                   "table's units (--angles); on a page the joints it opens at")
+    g.add_argument("--convention", choices=["standard", "modified", "hayati"], default="standard",
+                   help="which frames are drawn: standard or modified D-H, or the hayati table's (default standard)")
+    g.add_argument("--angles", choices=["rad", "deg"], default="rad",
+                   help="angle unit of --q, and of the page's table and joint sliders (default rad)")
+    g.add_argument("--verify", action="store_true",
+                   help=".html: check the tables' FK against Pinocchio first and show the figures on the page "
+                        "(the page is written either way; exit 1 if the check fails)")
+    g.add_argument("--no-meshes", action="store_true",
+                   help=".html: leave out the link meshes of a URDF (a smaller page; the frames are the same)")
     g.add_argument("--view", default="iso", metavar="VIEW",
                    help="camera: iso (default), front (x-z plane), side (y-z plane), top (x-y plane), or "
                         "ELEV,AZIM in degrees, e.g. 30,-45 (a negative elevation: --view=-10,30)")
@@ -260,6 +271,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="actual robot as a table: .json (also any other name), .csv or .yaml; written atomically "
                          "(-: JSON on stdout, the report to stderr)")
     cb.add_argument("--poe-output", help="also write the actual POE model (.json: poe2dh/poe/v1; .txt: 6 x (n+1) matrix)")
+    cb.add_argument("--report", metavar="HTML",
+                    help="also write the report as an interactive page: residuals per pose, the actual table with "
+                         "1-sigma bars, nominal and actual robot overlaid, the verdict (needs the plot extra)")
     cb.add_argument("--convention", choices=["standard", "modified", "hayati"], default="standard",
                     help="table convention of -o (hayati: the parallel-safe table, regular where consecutive "
                          "axes are near-parallel, as on every calibrated arm)")

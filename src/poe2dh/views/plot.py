@@ -23,7 +23,7 @@ from poe2dh.core.dh import DHModel, dh_matrix, jk
 from poe2dh.errors import InputError
 from poe2dh.formats._io import is_number
 
-__all__ = ['Frames', 'VIEWS', 'figure', 'frames_at', 'parse_view', 'render', 'IMAGE_FORMATS']
+__all__ = ['Frames', 'VIEWS', 'figure', 'frames_at', 'hayati_table', 'parse_view', 'render', 'IMAGE_FORMATS']
 
 
 IMAGE_FORMATS = ("png", "svg", "pdf")
@@ -122,9 +122,70 @@ def parse_view(view) -> tuple[float, float]:
     return elev, azim
 
 
-def render(model: DHModel, path_or_format: str, q=None, convention: str = "standard",
+def _dh_geometry(model: DHModel, q, convention: str):
+    """(skeleton points, joint axes [(point on it, second point, z)], common normals, frames shown, labels, tool)."""
+    fr = frames_at(model, q)
+    n = model.n
+    # Skeleton: base origin, base foot, F_0, then G_i, F_i per joint, then the tool.
+    pts = [np.zeros(3), fr.base_foot[:3, 3], fr.standard[0][:3, 3]]
+    for i in range(n):
+        pts += [fr.modified[i][:3, 3], fr.standard[i + 1][:3, 3]]
+    pts.append(fr.tool[:3, 3])
+    # Joint axes through the two points known on axis i (F_(i-1) and G_i).
+    axes = [(fr.modified[i][:3, 3], fr.standard[i][:3, 3], fr.modified[i][:3, 2]) for i in range(n)]
+    # Common normals: base foot -> F_0, and G_i -> F_i (length a_i); drawn where a is not zero.
+    normals = [(fr.base_foot[:3, 3], fr.standard[0][:3, 3])]
+    normals += [(fr.modified[i][:3, 3], fr.standard[i + 1][:3, 3]) for i in range(n)]
+    if convention == "standard":
+        shown, labels = list(fr.standard), [f"{i}" for i in range(n + 1)]
+    else:
+        shown, labels = list(fr.modified), [f"{i + 1}" for i in range(n)]
+    return np.array(pts), axes, normals, shown, labels, fr.tool
+
+
+def hayati_table(table):
+    """The hayati table of a HayatiModel, loaded Source, POE model, D-H table or Conversion."""
+    from poe2dh.conversion.hayati import poe_to_hayati
+    from poe2dh.conversion.standard import Conversion, dh_to_poe
+    from poe2dh.core.dh import ModifiedDHModel, to_standard
+    from poe2dh.core.hayati import HayatiModel
+    from poe2dh.core.poe import POEModel
+    from poe2dh.formats.registry import Source, hayati_source
+
+    if isinstance(table, HayatiModel):
+        return table
+    if isinstance(table, Source):
+        return hayati_source(table)
+    if isinstance(table, Conversion):
+        table = table.dh
+    if isinstance(table, ModifiedDHModel):
+        table = to_standard(table)
+    if isinstance(table, DHModel):
+        table = dh_to_poe(table)
+    if isinstance(table, POEModel):
+        return poe_to_hayati(table)
+    raise InputError(f"plot: expected a hayati or D-H table, a Conversion, a POE model or a Source, "
+                     f"got {type(table).__name__}")
+
+
+def _hayati_geometry(table, q):
+    """As :func:`_dh_geometry`, for a hayati table: the frame after each row, from its elementary steps."""
+    from poe2dh.views.ops import chain_ops, walk
+
+    q = np.zeros(table.n) if q is None else np.asarray(q, dtype=float)
+    if q.shape != (table.n,):
+        raise InputError(f"--q needs {table.n} values (one per joint, in joint order), got {q.size}")
+    w = walk(chain_ops(table, "hayati"), q)
+    fr = w["frames"]
+    axes = [(A[:3, 3], end, A[:3, 2]) for A, end in w["axes"]]
+    # D-H rows' common normals: from the row's joint motion to the end of its Tx(a)
+    normals = [(end, fr[i + 1][:3, 3]) for i, (_, end, _) in enumerate(axes) if table.kinds[i + 1] == "dh"]
+    return w["path"], axes, normals, list(fr[:-1]), [f"{i}" for i in range(table.n + 1)], fr[-1]
+
+
+def render(model, path_or_format: str, q=None, convention: str = "standard",
            title: str | None = None, view=None, dpi: int | None = None) -> bytes:
-    """Image bytes (png, svg or pdf, from the extension or the name) of the robot's D-H frames at q."""
+    """Image bytes (png, svg or pdf, from the extension or the name) of the robot's frames at q (any table-like)."""
     fmt = os.path.splitext(path_or_format)[1].lower().lstrip(".") or path_or_format.lower()
     if fmt not in IMAGE_FORMATS:
         raise InputError(f"{path_or_format}: unknown image format (expected .png, .svg or .pdf)")
@@ -139,17 +200,15 @@ def render(model: DHModel, path_or_format: str, q=None, convention: str = "stand
 
 
 def figure(table, q=None, convention: str = "standard", title: str | None = None, view=None):
-    """matplotlib Figure of the robot's D-H frames at q (default 0); table: D-H table, Conversion, POE model or Source.
+    """matplotlib Figure of the robot's frames at q (default 0); table: D-H or hayati table, Conversion, POE model or Source.
 
-    convention: which frames get triads (standard F_i or modified G_i); view: a name in VIEWS
+    convention: which frames get triads (standard F_i, modified G_i, or the hayati table's frame
+    after each row, whose skeleton is then drawn from the hayati rows); view: a name in VIEWS
     ('iso', 'front', 'side', 'top') or (elevation, azimuth) in degrees.  No pyplot: the figure is
     shown by Jupyter as it is, or saved with ``fig.savefig(path)``.
     """
-    from poe2dh.formats.registry import standard_table
-
-    model = standard_table(table, "plot: expected", warn=False)
-    if convention not in ("standard", "modified"):
-        raise InputError(f"unknown convention {convention!r} (expected standard or modified)")
+    if convention not in ("standard", "modified", "hayati"):
+        raise InputError(f"unknown convention {convention!r} (expected standard, modified or hayati)")
     elev, azim = parse_view(view)
     try:
         from matplotlib.figure import Figure
@@ -159,14 +218,16 @@ def figure(table, q=None, convention: str = "standard", title: str | None = None
     except ImportError:
         raise InputError("poe2dh plot needs matplotlib: pip install 'poe2dh[plot]'") from None
 
-    fr = frames_at(model, q)
+    if convention == "hayati":
+        model = hayati_table(table)
+        geo = _hayati_geometry(model, q)
+    else:
+        from poe2dh.formats.registry import standard_table
+
+        model = standard_table(table, "plot: expected", warn=False)
+        geo = _dh_geometry(model, q, convention)
     n = model.n
-    # Skeleton: base origin, base foot, F_0, then G_i, F_i per joint, then the tool.
-    pts = [np.zeros(3), fr.base_foot[:3, 3], fr.standard[0][:3, 3]]
-    for i in range(n):
-        pts += [fr.modified[i][:3, 3], fr.standard[i + 1][:3, 3]]
-    pts.append(fr.tool[:3, 3])
-    pts = np.array(pts)
+    pts, axis_lines, normals, shown, labels, tool = geo
     extent = float(np.ptp(pts, axis=0).max())
     L = extent if extent > 0 else 1.0
     triad = 0.12 * L
@@ -179,9 +240,7 @@ def figure(table, q=None, convention: str = "standard", title: str | None = None
     # Joint axes: through the two points known on axis i (F_(i-1) and G_i), extended by a margin.
     ends = [pts]
     axis_tags = []
-    for i in range(n):
-        z = fr.modified[i][:3, 2]
-        p_in, p_out = fr.standard[i][:3, 3], fr.modified[i][:3, 3]
+    for i, (p_out, p_in, z) in enumerate(axis_lines):
         s = [0.0, float((p_in - p_out) @ z)]
         lo, hi = min(s) - 0.18 * L, max(s) + 0.18 * L
         seg = np.array([p_out + lo * z, p_out + hi * z])
@@ -192,9 +251,6 @@ def figure(table, q=None, convention: str = "standard", title: str | None = None
     for p, labs in _groups(np.array([p for p, _ in axis_tags]).reshape(-1, 3), [t for _, t in axis_tags], 0.08 * L):
         ax.text(*p, ", ".join(labs), color="#555555", fontsize=8, ha="center", va="center", parse_math=False)
 
-    # Common normals: base foot -> F_0, and G_i -> F_i (length a_i); drawn where a is not zero.
-    normals = [(fr.base_foot[:3, 3], fr.standard[0][:3, 3])]
-    normals += [(fr.modified[i][:3, 3], fr.standard[i + 1][:3, 3]) for i in range(n)]
     for a, b in normals:
         if np.linalg.norm(b - a) > 1e-9 * L:
             ax.plot(*np.array([a, b]).T, color="#ff7f0e", lw=2.0, ls="--", zorder=3)
@@ -205,17 +261,11 @@ def figure(table, q=None, convention: str = "standard", title: str | None = None
             ax.plot(*np.array([T[:3, 3], tip]).T, color=AXIS_COLOURS[c], lw=lw, zorder=4)
             ends.append(tip[None])
 
-    if convention == "standard":
-        shown = list(fr.standard)
-        labels = [f"{i}" for i in range(n + 1)]
-    else:
-        shown = list(fr.modified)
-        labels = [f"{i + 1}" for i in range(n)]
     for T in shown:
         draw_triad(T)
     draw_triad(np.eye(4), 1.3, 2.4)
-    draw_triad(fr.tool, 1.3, 2.4)
-    origins = np.array([T[:3, 3] for T in shown] + [np.zeros(3), fr.tool[:3, 3]])
+    draw_triad(tool, 1.3, 2.4)
+    origins = np.array([T[:3, 3] for T in shown] + [np.zeros(3), tool[:3, 3]])
     names = [f"{convention[0].upper()}{lab}" for lab in labels] + ["base", "tool"]
     offset = 0.05 * L * np.array([1.0, 1.0, 1.0]) / math.sqrt(3)
     for p, labs in _groups(origins, names, 1e-6 * L):
@@ -246,13 +296,15 @@ def figure(table, q=None, convention: str = "standard", title: str | None = None
     ax.view_init(elev=elev, azim=azim)
     qtext = "q = 0" if q is None or not np.any(q) else "q = (" + ", ".join(f"{x:.3g}" for x in q) + ")"
     # parse_math=False: a name such as '$\\frac{a}{$' is text, not a formula matplotlib fails to parse.
-    fig.suptitle(title or f"{model.robot or 'robot'}: {convention} D-H frames at {qtext}", fontsize=11, y=0.97,
+    fig.suptitle(title or f"{model.robot or 'robot'}: {convention} {'D-H ' if convention != 'hayati' else ''}frames at {qtext}", fontsize=11, y=0.97,
                  parse_math=False)
     frame_label = {"standard": "S_i: standard frame i (z on axis i+1)",
-                   "modified": "M_i: modified frame i (z on axis i)"}[convention]
+                   "modified": "M_i: modified frame i (z on axis i)",
+                   "hayati": "H_i: frame after row i (z on axis i+1)"}[convention]
     handles = [Line2D([], [], color="0.35", lw=3, label="links (D-H skeleton)"),
                Line2D([], [], color="#7f7f7f", lw=1, ls="-.", label="joint axes J1..Jn"),
-               Line2D([], [], color="#ff7f0e", lw=2, ls="--", label="common normals (a)"),
+               Line2D([], [], color="#ff7f0e", lw=2, ls="--",
+                      label="common normals (a)" if convention != "hayati" else "common normals (D-H rows)"),
                Line2D([], [], color=AXIS_COLOURS[0], lw=2, label="x"),
                Line2D([], [], color=AXIS_COLOURS[1], lw=2, label="y"),
                Line2D([], [], color=AXIS_COLOURS[2], lw=2, label="z"),
