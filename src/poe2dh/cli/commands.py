@@ -179,8 +179,6 @@ def cmd_plot(args) -> int:
 
     src = _load(args)
     q = parse_q(args.q, src.model.n) if args.q else None
-    if q is not None and args.angles == "deg":
-        q = _radians(q, src.model.types)
     if args.output.lower().endswith((".html", ".htm")):
         from poe2dh.views.page import robot_page
 
@@ -205,6 +203,8 @@ def cmd_plot(args) -> int:
                          "(or run 'poe2dh verify')")
     from poe2dh.views.plot import render
 
+    if q is not None and args.angles == "deg":
+        q = _radians(q, src.model.types)
     if args.convention == "hayati":
         from poe2dh.formats.registry import hayati_source
 

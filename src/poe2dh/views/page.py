@@ -66,8 +66,10 @@ def page_html(title: str, data: dict, body: str, scripts=("viewer.js",)) -> str:
              "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n",
              f"<title>{html.escape(title)}</title>\n<style>\n{_static('page.css')}</style>\n</head>\n<body>\n",
              body,
-             f"<script type=\"application/json\" id=\"page-data\">{script_json(data)}</script>\n",
-             f"<script>{_plotly_js()}</script>\n"]
+             # plotly.js before the data: at the same place in every page, so a browser's code cache
+             # (kept per address and place) serves each page opened from the same address
+             f"<script>{_plotly_js()}</script>\n",
+             f"<script type=\"application/json\" id=\"page-data\">{script_json(data)}</script>\n"]
     parts += [f"<script>\n{_static(name)}</script>\n" for name in scripts]
     parts.append("</body>\n</html>\n")
     return "".join(parts)
@@ -145,7 +147,7 @@ def robot_page(src, convention: str = "standard", angles: str = "rad", q=None, p
     """HTML text of the interactive page of a loaded source (formats.registry.load) in a convention.
 
     ``angles`` 'rad' or 'deg': the unit of the table's angles and of the revolute sliders; ``q``
-    the configuration the page opens at (q's unit: rad, length; a ``#q=`` link overrides it);
+    the configuration the page opens at, in those units (a ``#q=`` link overrides it);
     ``packages`` {NAME: DIR} for package:// meshes; ``verify`` a verify report whose figures the
     page shows; ``meshes`` False leaves the link meshes out.
     """
@@ -189,6 +191,13 @@ def _add_visuals(chain: dict, src, packages) -> list[str]:
     except InputError as e:  # the kinematics read, but the whole file not: no meshes, say why
         return [f"meshes not drawn: {e}"]
     chain["visuals"] = visuals_json(items)
+    missing = sum("not found" in n or "could not be read" in n for n in notes)
+    if missing:
+        from poe2dh.errors import InputNote
+
+        warnings.warn(f"{src.path}: {missing} link mesh(es) not found or not readable: the page draws the others "
+                      "and every frame (the page's notes list them; --package NAME=DIR resolves package:// paths)",
+                      InputNote, stacklevel=3)
     if items:
         notes.insert(0, f"{len(items)} link visual(s) drawn, {sum(len(v['i']) for v in chain['visuals'])} triangles")
     elif not notes:

@@ -124,7 +124,8 @@
   var SYMBOL = {theta: "\u03b8", alpha: "\u03b1", beta: "\u03b2", d: "d", a: "a", x: "x", y: "y"};
 
   // ------------------------------------------------------------------ the state
-  var q = DATA.q0.slice();
+  var shownQ = DATA.q0.slice();  // the joints in the sliders' units, as set (a link's #q as written)
+  var q = shownQ.map(function (v, i) { return toQ(i, v); });  // in rad and length: what the FK takes
   var sliders = [], boxes = [];
 
   function defaultRange(i) {
@@ -157,9 +158,8 @@
   }
 
   function writeHash() {
-    var shown = q.map(function (v, i) { return String(v * jointFactor(i)); });
     if (window.history && window.history.replaceState) {
-      window.history.replaceState(null, "", "#q=" + shown.join(","));
+      window.history.replaceState(null, "", "#q=" + shownQ.map(String).join(","));
     }
   }
 
@@ -239,7 +239,7 @@
   }
 
   function chainTraces(chain, ev, ci) {
-    var st = chain.style, traces = [], size = 0.12 * L;
+    var st = chain.style, traces = [], size = 0.15 * L;
     var first = ci === 0;
     traces.push(line(ev.path, chain.label + ": links", st.links, 7, {legendgroup: chain.name + "-links",
       line: {color: st.links, width: 7, dash: st.dash || "solid"}}));
@@ -386,7 +386,7 @@
     }
     document.querySelectorAll("[data-q]").forEach(function (cell) {
       var i = Number(cell.getAttribute("data-q"));
-      cell.textContent = short(q[i] * jointFactor(i));
+      cell.textContent = short(shownQ[i]);
     });
     Plotly.react(view, traces, layout, {displaylogo: false, responsive: true}).then(function () {
       if (!drawn) {
@@ -440,7 +440,8 @@
         "aria-label": "q" + (i + 1) + " value"});
       var u = el("span", {"class": "unit"}, unit);
       s.addEventListener("input", function () {
-        q[i] = toQ(i, Number(s.value));
+        shownQ[i] = Number(s.value);
+        q[i] = toQ(i, shownQ[i]);
         n.value = s.value;
         writeHash();
         schedule();
@@ -448,6 +449,7 @@
       n.addEventListener("change", function () {
         var v = Number(n.value);
         if (n.value.trim() === "" || !isFinite(v)) return;
+        shownQ[i] = v;
         q[i] = toQ(i, v);
         s.value = n.value;
         writeHash();
@@ -476,6 +478,7 @@
 
   function setAll(shown) {
     // shown: values in the sliders' units (a link's #q as written, so 30 deg stays 30 in the box)
+    shownQ = shown.slice();
     q = shown.map(function (v, i) { return toQ(i, v); });
     shown.forEach(function (v, i) {
       sliders[i].value = String(v);
@@ -569,7 +572,7 @@
               zaxis: {title: {text: "z" + unit}},
               camera: {eye: {x: 0.9, y: -1.55, z: 0.75}}}
     };
-    setAll(fromHash || q.map(function (v, i) { return v * jointFactor(i); }));
+    setAll(fromHash || DATA.q0);
     window.addEventListener("hashchange", function () {
       var h = hashQ();
       if (h) setAll(h);
