@@ -14,6 +14,8 @@ markdown_extensions:
   - toc:
       permalink: true
   - pymdownx.superfences
+hooks:
+  - scripts/docs_screenshots.py
 plugins:
   - search
   - mkdocstrings:
@@ -36,6 +38,7 @@ nav:
   - File formats: formats.md
   - Numerics and the error bound: numerics.md
   - Calibration: calibration.md
+  - Interactive pages: interactive.md
   - Commands: commands.md
   - Architecture: architecture.md
   - Python API:

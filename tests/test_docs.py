@@ -57,6 +57,24 @@ def test_mkdocs_build_strict(tmp_path):
     assert r.returncode == 0, r.stdout + r.stderr
     api = (tmp_path / "site" / "api" / "conversion" / "index.html").read_text(encoding="utf-8")
     assert "error_bound" in api and "dh_to_poe" in api  # the docstrings were rendered, not just the title
+    # the interactive pages' screenshots: made by the build's hook (or the committed ones, where it cannot)
+    page = (tmp_path / "site" / "interactive" / "index.html").read_text(encoding="utf-8")
+    for shot in ("robot_page.png", "report_page.png"):
+        assert f"img/{shot}" in page
+        assert (tmp_path / "site" / "img" / shot).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "docs screenshots:" in r.stdout + r.stderr  # the hook said which screenshots the site has
+
+
+def test_docs_screenshots_fall_back_to_the_committed_ones(tmp_path, monkeypatch):
+    """Without Chromium the hook writes nothing and says why; the committed screenshots are in docs/img."""
+    spec = importlib.util.spec_from_file_location("docs_screenshots", ROOT / "scripts" / "docs_screenshots.py")
+    hook = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(hook)
+    monkeypatch.setenv("POE2DH_CHROMIUM", "")
+    assert hook.make(tmp_path / "img") == "chromium not found"
+    assert not (tmp_path / "img").exists()
+    for shot in hook.SHOTS:
+        assert (ROOT / "docs" / "img" / shot).stat().st_size > 10_000
 
 
 # Project-internal notes a user does not have.  "seed" alone is fine (the random seed, --seed S).

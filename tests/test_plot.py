@@ -45,8 +45,21 @@ def test_plot_writes_a_real_image_for_every_robot(path, tmp_path):
     assert root.tag.endswith("svg") and len(list(root.iter())) > 100
 
 
+def test_plot_draws_hayati_frames(tmp_path):
+    """--convention hayati: the frames after each hayati row are drawn and labelled H0..Hn (a PUMA, whose
+    parallel shoulder axes put its standard D-H frames metres out)."""
+    svg = tmp_path / "h.svg"
+    q = "10 -20 30 -40 50 -60"
+    assert cli.main(["plot", str(ROOT / "robots" / "puma560.urdf"), "-o", str(svg), "--convention", "hayati",
+                     "--angles", "deg", "--q", q]) == 0
+    text = svg.read_text(encoding="utf-8")
+    for label in ("H0", "H3", "H6", "tool", "H_i: frame after row i"):
+        assert label in text, label
+
+
 def test_drawn_frames_are_the_robots(rng):
-    from poe2dh.views.plot import frames_at
+    from poe2dh.formats.registry import hayati_source
+    from poe2dh.views.plot import _hayati_geometry, frames_at
 
     for path in ROBOTS:
         if path.stem == "screw_chain":  # urdfdom cannot parse Drake's screw joint
@@ -67,19 +80,22 @@ def test_drawn_frames_are_the_robots(rng):
                     qp[jm.idx_q] = x
             pin.framesForwardKinematics(pm, data, qp)
             fr = frames_at(dh, q)
+            _, _, _, hayati_frames, _, hayati_tool = _hayati_geometry(hayati_source(src), q)
             base = data.oMf[pm.getFrameId(src.model.base_link)]
             tool = base.actInv(data.oMf[pm.getFrameId(src.model.tip_link)]).homogeneous
             assert np.allclose(fr.tool, tool, atol=1e-12 * reach)
+            assert np.allclose(hayati_tool, tool, atol=1e-12 * reach)
             for i, name in enumerate(src.model.names):
                 jid = pm.getJointId(name)
                 oMi = base.actInv(data.oMi[jid])
                 S = np.asarray(data.joints[jid].S).reshape(6)  # motion subspace (linear; angular), joint frame
                 axis = oMi.rotation @ (S[:3] if src.model.types[i] == "P" else S[3:])
-                G = fr.modified[i]
-                assert abs(abs(float(G[:3, 2] @ axis)) - 1) < 1e-12  # z along the joint axis
-                if src.model.types[i] != "P":  # a revolute axis is a line: G's origin lies on it
-                    off = G[:3, 3] - oMi.translation
-                    assert np.linalg.norm(off - (off @ axis) * axis) < 1e-12 * reach
+                # the modified frame i and the hayati frame after row i - 1 are on joint i's axis
+                for G in (fr.modified[i], hayati_frames[i]):
+                    assert abs(abs(float(G[:3, 2] @ axis)) - 1) < 1e-12  # z along the joint axis
+                    if src.model.types[i] != "P":  # a revolute axis is a line: G's origin lies on it
+                        off = G[:3, 3] - oMi.translation
+                        assert np.linalg.norm(off - (off @ axis) * axis) < 1e-12 * reach
 
 
 def test_bad_q_format_and_missing_matplotlib(tmp_path, monkeypatch, capsys):

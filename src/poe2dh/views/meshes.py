@@ -53,16 +53,17 @@ def cluster(vertices: np.ndarray, faces: np.ndarray, max_faces: int) -> tuple[np
     extent = float(np.ptp(vertices, axis=0).max()) or 1.0
 
     def at(cells: int):
-        key = np.floor((vertices - lo) * (cells / extent)).astype(np.int64)
-        _, inv = np.unique(key, axis=0, return_inverse=True)
-        inv = inv.reshape(-1)
-        count = np.bincount(inv)
-        v = np.zeros((count.size, 3))
-        np.add.at(v, inv, vertices)
-        v /= count[:, None]
+        key = np.minimum(np.floor((vertices - lo) * (cells / extent)).astype(np.int64), cells)
+        key = (key[:, 0] * (cells + 1) + key[:, 1]) * (cells + 1) + key[:, 2]  # one integer per cell
+        _, inv, count = np.unique(key, return_inverse=True, return_counts=True)
+        v = np.column_stack([np.bincount(inv, weights=vertices[:, c]) for c in range(3)]) / count[:, None]
         f = inv[faces]
         f = f[(f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (f[:, 0] != f[:, 2])]
-        _, first = np.unique(np.sort(f, axis=1), axis=0, return_index=True)
+        s = np.sort(f, axis=1)
+        if len(v) < 2**20:  # one integer per triangle (no overflow below 2^60)
+            _, first = np.unique((s[:, 0] * len(v) + s[:, 1]) * len(v) + s[:, 2], return_index=True)
+        else:
+            _, first = np.unique(s, axis=0, return_index=True)
         f = f[np.sort(first)]
         used, f = np.unique(f, return_inverse=True)
         return v[used], f.reshape(-1, 3)
@@ -95,27 +96,35 @@ def _resolve(filename: str, model_path: str, packages: dict | None) -> str | Non
     return cand if os.path.isfile(cand) else None
 
 
+def _rgba(x, scale: float = 1.0):
+    """Four (or three) colour components in [0, 1] from whatever a file gave, or None."""
+    try:
+        c = np.asarray(x, dtype=float).ravel() / scale
+    except (TypeError, ValueError):
+        return None
+    return c[:3] if c.size >= 3 and np.all(np.isfinite(c[:3])) else None
+
+
 def _colour(visual, materials: dict, mesh) -> str:
     """#rrggbb of a visual: its URDF material (inline or named), else the mesh file's own colour, else grey."""
     mat = visual.material
-    rgba = None
+    rgb = None
     if mat is not None:
         if mat.color is not None:
-            rgba = mat.color.rgba
+            rgb = _rgba(mat.color.rgba)
         elif mat.name in materials:
-            rgba = materials[mat.name]
-    if rgba is None and mesh is not None:
+            rgb = _rgba(materials[mat.name])
+    if rgb is None and mesh is not None:
         try:
             main = getattr(mesh.visual, "main_color", None)
             if main is None and hasattr(mesh.visual, "to_color"):
                 main = mesh.visual.to_color().main_color
-            if main is not None:
-                rgba = np.asarray(main, dtype=float) / 255.0
-        except Exception:  # a texture we cannot sample: keep the default
-            rgba = None
-    if rgba is None:
+            rgb = None if main is None else _rgba(main, 255.0)
+        except Exception:  # a texture trimesh cannot sample: keep the default
+            rgb = None
+    if rgb is None:
         return DEFAULT_COLOUR
-    r, g, b = (int(round(255 * min(max(float(c), 0.0), 1.0))) for c in list(rgba)[:3])
+    r, g, b = (int(round(255 * min(max(float(c), 0.0), 1.0))) for c in rgb)
     return f"#{r:02x}{g:02x}{b:02x}"
 
 

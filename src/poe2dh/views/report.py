@@ -170,7 +170,8 @@ def report_page(res, meas, convention: str = "standard", angles: str = "rad", li
     }
     pose = ("<h2>Nominal tool pose</h2><pre id=\"tool-pose-nominal\"></pre>\n"
             "<p>actual - nominal tool position: <span id=\"tool-gap\"></span></p>\n")
-    body = (REPORT_HEAD + VIEW_BODY.format(extra_pose=pose).split("</header>", 1)[1] + REPORT_BODY + FOOTER)
+    view = VIEW_BODY.format(extra_pose=pose).split("</header>", 1)[1]
+    body = REPORT_HEAD + REPORT_BODY + "<h2 class=\"section\">Nominal and actual robot</h2>\n" + view + FOOTER
     return page_html(data["title"], data, body, scripts=("viewer.js", "report.js"))
 
 

@@ -443,6 +443,7 @@
         shownQ[i] = Number(s.value);
         q[i] = toQ(i, shownQ[i]);
         n.value = s.value;
+        n.classList.remove("out");
         writeHash();
         schedule();
       });
@@ -483,6 +484,9 @@
     shown.forEach(function (v, i) {
       sliders[i].value = String(v);
       boxes[i].value = String(v);
+      var out = v < Number(sliders[i].min) || v > Number(sliders[i].max);
+      boxes[i].classList.toggle("out", out);  // drawn as given, marked: the joint is past its limit
+      boxes[i].title = out ? "outside the joint's limits" : "";
     });
     schedule();
   }
@@ -493,8 +497,9 @@
     chain.steps.forEach(function (s) {
       Object.keys(s.params).forEach(function (k) { if (names.indexOf(k) < 0) names.push(k); });
     });
+    var mixed = chain.convention === "hayati";  // only a hayati table mixes step kinds
     var head = el("tr");
-    ["frame", "row", "step"].concat(names.map(function (k) {
+    ["frame", "row"].concat(mixed ? ["step"] : []).concat(names.map(function (k) {
       var u = ANGLES[k] ? (DEG ? "deg" : "rad") : (DATA.length_unit || "");
       return SYMBOL[k] + (u ? " [" + u + "]" : "");
     })).concat(["joint", "q"]).forEach(function (h) { head.appendChild(el("th", {}, h)); });
@@ -506,7 +511,7 @@
       var tr = el("tr", {id: "row-" + k, "data-frame": String(k)});
       tr.appendChild(el("td", {}, chain.prefix + frameLabel(chain, k)));
       tr.appendChild(el("td", {"class": "name", title: s.row}, s.row));
-      tr.appendChild(el("td", {}, s.kind));
+      if (mixed) tr.appendChild(el("td", {}, s.kind));
       var slotOf = {};
       s.ops.forEach(function (op) { if (op[3] !== null && op[4] !== 0) slotOf[op[1]] = op[3]; });
       names.forEach(function (k2) {
@@ -570,7 +575,7 @@
       scene: {aspectmode: "manual", aspectratio: {x: 1, y: 1, z: 1},
               xaxis: {title: {text: "x" + unit}}, yaxis: {title: {text: "y" + unit}},
               zaxis: {title: {text: "z" + unit}},
-              camera: {eye: {x: 0.9, y: -1.55, z: 0.75}}}
+              camera: {eye: {x: 0.86, y: -1.48, z: 0.7}}}
     };
     setAll(fromHash || DATA.q0);
     window.addEventListener("hashchange", function () {
