@@ -218,3 +218,58 @@ def test_plot_verify_shows_the_figures(tmp_path):
     assert doc["verify"]["ok"] is True and [r[0] for r in doc["verify"]["rows"]] == ["standard D-H", "hayati", "POE"]
     assert all(r[1] < 1e-9 for r in doc["verify"]["rows"])
     assert doc["q0"] == [10, 20, 30, 40, 50, 60]  # in the page's units, as given
+
+
+def test_every_input_kind_makes_a_page(tmp_path, rng):
+    """POE matrix, D-H JSON, hayati JSON and MJCF input, each convention: a page whose ops (multiplied out
+    here) give the input model's FK (POE, base form) to 1e-12 of the reach."""
+    from poe2dh.core import poe
+
+    ur = ROBOTS / "ur5e.urdf"
+    inputs = [ROBOTS / "puma560_nominal_poe.txt"]
+    for fmt, conv, ext in (("json", "standard", "json"), ("json", "hayati", "hjson"), ("mjcf", "standard", "xml")):
+        out = tmp_path / f"ur5e.{ext}"
+        assert cli_run("convert", ur, "--format", fmt, "--convention", conv, "-o", out).returncode == 0
+        if ext == "hjson":
+            out = out.rename(tmp_path / "ur5e_hayati.json")
+        inputs.append(out)
+    for path in inputs:
+        src = load(str(path))
+        L = length_scale(src.model)
+        for conv in ("standard", "modified", "hayati"):
+            out = tmp_path / f"{path.name}-{conv}.html"
+            r = cli_run("plot", path, "-o", out, "--convention", conv)
+            assert r.returncode == 0, r.stderr
+            chain = page_data(out)["chains"][0]
+            for q in rng.uniform(-2, 2, (3, src.model.n)):
+                err = np.abs(frames(chain, q)[-1] - poe.fk(src.model, q)).max()
+                assert err <= 1e-12 * L, (path.name, conv, err)
+
+
+def test_the_wheel_ships_the_page_scripts():
+    """pyproject's package data covers every file the pages read from views/static (a wheel carries them)."""
+    import fnmatch
+
+    tomllib = pytest.importorskip("tomllib")
+    root = ROBOTS.parent
+    conf = tomllib.loads((root / "pyproject.toml").read_text(encoding="utf-8"))
+    patterns = conf["tool"]["setuptools"]["package-data"]["poe2dh.views"]
+    static = sorted(p.name for p in (root / "src" / "poe2dh" / "views" / "static").iterdir())
+    assert {"viewer.js", "report.js", "page.css"} <= set(static)
+    for name in static:
+        assert any(fnmatch.fnmatch(f"static/{name}", pat) for pat in patterns), name
+    plot_extra = " ".join(conf["project"]["optional-dependencies"]["plot"])
+    assert "plotly" in plot_extra and "selenium" in " ".join(conf["project"]["optional-dependencies"]["test"])
+
+
+def test_calibrate_report_is_refused_before_the_fit(tmp_path):
+    """--report to stdout, or onto an existing file without --force: exit 2 and nothing written or fitted."""
+    model = ROBOTS / "puma560_nominal_poe.txt"
+    meas = tmp_path / "m.csv"
+    assert cli_run("simulate", model, "--perturb", 0.01, "--noise", 0.01, "--samples", 30, "-o", meas).returncode == 0
+    r = cli_run("calibrate", model, "--measurements", meas, "-o", tmp_path / "a.json", "--report", "-")
+    assert r.returncode == 2 and "--report needs a file name" in r.stderr
+    (tmp_path / "r.html").write_text("mine", encoding="utf-8")
+    r = cli_run("calibrate", model, "--measurements", meas, "-o", tmp_path / "a.json", "--report", tmp_path / "r.html")
+    assert r.returncode == 2 and "exists" in r.stderr and r.stdout == ""
+    assert (tmp_path / "r.html").read_text(encoding="utf-8") == "mine" and not (tmp_path / "a.json").exists()

@@ -111,8 +111,9 @@ def chain_ops(table, convention: str) -> dict:
     else:
         rows = hayati_rows(table)
         for i, r in enumerate(rows[:-1]):
-            params = {k: float(v) for k, v in r.items() if k not in ("row", "kind", "type", "pitch", "scale")}
-            add(r["row"], r["kind"], params, hayati_step_ops(r, joints[i - 1] if i else None))
+            names = ("theta", "d", "alpha", "a") if r["kind"] == "dh" else \
+                [k for k in ("theta", "a", "x", "y", "alpha", "beta") if k in r]  # polar or Cartesian
+            add(r["row"], r["kind"], {k: r[k] for k in names}, hayati_step_ops(r, joints[i - 1] if i else None))
         t = rows[-1]
         add("tool", "tool", dict(theta=t["theta"], d=t["d"]), [_op("Rz", "theta", t["theta"]), _op("Tz", "d", t["d"])])
     for s in steps:

@@ -134,12 +134,16 @@ def _verify_data(report) -> dict:
             "detail": detail + (f"; {tables}" if tables else "")}
 
 
-def _warnings_of(src) -> list[str]:
+def _warnings_of(src, convention: str) -> list[str]:
+    """The standard D-H table's conditioning notes (near-parallel axes), as convert reports them."""
     from poe2dh.formats.registry import convert_source
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return list(convert_source(src, warn=False).warnings())
+        notes = list(convert_source(src, warn=False).warnings())
+    if convention == "hayati" and notes:  # the hayati rows are regular there: say whose notes these are
+        return [f"standard D-H table: {n}" for n in notes] + ["the hayati rows are regular at these axes"]
+    return notes
 
 
 def robot_page(src, convention: str = "standard", angles: str = "rad", q=None, packages: dict | None = None,
@@ -170,7 +174,7 @@ def robot_page(src, convention: str = "standard", angles: str = "rad", q=None, p
                     f"{names[convention]}; angles in {angles}"
                     + (f", lengths in {model.length_unit}" if model.length_unit else ""),
         "angle_unit": angles, "length_unit": model.length_unit, "reach": float(length_scale(model)),
-        "q0": _q0(q, model.n), "chains": [chain], "notes": notes, "warnings": _warnings_of(src),
+        "q0": _q0(q, model.n), "chains": [chain], "notes": notes, "warnings": _warnings_of(src, convention),
         "verify": None if verify is None else _verify_data(verify),
     }
     body = VIEW_BODY.format(extra_pose="") + FOOTER

@@ -166,6 +166,8 @@ def report_page(res, meas, convention: str = "standard", angles: str = "rad", li
                           "before_rotation": None if before_r is None else before_r.tolist(),
                           "after_rotation": None if after_r is None else after_r.tolist()},
             "parameters": params, "hayati": hayati, "iterations": res.iterations, "sigma": _finite(res.sigma),
+            # the 1-sigma plot shows the table of the page's convention (the hayati one, or the D-H one)
+            "plotted": "hayati" if convention == "hayati" and hayati else "dh",
         },
     }
     pose = ("<h2>Nominal tool pose</h2><pre id=\"tool-pose-nominal\"></pre>\n"
@@ -185,7 +187,7 @@ REPORT_BODY = """<section id="report">
 <h2>Residuals per pose</h2>
 <div class="plots"><div class="plot" id="residual-plot"></div><div class="plot" id="rotation-plot"></div>
 <div class="plot" id="histogram-plot"></div></div>
-<h2>Actual standard D-H parameters: deviation from the nominal table, with 1-sigma bars</h2>
+<h2 id="parameter-heading">Actual table: deviation from the nominal one, with 1-sigma bars</h2>
 <div class="plots" id="parameter-plots"></div>
 <h2>Actual standard D-H table</h2>
 <table id="param-table"></table>

@@ -11,16 +11,7 @@
   var CONFIG = {displaylogo: false, responsive: true};
   var STATUS_COLOUR = {ok: "#1f77b4", fragile: "#d62728", unidentified: "#8c8c8c", convention: "#bcbd22"};
 
-  function el(tag, attrs, text) {
-    var e = document.createElement(tag);
-    Object.keys(attrs || {}).forEach(function (k) { e.setAttribute(k, attrs[k]); });
-    if (text !== undefined) e.textContent = text;
-    return e;
-  }
-
-  function esc(s) {
-    return String(s).replace(/&/g, "&amp;").replace(/</g, "&lt;").replace(/>/g, "&gt;");
-  }
+  var el = window.poe2dh.el, esc = window.poe2dh.esc;  // viewer.js, loaded first
 
   function g(v) {
     return v === null || v === undefined ? "-" : Number(v).toPrecision(4);
@@ -92,8 +83,11 @@
 
   function parameterPlots() {
     var box = document.getElementById("parameter-plots");
+    var list = R.plotted === "hayati" ? R.hayati : R.parameters;
+    document.getElementById("parameter-heading").textContent = "Actual " + (R.plotted === "hayati" ? "hayati" :
+      "standard D-H") + " parameters: deviation from the nominal table, with 1-sigma bars (fragile: red x)";
     ["angle", "length", "scale", "pitch"].forEach(function (kind) {
-      var ps = R.parameters.filter(function (p) { return p.kind === kind && p.deviation !== null; });
+      var ps = list.filter(function (p) { return p.kind === kind && p.deviation !== null; });
       if (!ps.length) return;
       var div = el("div", {"class": "plot", id: "parameter-plot-" + kind});
       box.appendChild(div);

@@ -60,6 +60,11 @@
     return [F[k], F[4 + k], F[8 + k]];
   }
 
+  function point(T, a, b, c) {  // T (a, b, c, 1)
+    return [T[0] * a + T[1] * b + T[2] * c + T[3], T[4] * a + T[5] * b + T[6] * c + T[7],
+            T[8] * a + T[9] * b + T[10] * c + T[11]];
+  }
+
   function evalChain(chain, q) {
     // Frames after each step (base row, joint rows, tool row), each joint's axis frame (the frame
     // its first op acts in: z on the axis) with the origin after its last op, and the skeleton path.
@@ -276,10 +281,10 @@
     (chain.visuals || []).forEach(function (vis, vi) {
       var T = bodyFrame(ev, vis.body), n = vis.x.length, x = new Array(n), y = new Array(n), z = new Array(n);
       for (var i = 0; i < n; i++) {
-        var a = vis.x[i], b = vis.y[i], cc = vis.z[i];
-        x[i] = T[0] * a + T[1] * b + T[2] * cc + T[3];
-        y[i] = T[4] * a + T[5] * b + T[6] * cc + T[7];
-        z[i] = T[8] * a + T[9] * b + T[10] * cc + T[11];
+        var p = point(T, vis.x[i], vis.y[i], vis.z[i]);
+        x[i] = p[0];
+        y[i] = p[1];
+        z[i] = p[2];
       }
       traces.push({type: "mesh3d", x: x, y: y, z: z, i: vis.i, j: vis.j, k: vis.k, color: vis.colour,
         opacity: 0.45, flatshading: true, hoverinfo: "skip", name: "meshes", legendgroup: chain.name + "-meshes",
@@ -311,11 +316,7 @@
       if (!withMeshes) return;
       (chain.visuals || []).forEach(function (vis) {
         var T = bodyFrame(ev, vis.body), step = Math.max(1, Math.floor(vis.x.length / 256));
-        for (var i = 0; i < vis.x.length; i += step) {
-          take([T[0] * vis.x[i] + T[1] * vis.y[i] + T[2] * vis.z[i] + T[3],
-                T[4] * vis.x[i] + T[5] * vis.y[i] + T[6] * vis.z[i] + T[7],
-                T[8] * vis.x[i] + T[9] * vis.y[i] + T[10] * vis.z[i] + T[11]]);
-        }
+        for (var i = 0; i < vis.x.length; i += step) take(point(T, vis.x[i], vis.y[i], vis.z[i]));
       });
     });
     return [lo, hi];
@@ -584,6 +585,7 @@
     });
   }
 
-  window.poe2dhFK = evalChain;  // for a reader's own checks in the browser console
+  // for the report's script, and for a reader's own checks in the browser console
+  window.poe2dh = {fk: evalChain, el: el, esc: esc};
   start();
 })();
