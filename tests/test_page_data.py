@@ -273,3 +273,23 @@ def test_calibrate_report_is_refused_before_the_fit(tmp_path):
     r = cli_run("calibrate", model, "--measurements", meas, "-o", tmp_path / "a.json", "--report", tmp_path / "r.html")
     assert r.returncode == 2 and "exists" in r.stderr and r.stdout == ""
     assert (tmp_path / "r.html").read_text(encoding="utf-8") == "mine" and not (tmp_path / "a.json").exists()
+
+
+def test_report_residuals_are_the_fits(tmp_path):
+    """The report's residuals per pose give the fit's own RMS before and after, measurements in mm on a
+    model in m included (the page converts them as the fit does)."""
+    meas = tmp_path / "m.csv"
+    assert cli_run("simulate", ROBOTS / "puma560_nominal_poe.txt", "--perturb", 0.01, "--noise", 0.01,
+                   "--samples", 40, "-o", meas).returncode == 0
+    out = tmp_path / "r.html"
+    r = cli_run("calibrate", ROBOTS / "puma560.urdf", "--measurements", meas, "-o", tmp_path / "a.json",
+                "--report", out, "--format", "json")
+    assert r.returncode == 0, r.stderr
+    cal = json.loads(r.stdout)
+    assert "mm" in cal["measurement_unit_note"]
+    res = page_data(out)["report"]["residuals"]
+    for when in ("before", "after"):
+        rms = math.sqrt(np.mean(np.square(res[f"{when}_position"])))
+        assert rms == pytest.approx(cal[f"residuals_{when}"]["position_rms"], rel=1e-9)
+        rot = math.sqrt(np.mean(np.square(res[f"{when}_rotation"])))
+        assert rot == pytest.approx(cal[f"residuals_{when}"]["rotation_rms"], rel=1e-9)

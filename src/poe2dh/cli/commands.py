@@ -346,7 +346,11 @@ def cmd_calibrate(args) -> int:
     if args.report:  # built before any file is written, as the URDF
         from poe2dh.views.report import report_page
 
-        page = report_page(res, meas, args.convention, args.angles, limits=src.joint_limits())
+        from poe2dh.calibration.measurements import in_unit
+
+        # the residuals per pose in the nominal model's unit, as the fit saw them
+        page = report_page(res, in_unit(meas, src.model.length_unit, src.model.types)[0], args.convention,
+                           args.angles, limits=src.joint_limits())
     from poe2dh.formats._table import with_limits
     from poe2dh.formats.registry import export
 

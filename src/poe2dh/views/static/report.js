@@ -58,7 +58,7 @@
       Plotly.newPlot(id, [
         {x: idx, y: before, name: "before (nominal)", mode: "markers", type: "scatter", marker: {color: "#ff7f0e", size: 6}},
         {x: idx, y: after, name: "after (actual)", mode: "markers", type: "scatter", marker: {color: "#1f77b4", size: 6}}],
-        {margin: {l: 60, r: 20, t: 30, b: 40}, title: {text: what + " residual per pose", font: {size: 13}},
+        {margin: {l: 60, r: 20, t: 30, b: 40}, title: {text: what + " residual per pose", font: {size: 13}, x: 0.01, xanchor: "left"},
          xaxis: {title: {text: "pose (measurement row)"}}, yaxis: {title: {text: what + " [" + unit + "]"}, type: "log"},
          legend: {orientation: "h", y: -0.2}}, CONFIG);
     }
@@ -75,7 +75,7 @@
       {x: r.before_position, type: "histogram", name: "before (nominal)", marker: {color: "#ff7f0e"}},
       {x: r.after_position, type: "histogram", name: "after (actual)", marker: {color: "#1f77b4"},
        xaxis: "x2", yaxis: "y2"}],
-      {margin: {l: 50, r: 20, t: 30, b: 40}, title: {text: "histogram of position residuals", font: {size: 13}},
+      {margin: {l: 50, r: 20, t: 30, b: 40}, title: {text: "histogram of position residuals", font: {size: 13}, x: 0.01, xanchor: "left"},
        grid: {rows: 1, columns: 2, pattern: "independent"}, showlegend: true, legend: {orientation: "h", y: -0.2},
        xaxis: {title: {text: "before [" + U + "]"}}, xaxis2: {title: {text: "after [" + U + "]"}},
        yaxis: {title: {text: "poses"}}}, CONFIG);
@@ -103,7 +103,7 @@
           hovertext: list.map(function (p) { return esc(p.name + ": " + p.status + (p.note ? " (" + p.note + ")" : "")); })};
       });
       Plotly.newPlot(div, traces, {margin: {l: 70, r: 20, t: 30, b: 90},
-        title: {text: kind + "s: actual - nominal, 1-sigma bars", font: {size: 13}},
+        title: {text: kind + "s: actual - nominal, 1-sigma bars", font: {size: 13}, x: 0.01, xanchor: "left"},
         xaxis: {tickangle: -45, automargin: true, type: "category"},
         yaxis: {title: {text: kind + " [" + unitOf(kind) + "]"}}, legend: {orientation: "h", y: 1.12}}, CONFIG);
     });
