@@ -76,6 +76,8 @@ class Case:
             suffix = ".json"
         elif option == "--poe-output":
             suffix = ".txt"  # the 6 x (n+1) matrix writer (.json is calibrate's -o already)
+        elif option == "--report":
+            suffix = ".html"
         return str(self.dir / (option.strip("-") + suffix))
 
 
@@ -106,6 +108,7 @@ SAMPLE_VALUES = {
     "--truth": lambda k, c: c.path("--truth"),
     "--poe-output": lambda k, c: c.path("--poe-output"),
     "--urdf-output": lambda k, c: c.path("--urdf-output"),
+    "--report": lambda k, c: c.path("--report"),
     "--holdout": "0.2",
     "--max-pitch": "1e-3",
     "--like": str(ROBOTS.parent / "tests" / "data" / "vendor" / "ur5e_dh.csv"),

@@ -202,8 +202,6 @@ def page_data(path) -> dict:
 
 def test_cli_refusals(tmp_path):
     ur = ROBOTS / "ur5e.urdf"
-    r = cli_run("plot", ur, "-o", tmp_path / "a.png", "--verify")
-    assert r.returncode == 2 and "FILE.html" in r.stderr
     r = cli_run("plot", ur, "-o", tmp_path / "a.html", "--q", "1", "2")
     assert r.returncode == 2
     assert not any(tmp_path.iterdir())

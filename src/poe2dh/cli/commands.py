@@ -179,28 +179,26 @@ def cmd_plot(args) -> int:
 
     src = _load(args)
     q = parse_q(args.q, src.model.n) if args.q else None
+    report = None
+    if args.verify:
+        from poe2dh.checks.verify import verify_source
+        from poe2dh.formats.registry import convert_source
+
+        with batch.progress(args, 1000, "verify", "sample") as bar:
+            report = verify_source(src, convert_source(src), progress=bar.update)
+    failed = report is not None and not report.ok
+    if failed:
+        sys.stderr.write(f"{PROG}: verification failed: {args.input}: {report.summary()}\n")
     if args.output.lower().endswith((".html", ".htm")):
         from poe2dh.views.page import robot_page
 
-        report = None
-        if args.verify:
-            from poe2dh.checks.verify import verify_source
-            from poe2dh.formats.registry import convert_source
-
-            with batch.progress(args, 1000, "verify", "sample") as bar:
-                report = verify_source(src, convert_source(src), progress=bar.update)
+        # the page is written either way: it shows verify's figures, a failure included
         page = robot_page(src, args.convention, args.angles, q, _packages(args.package), report,
                           meshes=not args.no_meshes)
         write_output(args.output, page, inputs=(args.input,), force=args.force)
-        if report is not None and not report.ok:
-            sys.stderr.write(f"{PROG}: verification failed: {args.input}: {report.summary()}\n")
-            return 1
-        return 0
-    if args.verify:
-        from poe2dh.errors import InputError
-
-        raise InputError("--verify shows verify's figures on an interactive page: write -o FILE.html "
-                         "(or run 'poe2dh verify')")
+        return 1 if failed else 0
+    if failed:  # an image cannot show the figures: nothing is written, as convert --verify
+        return 1
     from poe2dh.views.plot import render
 
     if q is not None and args.angles == "deg":

@@ -214,8 +214,8 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--angles", choices=["rad", "deg"], default="rad",
                    help="angle unit of --q, and of the page's table and joint sliders (default rad)")
     g.add_argument("--verify", action="store_true",
-                   help=".html: check the tables' FK against Pinocchio first and show the figures on the page "
-                        "(the page is written either way; exit 1 if the check fails)")
+                   help="check the tables' FK against Pinocchio first; exit 1 if it fails (an image is then not "
+                        "written; a page is, with the figures shown on it)")
     g.add_argument("--no-meshes", action="store_true",
                    help=".html: leave out the link meshes of a URDF (a smaller page; the frames are the same)")
     g.add_argument("--view", default="iso", metavar="VIEW",
