@@ -41,7 +41,7 @@ def missing() -> str | None:
     return None
 
 
-def start(width: int = 1400, height: int = 900):
+def start(width: int = 1100, height: int = 760):
     """A new headless Chromium session (fresh profile) logging console messages and network events."""
     why = missing()
     if why:
