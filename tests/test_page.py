@@ -103,6 +103,16 @@ def test_page_fk_is_the_tables(browser, pages, name, convention, angles):
         assert_pose(browser, fk(q), L)
     assert br.errors(browser) == []
     assert br.remote(br.requests(browser)) == []
+    # a broken link is a note, not an error: the pose stays
+    from selenium.webdriver.support.ui import WebDriverWait
+
+    notes = "return document.querySelectorAll('#page-notes li').length"
+    for bad in ("#q=1,2", "#q=%E0%A4%A", "#q=" + ",".join(["x"] * src.model.n)):
+        n = browser.execute_script(notes)
+        browser.execute_script("window.location.hash = arguments[0];", bad)
+        WebDriverWait(browser, 10).until(lambda d: d.execute_script(notes) == n + 1)
+        assert_pose(browser, fk(q), L)
+    assert br.errors(browser) == []
 
 
 def test_a_javascript_fk_bug_fails(browser, pages):

@@ -145,7 +145,14 @@
   function hashQ() {
     var m = /(?:^#|&)q=([^&]*)/.exec(window.location.hash);
     if (!m) return null;
-    var toks = decodeURIComponent(m[1]).split(",");
+    var text;
+    try {
+      text = decodeURIComponent(m[1]);
+    } catch (e) {  // a malformed %-escape in a hand-edited link
+      note("the link's #q is not readable: ignored");
+      return null;
+    }
+    var toks = text.split(",");
     if (toks.length !== JOINTS.length) {
       note("the link's #q has " + toks.length + " values for " + JOINTS.length + " joints: ignored");
       return null;
