@@ -7,7 +7,6 @@ shows its plots and tables.  One browser for the module; each page is loaded onc
 from __future__ import annotations
 
 import json
-import math
 import re
 
 import numpy as np

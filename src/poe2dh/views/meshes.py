@@ -15,7 +15,6 @@ A mesh that cannot be found or read is a note, never an error.
 
 from __future__ import annotations
 
-import io
 import logging
 import math
 import os

@@ -226,7 +226,6 @@ def figure(table, q=None, convention: str = "standard", title: str | None = None
 
         model = standard_table(table, "plot: expected", warn=False)
         geo = _dh_geometry(model, q, convention)
-    n = model.n
     pts, axis_lines, normals, shown, labels, tool = geo
     extent = float(np.ptp(pts, axis=0).max())
     L = extent if extent > 0 else 1.0
