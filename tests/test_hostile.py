@@ -827,7 +827,9 @@ def test_failed_verification_writes_no_output(tmp_path):
 
 @pytest.mark.parametrize("existing", [False, True])
 def test_write_is_atomic_when_the_rename_fails(tmp_path, capsys, monkeypatch, existing):
-    """os.replace fails (disk full, say): no partial file, no temporary file, an existing target untouched."""
+    """os.replace fails (disk full, say): no partial file, no temporary file, an existing target untouched
+    (the named temporary file of systems without O_TMPFILE: test_hostile4 has the anonymous one)."""
+    monkeypatch.delattr(os, "O_TMPFILE", raising=False)
     out_file = tmp_path / "out.txt"
     if existing:
         out_file.write_text("precious\n", encoding="utf-8")
@@ -857,6 +859,7 @@ def test_write_failure_is_a_clean_error_not_an_internal_one(tmp_path, capsys, mo
     """A failing write of -o (disk full) is the user's environment, not a poe2dh bug: exit 2 naming the file,
     not exit 70 'internal error (please report it)'."""
     out_file = tmp_path / "out.txt"
+    monkeypatch.delattr(os, "O_TMPFILE", raising=False)
     monkeypatch.setattr(os, "replace", lambda *a, **k: (_ for _ in ()).throw(OSError(errno.ENOSPC, "No space left on device")))
     rc, out, err = run_main(["convert", UR5E, "-o", out_file], capsys)
     problems = one_line_error_problems(rc, out, err, expect_in_line=[str(out_file)])

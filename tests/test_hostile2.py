@@ -365,15 +365,13 @@ def test_machine_formats_read_back_with_the_same_names(s, tmp_path):
         path.write_text(text, encoding="utf-8")
         back = inputs.load(str(path)).model
         assert tuple(back.names) == tuple(s[0]) and back.robot == s[1]
-    # CSV: cells keep printable names exactly; a name with control characters comes back escaped,
-    # never as a forged row or metadata line.
-    from poe2dh.formats._escape import visible
-
+    # CSV: a name with control characters is written escaped (never a forged row or metadata line) and
+    # reads back as itself.
     text = exporters.export(dh, "csv")
     path = tmp_path / "t.csv"
     path.write_text(text, encoding="utf-8")
     back = inputs.load(str(path))
-    assert tuple(back.model.names) == tuple(visible(n) for n in s[0])
+    assert tuple(back.model.names) == tuple(s[0])
     assert len(text.splitlines()) == 7 + 1 + 6
     np.testing.assert_allclose(poe2dh.core.dh.fk(poe2dh.convert(back.model, warn=False).dh, np.zeros((1, 4))),
                                poe2dh.core.dh.fk(dh, np.zeros((1, 4))), atol=1e-12)

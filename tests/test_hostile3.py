@@ -230,8 +230,10 @@ def test_sigint_is_one_line_whenever_it_arrives(delay):
 
 
 def test_sigterm_removes_the_temporary_file(tmp_path):
-    """SIGTERM while the output is being written: no .poe2dh-* file left, exit 143."""
-    script = ("import os, sys, time; os.replace = lambda *a: time.sleep(60); from poe2dh.cli import main; "
+    """SIGTERM while the output is being written: no .poe2dh-* file left, exit 143 (the named temporary file
+    of systems without O_TMPFILE: test_hostile4 has the anonymous one)."""
+    script = ("import os, sys, time; os.__dict__.pop('O_TMPFILE', None); os.replace = lambda *a: time.sleep(60); "
+              "from poe2dh.cli import main; "
               "sys.exit(main(sys.argv[1:]))")
     p = subprocess.Popen([sys.executable, "-c", script, "convert", str(SCARA), "-o", str(tmp_path / "t.json")],
                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=_env(), preexec_fn=_limits())

@@ -12,7 +12,9 @@ from poe2dh.calibration.jacobians import chart_point, poe_chart, unit_scales
 from poe2dh.core import lie
 from poe2dh.core.joints import MAX_MAGNITUDE, PRISMATIC
 from poe2dh.core.poe import POEModel, fk, length_scale
+from poe2dh.core.units import check_unit
 from poe2dh.errors import InputError
+from poe2dh.formats._escape import visible
 from poe2dh.formats._io import is_number
 
 __all__ = ['Measurements', 'in_unit', 'quaternion_to_matrix', 'matrix_to_quaternion', 'measurements_csv', 'parse_measurements', 'read_measurements', 'perturb', 'simulate']
@@ -85,7 +87,7 @@ def measurements_csv(meas: Measurements, comment: str = "") -> str:
     """Measurements -> CSV text: comment lines, then header q1..qn,x,y,z[,qw,qx,qy,qz], full precision."""
     n = meas.q.shape[1]
     cols = [f"q{i + 1}" for i in range(n)] + list(POSE_COLUMNS) + ([] if meas.position_only else list(QUAT_COLUMNS))
-    lines = [f"# {c}" for c in comment.splitlines()] if comment else []
+    lines = [f"# {visible(c)}" for c in comment.splitlines()] if comment else []
     lines.append(f"# length_unit: {meas.length_unit}" if meas.length_unit else "# length_unit: (unspecified)")
     lines.append(",".join(cols))
     data = [meas.q, meas.p] + ([] if meas.position_only else [matrix_to_quaternion(meas.R)])
@@ -177,6 +179,7 @@ def in_unit(meas: Measurements, unit: str, types) -> tuple[Measurements, str]:
 
 
 def _merge_unit(old, new, where):
+    check_unit(new, where)
     if old is not None and old != new:
         raise InputError(f"{where}: length unit {new!r} contradicts {old!r} stated before")
     return new

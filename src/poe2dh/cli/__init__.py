@@ -33,22 +33,31 @@ def __getattr__(name):
     raise AttributeError(f"module 'poe2dh.cli' has no attribute {name!r}")
 
 
-_SIGNALS = {signal.SIGINT: ("interrupted", 130), signal.SIGTERM: ("terminated", 143)}
+#: The signals that end a run (exit status 128 + signal), and what stderr says.  SIGHUP is a dropped
+#: terminal or ssh session, SIGQUIT Ctrl-\, SIGUSR1 and SIGALRM what job controllers and timeouts send.
+_SIGNALS = {sig: word for sig, word in (
+    (signal.SIGINT, "interrupted"), (signal.SIGTERM, "terminated"), (getattr(signal, "SIGHUP", None), "hung up"),
+    (getattr(signal, "SIGQUIT", None), "quit"), (getattr(signal, "SIGUSR1", None), "stopped by SIGUSR1"),
+    (getattr(signal, "SIGALRM", None), "stopped by SIGALRM")) if sig is not None}
 
 
 def _on_signal(signum, frame):
-    """SIGINT/SIGTERM: remove our temporary files, one line on stderr, exit 128 + signal at once.
+    """A signal of _SIGNALS: remove our temporary files, one line on stderr, exit 128 + signal at once.
 
     Exiting here (not by raising KeyboardInterrupt) means no library's except clause can swallow
-    the interrupt and no traceback is printed, whenever it arrives (during the imports too)."""
-    io = sys.modules.get("poe2dh.formats._io")
-    if io is not None:
-        io.remove_temporaries()
-    word, code = _SIGNALS.get(signum, ("stopped", 128 + signum))
+    the interrupt and no traceback is printed, whenever it arrives: during the imports too, when
+    poe2dh.formats._io may be in sys.modules half initialised (no remove_temporaries yet: then it
+    has made no temporary file either)."""
     try:
-        os.write(2, f"{PROG}: {word}\n".encode())
+        try:
+            remove = getattr(sys.modules.get("poe2dh.formats._io"), "remove_temporaries", None)
+            if remove is not None:
+                remove()
+        except BaseException:  # noqa: BLE001 (nothing may stop the exit below)
+            pass
+        os.write(2, f"{PROG}: {_SIGNALS.get(signum, 'stopped')}\n".encode())
     finally:
-        os._exit(code)
+        os._exit(128 + int(signum))
 
 
 def main(argv=None) -> int:

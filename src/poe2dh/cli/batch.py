@@ -53,6 +53,11 @@ def in_batch() -> bool:
     return _current is not None
 
 
+def output_folder(args) -> str | None:
+    """The -o FOLDER a batch writes this input's output into (None outside batches): writes stay inside it."""
+    return getattr(args, "batch_folder", None)
+
+
 # -- progress ---------------------------------------------------------------------------------------
 
 
@@ -179,7 +184,7 @@ def _prepare_folder(args, files: list[str]) -> dict[str, str]:
     os.makedirs(folder, exist_ok=True)
     try:
         for f, t in targets.items():
-            check_output(t, (f,), getattr(args, "force", False))
+            check_output(t, (f,), getattr(args, "force", False), within=folder)
     except InputError:
         if made:
             os.rmdir(folder)
@@ -196,6 +201,7 @@ def _run_one(cmd, args, path: str, output: str | None, row: Row) -> int:
     sub.input = path
     if hasattr(sub, "output"):
         sub.output = output
+        sub.batch_folder = args.output if output is not None else None
     shown = warnings.showwarning
 
     def counting(message, category, *a, **kw):

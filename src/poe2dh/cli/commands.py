@@ -70,7 +70,7 @@ def cmd_convert(args) -> int:
     if REGISTRY[args.format].limits and getattr(orig, "chain", None) is not None:
         limits = chain_limits(orig.chain)  # keep the source's joint limits in the D-H URDF or MJCF
     text = export(table if hayati else dh, args.format, args.convention, args.angles, args.precision, limits)
-    write_output(args.output, text, inputs=(args.input,), force=args.force)
+    write_output(args.output, text, inputs=(args.input,), force=args.force, within=batch.output_folder(args))
     return 0
 
 
@@ -133,7 +133,7 @@ def cmd_verify(args) -> int:
                                progress=bar.update)
     batch.note(error=report.dh.max_position_relative)
     write_output(args.output, report.to_json() if args.format == "json" else report.to_text(), inputs=(args.input,),
-                 force=args.force)
+                 force=args.force, within=batch.output_folder(args))
     return 0 if report.ok else 1
 
 
@@ -195,7 +195,7 @@ def cmd_identifiability(args) -> int:
         report = identifiability(src.model, samples=args.samples, seed=args.seed, lower=lower, upper=upper,
                                  input_name=args.input, progress=bar.update)
     write_output(args.output, report.to_json() if args.format == "json" else report.to_text(), inputs=(args.input,),
-                 force=args.force)
+                 force=args.force, within=batch.output_folder(args))
     return 0
 
 

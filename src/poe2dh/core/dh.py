@@ -17,6 +17,7 @@ from poe2dh.core import _soa
 from poe2dh.core._render import Shown
 from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE, SCALE_SNAP, TYPES, as_floats, as_tuple, check_text_fields, exact_scale
 from poe2dh.core.poe import check_q
+from poe2dh.core.units import check_unit
 from poe2dh.errors import ModelError, expect
 
 _TYPE_SET = frozenset(TYPES)
@@ -55,6 +56,7 @@ def _validate(m, base_shape, tool_shape, label) -> None:
     than the check itself for a few joints); messages name the first bad field.
     """
     check_text_fields(m, label)
+    check_unit(m.length_unit, label)
     joints = as_floats(m.joints, f"{label}: joints")
     if joints.ndim != 2 or joints.shape[1] != 4:
         raise ModelError(f"{label}: joints must have shape (n, 4), got {joints.shape}")

@@ -21,6 +21,7 @@ from poe2dh.core import _soa, lie
 from poe2dh.core._render import Shown
 from poe2dh.core._scalar import cross3, dot3, norm3
 from poe2dh.core.joints import PRISMATIC, ROUNDING, TYPES, as_floats, as_tuple, check_text_fields, normalise_row
+from poe2dh.core.units import check_unit
 from poe2dh.errors import InputError, ModelError, expect
 
 __all__ = ['POEModel', 'ToolPOE', 'LocalPOE', 'fk', 'length_scale', 'normalised', 'to_tool', 'from_tool', 'to_local', 'from_local', 'check_transform', 'check_q', 'sample_configurations']
@@ -89,6 +90,7 @@ class POEModel(Shown):
     def __post_init__(self):
         _set_chain(self, "POE model")
         check_text_fields(self, "POE model")
+        check_unit(self.length_unit, "POE model")
         object.__setattr__(self, "M", check_transform(self.M, "POE model tool pose M"))
 
     @property

@@ -7,6 +7,7 @@ the same short token it was read as.
 
 from __future__ import annotations
 
+import re
 from dataclasses import replace
 
 import numpy as np
@@ -14,12 +15,37 @@ import numpy as np
 from poe2dh.core.joints import PRISMATIC
 from poe2dh.errors import InputError
 
-__all__ = ['METRES_PER', 'length_factor', 'scale_dh', 'scale_poe']
+__all__ = ['METRES_PER', 'MAX_UNIT_LENGTH', 'check_unit', 'length_factor', 'scale_dh', 'scale_poe']
 
 
 #: Every length unit poe2dh converts: its size in metres.
 METRES_PER = {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "dm": 1e-1, "km": 1e3, "um": 1e-6, "µm": 1e-6,
               "in": 0.0254, "ft": 0.3048}
+
+
+#: Longest length unit poe2dh keeps (a unit is a token such as "mm", or a short word).
+MAX_UNIT_LENGTH = 32
+
+#: A unit other than METRES_PER's is plain text: letters, digits, inner spaces and . / ^ * ( ) - + ° ·.
+#: A unit is written into every output's header, comments and column titles: it must not hold a line
+#: break, a control or formatting character, a quote, a comment marker or a markup character.
+_UNIT_TEXT = re.compile(r"(?:[^\W_]|[./^*()+°·-])(?:(?:[^\W_]|[ ./^*()+°·-])*(?:[^\W_]|[./^*()+°·-]))?\Z")
+
+
+def check_unit(unit, where: str) -> str:
+    """unit if it is a length unit poe2dh keeps ('' for none): a METRES_PER token, or at most MAX_UNIT_LENGTH
+    characters of plain text (_UNIT_TEXT); InputError naming where otherwise."""
+    if not isinstance(unit, str):
+        raise InputError(f"{where}: the length unit must be a string, got {type(unit).__name__}")
+    if unit == "" or unit in METRES_PER:
+        return unit
+    shown = repr(unit[:40]) + ("..." if len(unit) > 40 else "")  # repr: every non-printable escaped
+    if len(unit) > MAX_UNIT_LENGTH:
+        raise InputError(f"{where}: length unit {shown} is {len(unit)} characters long (at most {MAX_UNIT_LENGTH})")
+    if not _UNIT_TEXT.match(unit):
+        raise InputError(f"{where}: length unit {shown} is not a unit: a unit is one of "
+                         f"{', '.join(sorted(METRES_PER))}, or letters, digits, inner spaces and . / ^ * ( ) - +")
+    return unit
 
 
 def length_factor(src: str, dst: str, where: str = "") -> float:

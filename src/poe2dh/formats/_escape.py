@@ -15,7 +15,8 @@ import re
 
 from poe2dh.errors import InputError
 
-__all__ = ['visible', 'terminal', 'matlab_str', 'xml_comment', 'xml_attr_text', 'latex', 'markdown', 'yaml_str', 'py_str']
+__all__ = ['visible', 'unvisible', 'terminal', 'matlab_str', 'xml_comment', 'xml_attr', 'xml_attr_text', 'latex',
+           'markdown', 'yaml_str', 'py_str', 'csv_name', 'csv_name_read']
 
 
 _TEX_SPECIAL = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "#": r"\#", "_": r"\_",
@@ -32,9 +33,48 @@ def _esc(c: str) -> str:
     return f"\\x{o:02x}" if o < 0x100 else f"\\u{o:04x}" if o < 0x10000 else f"\\U{o:08x}"
 
 
+#: What visible() writes for a non-printable character, and unvisible() reads back.
+_ESCAPE = re.compile(r"\\(?:x([0-9a-f]{2})|u([0-9a-f]{4})|U([0-9a-f]{8}))")
+
+
+def _escaped_char(m) -> str | None:
+    """The character an _ESCAPE match stands for, if visible() could have written it (else None: literal text)."""
+    o = int(m.group(1) or m.group(2) or m.group(3), 16)
+    if o > 0x10FFFF:
+        return None
+    c = chr(o)
+    shortest = m.group(1) is not None if o < 0x100 else m.group(2) is not None if o < 0x10000 else True
+    return c if shortest and (c == "\\" or not c.isprintable()) else None
+
+
 def visible(s) -> str:
-    """s on one line with every non-printable character (controls, line separators, bidi overrides) escaped."""
-    return "".join(c if c.isprintable() else _esc(c) for c in str(s))
+    """s on one line with every non-printable character (controls, line separators, bidi overrides, NUL,
+    lone surrogates) escaped as ``\\xNN``, ``\\uNNNN`` or ``\\UNNNNNNNN``.
+
+    Reversible (:func:`unvisible`): a backslash that would read as such an escape is itself written
+    ``\\x5c``; every other backslash stays as it is.
+    """
+    s = str(s)
+    if s.isprintable() and "\\" not in s:
+        return s
+    out, k = [], 0
+    for m in _ESCAPE.finditer(s):  # literal text that looks like an escape: its backslash is escaped
+        if _escaped_char(m) is not None:
+            out.append(_visible_run(s[k:m.start()]) + "\\x5c")
+            k = m.start() + 1
+    out.append(_visible_run(s[k:]))
+    return "".join(out)
+
+
+def _visible_run(s: str) -> str:
+    return "".join(c if c.isprintable() else _esc(c) for c in s)
+
+
+def unvisible(s: str) -> str:
+    """The text visible() was given: its escapes read back, any other backslash kept."""
+    if "\\" not in s:
+        return s
+    return _ESCAPE.sub(lambda m: _escaped_char(m) or m.group(), s)
 
 
 #: A spreadsheet cell starting with one of these is a formula (=, +, -, @) or starts one after a tab/CR.
@@ -52,8 +92,8 @@ def csv_name(s) -> str:
 
 
 def csv_name_read(s: str) -> str:
-    """The name a csv_name cell holds."""
-    return s[1:] if s.startswith("'") else s
+    """The name a csv_name cell holds (its escapes read back)."""
+    return unvisible(s[1:] if s.startswith("'") else s)
 
 
 def matlab_str(s) -> str:
@@ -83,13 +123,22 @@ def xml_comment(s) -> str:
     return t + " " if t.endswith("-") else t
 
 
+def xml_attr(s, what: str) -> str:
+    """s as a quoted XML attribute value that parses back to s exactly: quoteattr's quoting, and every
+    non-printable character (tab, line breaks, U+0085, U+2028, bidi overrides) as a character reference,
+    which attribute-value normalisation leaves alone; InputError naming what if XML 1.0 cannot hold s."""
+    from xml.sax.saxutils import quoteattr  # imports urllib.request: ~0.1 s of start-up, XML writers only
+
+    return "".join(c if c.isprintable() else f"&#{ord(c)};" for c in quoteattr(xml_attr_text(s, what)))
+
+
 def xml_attr_text(s, what: str) -> str:
     """s itself if XML 1.0 can hold it (quoteattr does the quoting); InputError naming what otherwise."""
     s = str(s)
     m = _XML_INVALID.search(s)
     if m:
         raise InputError(f"{what} {visible(s)!r} holds {_esc(m.group())}, which XML 1.0 cannot represent; "
-                         "rename it to write a URDF")
+                         "rename it to write an XML format (URDF, MJCF)")
     return s
 
 

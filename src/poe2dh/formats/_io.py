@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import errno
 import json
 import math
 import os
@@ -43,7 +44,9 @@ def silence_stdout() -> None:
         pass
 
 
-#: Temporary files write_output has created and not yet renamed: removed on SIGINT/SIGTERM.
+#: Temporary files write_output has given a name and not yet renamed: removed by the CLI's signal handlers.
+#: With O_TMPFILE (Linux) a file has no name while it is written: only the instant between linking it in
+#: and renaming it over an existing file (--force) has one.
 _TEMPORARIES: set = set()
 
 
@@ -57,16 +60,26 @@ def remove_temporaries() -> None:
         _TEMPORARIES.discard(tmp)
 
 
-def check_output(path: str, inputs: tuple = (), force: bool = False) -> tuple[str, str]:
+def check_output(path: str, inputs: tuple = (), force: bool = False, within: str | None = None) -> tuple[str, str]:
     """(target, its folder) if path may be written; InputError otherwise.
 
     A symlink's target is what gets written (the link stays).  Commands writing several files
     check them all first (and check_distinct), so a refusal leaves no file half the set.
+    ``within`` (a batch's -o FOLDER): the target must lie in that folder after links, and be a
+    regular file or nothing, so a link planted there never sends a write outside it.
     """
     from poe2dh.errors import InputError
 
     target = os.path.abspath(path)
-    if not _is_special(target):
+    if within is not None:
+        real, folder = os.path.realpath(target), os.path.realpath(within)
+        if os.path.dirname(real) != folder:
+            raise InputError(f"{path}: a symbolic link to {real}, outside the output folder {within}; a batch "
+                             "writes only inside its folder (remove the link, or write elsewhere)")
+        if os.path.exists(real) and not os.path.isfile(real):
+            raise InputError(f"{path}: not a regular file; a batch writes only regular files into its folder")
+        target = real
+    elif not _is_special(target):
         target = os.path.realpath(target)
     for src in inputs:
         if src and os.path.exists(src) and os.path.exists(target) and os.path.samefile(src, target):
@@ -110,10 +123,12 @@ def check_distinct(paths) -> None:
         seen[key] = p
 
 
-def write_output(path: str | None, text: str, inputs: tuple = (), force: bool = False) -> None:
-    """Text to stdout, or atomically to path (temporary file in the same folder, then rename).
+def write_output(path: str | None, text: str, inputs: tuple = (), force: bool = False,
+                 within: str | None = None) -> None:
+    """Text to stdout, or atomically to path: an anonymous file (O_TMPFILE) linked into place when it is
+    complete, or where the system lacks it a temporary file in the same folder, then renamed.
 
-    Never overwrites an input file; replaces an existing file only with force.
+    Never overwrites an input file; replaces an existing file only with force; ``within``: see check_output.
     """
     from poe2dh.errors import InputError
 
@@ -122,67 +137,166 @@ def write_output(path: str | None, text: str, inputs: tuple = (), force: bool = 
             raise InputError("binary output (an image) needs -o FILE")
         _stdout(text)
         return
-    target, folder = check_output(path, inputs, force)
+    target, folder = check_output(path, inputs, force, within)
+    data = _encoded(text, path)
     if _is_special(target):
         try:
-            with open(target, "wb" if isinstance(text, bytes) else "w",
-                      **({} if isinstance(text, bytes) else {"encoding": "utf-8"})) as fh:
-                fh.write(text)
+            with open(target, "wb") as fh:
+                fh.write(data)
         except OSError as e:
             raise InputError(f"{path}: cannot write: {e.strerror or e}") from None
         return
     try:
-        fd, tmp = tempfile.mkstemp(prefix=".poe2dh-", dir=folder)
-        _TEMPORARIES.add(tmp)
-    except OSError as e:
+        if not _write_anonymous(folder, target, data):
+            _write_named(folder, target, data)
+    except OSError as e:  # disk full, permissions: the user's environment, not a bug
         raise InputError(f"{path}: cannot write: {e.strerror or e}") from None
+
+
+def _encoded(text, path: str) -> bytes:
+    """bytes (an image) as they are; text as UTF-8, or InputError if it holds a lone surrogate (no UTF-8 file
+    can: the writers escape names, so this is a safety net, before any file exists)."""
+    if isinstance(text, bytes):
+        return text
     try:
-        # bytes (an image) are written as they are; text as UTF-8.
-        with (os.fdopen(fd, "wb") if isinstance(text, bytes) else os.fdopen(fd, "w", encoding="utf-8")) as fh:
-            fh.write(text)
-        # mkstemp creates 0600; give the file the mode a plain open() would.
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, target)
-        _TEMPORARIES.discard(tmp)
-    except BaseException as e:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        _TEMPORARIES.discard(tmp)
-        if isinstance(e, OSError):  # disk full, permissions: the user's environment, not a bug
-            raise InputError(f"{path}: cannot write: {e.strerror or e}") from None
+        return text.encode("utf-8")
+    except UnicodeEncodeError as e:
+        raise InputError(f"{path}: cannot write: the output holds a lone surrogate (\\u{ord(text[e.start]):04x}) "
+                         f"at character {e.start}, which UTF-8 cannot hold") from None
+
+
+def _file_mode() -> int:
+    """The mode a plain open() gives a new file: 0666 less the umask."""
+    umask = os.umask(0)
+    os.umask(umask)
+    return 0o666 & ~umask
+
+
+def _write_anonymous(folder: str, target: str, data: bytes) -> bool:
+    """data into target through an O_TMPFILE file (Linux): it has no name until it is complete, so an
+    interrupt or a kill at any moment leaves nothing; False where the system or file system lacks it."""
+    flag = getattr(os, "O_TMPFILE", 0)
+    if not flag or not os.path.isdir("/proc/self/fd"):
+        return False
+    try:
+        fd = os.open(folder, flag | os.O_WRONLY | getattr(os, "O_CLOEXEC", 0), 0o666)
+    except OSError as e:
+        if e.errno in (errno.EOPNOTSUPP, errno.EISDIR, errno.EINVAL, errno.ENOENT):  # not supported here
+            return False
         raise
+    dfd = None
+    try:
+        with os.fdopen(fd, "wb", closefd=False) as fh:
+            fh.write(data)
+        dfd = os.open(folder, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
+        name = os.path.basename(target)
+        proc = f"/proc/self/fd/{fd}"
+        # linkat(..., AT_SYMLINK_FOLLOW) through /proc: dir fds make os.link call linkat, not link(2).
+        if not os.path.lexists(target):
+            try:
+                os.link(proc, name, src_dir_fd=dfd, dst_dir_fd=dfd, follow_symlinks=True)
+                return True
+            except FileExistsError:
+                pass
+            except OSError as e:
+                if e.errno in (errno.ENOENT, errno.EXDEV, errno.EPERM):  # /proc hidden or linkat refused
+                    return False
+                raise
+        # Replacing a file (--force): link under a temporary name, rename over it; the name lives two calls.
+        tmp = os.path.join(folder, f".poe2dh-{os.getpid()}-{os.urandom(4).hex()}")
+        _TEMPORARIES.add(tmp)
+        try:
+            os.link(proc, os.path.basename(tmp), src_dir_fd=dfd, dst_dir_fd=dfd, follow_symlinks=True)
+            os.replace(os.path.basename(tmp), name, src_dir_fd=dfd, dst_dir_fd=dfd)
+        finally:
+            _discard(tmp)
+        return True
+    finally:
+        os.close(fd)
+        if dfd is not None:
+            os.close(dfd)
+
+
+def _write_named(folder: str, target: str, data: bytes) -> None:
+    """data into target through a named temporary file in its folder, renamed into place (where O_TMPFILE
+    is not available); the CLI's signal handlers remove the temporary file."""
+    fd, tmp = tempfile.mkstemp(prefix=".poe2dh-", dir=folder)
+    _TEMPORARIES.add(tmp)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.chmod(tmp, _file_mode())  # mkstemp creates 0600
+        os.replace(tmp, target)
+    finally:
+        _discard(tmp)
+
+
+def _discard(tmp: str) -> None:
+    """tmp no longer pending: unlinked if it is still there (an error, an interrupt), forgotten."""
+    try:
+        os.unlink(tmp)
+    except OSError:  # renamed into place already, or never linked
+        pass
+    _TEMPORARIES.discard(tmp)
 
 
 #: Files larger than this are refused before parsing (a robot description is kilobytes).
 MAX_BYTES = 16 * 1024 * 1024
 
 
-def read_text(path: str) -> str:
-    """The file's UTF-8 text; InputError (naming the file) if missing, a directory, too big, binary or not UTF-8."""
-    if not os.path.exists(path):
-        raise InputError(f"{path}: no such file")
-    if os.path.isdir(path):
-        raise InputError(f"{path}: is a directory, expected a file")
+def check_regular(path: str) -> None:
+    """InputError unless path is a regular file (after links): a FIFO, device or socket may block or never
+    end, so it is never opened as a model, include or mesh.  Checked with stat, before any open."""
     try:
         st = os.stat(path)
-        # FIFOs, devices and sockets report no size and may never end: refuse them.
-        if not stat.S_ISREG(st.st_mode):
-            raise InputError(f"{path}: not a regular file")
-        if st.st_size > MAX_BYTES:
-            raise InputError(f"{path}: file is {st.st_size} bytes, over the {MAX_BYTES} byte limit")
-        with open(path, "rb") as fh:
-            data = fh.read(MAX_BYTES + 1)
-        if len(data) > MAX_BYTES:
-            raise InputError(f"{path}: file is over the {MAX_BYTES} byte limit")
+    except FileNotFoundError:
+        raise InputError(f"{path}: no such file") from None
     except OSError as e:
         raise InputError(f"{path}: cannot read: {e.strerror}") from None
-    return decode_text(data, path)
+    if stat.S_ISDIR(st.st_mode):
+        raise InputError(f"{path}: is a directory, expected a file")
+    if not stat.S_ISREG(st.st_mode):
+        raise InputError(f"{path}: not a regular file ({_KIND.get(stat.S_IFMT(st.st_mode), 'a special file')})")
+
+
+_KIND = {stat.S_IFIFO: "a FIFO", stat.S_IFCHR: "a character device", stat.S_IFBLK: "a block device",
+         stat.S_IFSOCK: "a socket"}
+
+
+def read_bytes(path: str) -> bytes:
+    """At most MAX_BYTES of a regular file; InputError (naming the file) if missing, a directory, special or too big.
+
+    Opened non-blocking and checked again on the open file: a FIFO put in the file's place after the
+    stat check must not block the open (and is refused like any other special file)."""
+    check_regular(path)
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0))
+    except OSError as e:
+        raise InputError(f"{path}: cannot read: {e.strerror}") from None
+    with os.fdopen(fd, "rb") as fh:
+        try:
+            st = os.fstat(fd)
+            if not stat.S_ISREG(st.st_mode):
+                raise InputError(f"{path}: not a regular file ({_KIND.get(stat.S_IFMT(st.st_mode), 'a special file')})")
+            if st.st_size > MAX_BYTES:
+                raise InputError(f"{path}: file is {st.st_size} bytes, over the {MAX_BYTES} byte limit")
+            data = fh.read(MAX_BYTES + 1)
+        except OSError as e:
+            raise InputError(f"{path}: cannot read: {e.strerror}") from None
+    if len(data) > MAX_BYTES:
+        raise InputError(f"{path}: file is over the {MAX_BYTES} byte limit")
+    return data
+
+
+def read_text(path: str) -> str:
+    """The file's UTF-8 text; InputError (naming the file) if missing, a directory, special, too big, binary,
+    not UTF-8, or declaring another encoding than its bytes have."""
+    return decode_text(read_bytes(path), path)
 
 
 def decode_text(data: bytes, where: str) -> str:
-    """At most MAX_BYTES of UTF-8 text, not empty, no NUL bytes; InputError naming where otherwise."""
+    """At most MAX_BYTES of UTF-8 text, not empty, no NUL bytes, no encoding declaration its bytes contradict;
+    InputError naming where otherwise."""
     if len(data) > MAX_BYTES:
         raise InputError(f"{where}: input is over the {MAX_BYTES} byte limit")
     # Trailing NULs are a C string's terminator some writers leave in (urdfdom reads such files);
@@ -191,11 +305,81 @@ def decode_text(data: bytes, where: str) -> str:
     if not data.strip():
         raise InputError(f"{where}: file is empty")
     if b"\0" in data:
-        raise InputError(f"{where}: binary data (a NUL byte), expected a text file")
+        raise InputError(f"{where}: binary data (a NUL byte at byte {data.index(0)}), expected a text file")
     try:
-        return data.decode("utf-8-sig")
+        text = data.decode("utf-8-sig")
     except UnicodeDecodeError as e:
         raise InputError(f"{where}: not UTF-8 text (byte {e.start})") from None
+    _check_declared_encoding(data, text, where)
+    return text
+
+
+#: An XML declaration's encoding (the declaration must open the document: XML 1.0, section 2.8).
+_XML_ENCODING = re.compile(rb"\A(?:\xef\xbb\xbf)?<\?xml[ \t\r\n][^>]*?\bencoding[ \t\r\n]*=[ \t\r\n]*([\"'])"
+                           rb"([^\"'>]{0,64})\1")
+
+
+def _check_declared_encoding(data: bytes, text: str, where: str) -> None:
+    """InputError naming both encodings when an XML declaration names one the bytes are not in.
+
+    poe2dh reads UTF-8; a parser that honours the declaration (lxml on the file, urdfdom, MuJoCo) would
+    read other characters from the same bytes (UTF-8 'ö' declared ISO-8859-1 is 'Ã¶'), so the file
+    means two things.  A declaration that reads the bytes as the same text (ASCII text declared
+    ISO-8859-1) is fine."""
+    m = _XML_ENCODING.match(data)
+    if m is None:
+        return
+    import codecs
+
+    name = m.group(2).decode("ascii", "replace")
+    try:
+        codec = codecs.lookup(name)
+    except LookupError:
+        raise InputError(f"{where}: declares encoding {name!r}, which poe2dh does not know; the file is UTF-8: "
+                         "declare encoding=\"UTF-8\" (or none)") from None
+    if codec.name == "utf-8":
+        return
+    body = data[3:] if data.startswith(codecs.BOM_UTF8) else data
+    try:
+        other = body.decode(codec.name)
+    except (UnicodeDecodeError, ValueError):
+        other = None
+    if other == text:
+        return
+    at = next((i for i, (a, b) in enumerate(zip(text, other or "")) if a != b), min(len(text), len(other or "")))
+    shown = f" (character {at}: {text[at:at + 1]!r} as UTF-8{f', {other[at:at + 1]!r} as {name}' if other else ''})"
+    raise InputError(f"{where}: declares encoding {name!r} but its bytes are UTF-8 text that {name} reads "
+                     f"{'differently' if other is not None else 'as invalid'}{shown if at < len(text) else ''}; "
+                     "re-save it as UTF-8 with encoding=\"UTF-8\"")
+
+
+def check_text(s: str, where: str) -> str:
+    """s if it holds no NUL and no lone surrogate (JSON and YAML escapes can spell both, and no UTF-8
+    file or XML parser can hold them); InputError naming where and the position otherwise."""
+    if s.isprintable():
+        return s
+    for i, c in enumerate(s):
+        if c == "\0" or "\ud800" <= c <= "\udfff":
+            what = "a NUL character" if c == "\0" else f"a lone surrogate (\\u{ord(c):04x})"
+            raise InputError(f"{where}: holds {what} at character {i}; names and units are text")
+    return s
+
+
+def check_strings(doc, where: str):
+    """doc (parsed JSON or YAML) if no key or string in it holds a NUL or a lone surrogate (check_text)."""
+    stack = [(doc, where)]
+    while stack:
+        x, at = stack.pop()
+        if isinstance(x, str):
+            check_text(x, at)
+        elif isinstance(x, dict):
+            for k, v in x.items():
+                if isinstance(k, str):
+                    check_text(k, f"{at}: key {k[:40]!r}")
+                stack.append((v, f"{at}: {k!r}" if isinstance(k, str) and len(k) <= 40 else at))
+        elif isinstance(x, list):
+            stack.extend((v, f"{at}[{i}]") for i, v in enumerate(x))
+    return doc
 
 
 def _no_constant(name):
@@ -215,7 +399,8 @@ def _unique_keys(pairs):
 def parse_json(text: str, path: str):
     """Strict JSON: NaN/Infinity literals (which Python's json accepts) are refused."""
     try:
-        return json.loads(text, parse_constant=_no_constant, object_pairs_hook=_unique_keys, parse_int=json_int)
+        return check_strings(json.loads(text, parse_constant=_no_constant, object_pairs_hook=_unique_keys,
+                                        parse_int=json_int), path)
     except json.JSONDecodeError as e:
         raise InputError(f"{path}:{e.lineno}: invalid JSON: {e.msg}") from None
     except InputError as e:
@@ -265,6 +450,11 @@ def text_field(doc, key, where, default: str) -> str:
         raise InputError(f"{where}: field {key!r} must be a string")
     if len(val) > 256:
         raise InputError(f"{where}: field {key!r} is {len(val)} characters long (at most 256)")
+    check_text(val, f"{where}: field {key!r}")
+    if key == "length_unit":
+        from poe2dh.core.units import check_unit
+
+        check_unit(val, f"{where}: field 'length_unit'")
     return val
 
 

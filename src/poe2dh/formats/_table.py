@@ -58,8 +58,9 @@ def _rows(model: DHModel, convention: str, angle_unit: str) -> list[dict]:
     return rows
 
 
-def _units(model: DHModel, angle_unit: str) -> dict:
-    lu = model.length_unit or "length"
+def _units(model: DHModel, angle_unit: str, esc=escape.visible) -> dict:
+    """{field: its unit}, the length unit through esc (the writer's escape for the place it goes)."""
+    lu = esc(model.length_unit) or "length"
     return {"theta": angle_unit, "alpha": angle_unit, "beta": angle_unit, "d": lu, "a": lu}
 
 
@@ -136,13 +137,13 @@ def _cells(model: DHModel, convention: str, angle_unit: str, precision: int | No
     return out
 
 
-def _q_units(model: DHModel, angle_unit: str) -> str:
+def _q_units(model: DHModel, angle_unit: str, esc=escape.visible) -> str:
     kinds = set(model.types)
     parts = []
     if kinds & {REVOLUTE, HELICAL}:
         parts.append(f"{angle_unit} for revolute{' and helical' if HELICAL in kinds else ''} joints")
     if PRISMATIC in kinds:
-        parts.append(f"{model.length_unit or 'length'} for prismatic joints")
+        parts.append(f"{esc(model.length_unit) or 'length'} for prismatic joints")
     return " and ".join(parts)
 
 
@@ -169,13 +170,6 @@ def _no_helical(model: DHModel, why: str) -> None:
 
 
 # ---------------------------------------------------------------------------- URDF
-def _xattr(s: str, what: str) -> str:
-    # Non-printables (U+0085, U+2028, bidi overrides) as character references: the same name to a parser.
-    from xml.sax.saxutils import quoteattr  # imports urllib.request: ~0.1 s of start-up, XML writers only
-
-    return "".join(c if c.isprintable() else f"&#{ord(c)};" for c in quoteattr(escape.xml_attr_text(s, what)))
-
-
 DH_SCHEMA = "poe2dh/general-dh/v1"
 
 

@@ -13,7 +13,8 @@ from poe2dh.core.dh import DHModel
 from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE, TYPE_FROM_NAME
 from poe2dh.errors import InputError
 from poe2dh.formats import _escape as escape
-from poe2dh.formats._io import is_number
+from poe2dh.core.units import check_unit
+from poe2dh.formats._io import check_text, is_number
 from poe2dh.formats._table import (
     ANGLES,
     DH_SCHEMA,
@@ -47,7 +48,7 @@ def csv_text(model: DHModel, convention: str = "standard", angle_unit: str = "ra
     """
     fields = FIELDS[convention]["joint"]
     unit = _units(model, angle_unit)
-    lu = model.length_unit or "length"
+    lu = escape.visible(model.length_unit) or "length"
     out = io.StringIO()
     limits = model.lower is not None  # optional columns: joint limits in q's unit, empty where unbounded
     for k, v in _meta_lines(model, convention, angle_unit):
@@ -157,6 +158,8 @@ def _metadata(text: str, where: str) -> dict:
                 raise InputError(f"{where}:{k}: '# {key}:' is {len(value)} characters long (at most 256)")
             if key in meta:
                 raise InputError(f"{where}:{k}: a second '# {key}:' line (the first is {meta[key]!r})")
+            if key in ("robot", "base_link", "tip_link"):  # written by escape.visible: read its escapes back
+                value = check_text(escape.unvisible(value), f"{where}:{k}: '# {key}:'")
             meta[key] = value
     return meta
 
@@ -216,7 +219,7 @@ def dh_from_csv(text: str, where: str):
     lu = length_units.pop() if length_units else ""
     if meta.get("length_unit") and lu and meta["length_unit"] != lu:
         raise InputError(f"{where}: length unit {lu!r} in the header but {meta['length_unit']!r} in the metadata")
-    lu = lu or meta.get("length_unit", "")
+    lu = check_unit(lu or meta.get("length_unit", ""), where)
 
     f = dict(FIELDS[convention])
     kinds = []
@@ -246,7 +249,7 @@ def dh_from_csv(text: str, where: str):
         cells = [c.strip() for c in cells] + [""] * (len(cols) - len(cells))
         cell = dict(zip(cols, cells))
         if "name" in cell:
-            cell["name"] = escape.csv_name_read(cell["name"])
+            cell["name"] = check_text(escape.csv_name_read(cell["name"]), f"{lw}: name")
         label = cell.get("row", "").lower()
         if label in ("base", "tool"):
             fields = step_fields(cell, lw, label) if label == "base" else f[label]

@@ -7,7 +7,7 @@ import re
 from poe2dh.core.dh import DHModel
 from poe2dh.errors import InputError
 from poe2dh.formats import _escape as escape
-from poe2dh.formats._io import is_number, json_int, number
+from poe2dh.formats._io import check_strings, is_number, json_int, number
 from poe2dh.formats._table import FIELDS, _header_line, _num, to_dict
 
 __all__ = ['yaml_text', 'load_yaml']
@@ -135,4 +135,4 @@ def load_yaml(text: str, where: str) -> dict:
         raise InputError(f"{where}{at}: invalid YAML: {problem}") from None
     if not isinstance(doc, dict):
         raise InputError(f"{where}: top level must be a mapping with a 'schema' key")
-    return _coerce_numbers(doc)
+    return _coerce_numbers(check_strings(doc, where))

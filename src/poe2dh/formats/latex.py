@@ -21,7 +21,7 @@ def latex_text(model: DHModel, convention: str = "standard", angle_unit: str = "
     """
     sym = {"theta": r"\theta_i", "d": "d_i", "alpha": r"\alpha_i", "a": "a_i", "beta": r"\beta_i"}
     fields = FIELDS[convention]["joint"]
-    unit = _units(model, angle_unit)
+    unit = _units(model, angle_unit, lambda s: s)  # each goes through _tex below
     tex_form = {"standard": r"R_z(\theta_i)\,T_z(d_i)\,R_x(\alpha_i)\,T_x(a_i)",
                 "modified": r"R_x(\alpha_i)\,T_x(a_i)\,R_z(\theta_i)\,T_z(d_i)",
                 "hayati": r"R_z(\theta_i)\,T_z(d_i)\,R_x(\alpha_i)\,T_x(a_i)\ \mathrm{(dh)\ or}\ "
@@ -36,7 +36,7 @@ def latex_text(model: DHModel, convention: str = "standard", angle_unit: str = "
              rf"{'parallel-safe (hayati)' if step else convention} D-H, row $i$ = "
              rf"${tex_form}$; lengths in {_tex(model.length_unit or 'unspecified units')}, "
              rf"angles in {angle_unit}}} \\",
-             rf"\multicolumn{{{ncol}}}{{l}}{{$q_i$: joint $i$'s variable ({_tex(_q_units(model, angle_unit))})}} \\",
+             rf"\multicolumn{{{ncol}}}{{l}}{{$q_i$: joint $i$'s variable ({_tex(_q_units(model, angle_unit, lambda s: s))})}} \\",
              r"\hline",
              "row & name & type & " + " & ".join(step + [f"${sym[k]}$ [{_tex(unit[k])}]" for k in fields]) + r" \\",
              r"\hline"]

@@ -17,7 +17,7 @@ def markdown_text(model: DHModel, convention: str = "standard", angle_unit: str 
     """
     sym = {"theta": "θ", "d": "d", "alpha": "α", "a": "a", "beta": "β"}
     fields = FIELDS[convention]["joint"]
-    unit = _units(model, angle_unit)
+    unit = _units(model, angle_unit, lambda s: escape.markdown(s, False))
     form = ROW_FORM[convention].replace("theta", "θ").replace("alpha", "α").replace("beta", "β")
     step = ["step"] if convention == "hayati" else []
 
@@ -25,8 +25,9 @@ def markdown_text(model: DHModel, convention: str = "standard", angle_unit: str 
         return escape.markdown(s, code)
 
     lines = [f"**{esc(model.robot or 'robot', False)}** (`{esc(model.base_link)}` → `{esc(model.tip_link)}`), "
-             f"{'parallel-safe (hayati)' if step else convention} D-H: row i = {form}; lengths in {model.length_unit or 'unspecified units'}, "
-             f"angles in {angle_unit}; qi is joint i's variable ({_q_units(model, angle_unit)}).", ""]
+             f"{'parallel-safe (hayati)' if step else convention} D-H: row i = {form}; lengths in {esc(model.length_unit, False) or 'unspecified units'}, "
+             f"angles in {angle_unit}; qi is joint i's variable "
+             f"({_q_units(model, angle_unit, lambda s: esc(s, False))}).", ""]
     lines.append("| row | name | type | " + " | ".join(step + [f"{sym[k]} [{unit[k]}]" for k in fields]) + " |")
     lines.append("|---|---|---|" + "---|" * len(step) + "---:|" * len(fields))
     for label, name, typ, cells in _cells(model, convention, angle_unit, precision, lambda i: f"q{i}", "–"):

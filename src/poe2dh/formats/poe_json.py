@@ -19,6 +19,7 @@ from poe2dh.core.poe import (
     to_tool,
 )
 from poe2dh.errors import InputError, ModelError
+from poe2dh.formats import _escape as escape
 from poe2dh.formats._io import _field, _numbers, dumps, text_field
 
 POE_SCHEMA = "poe2dh/poe/v1"
@@ -73,7 +74,7 @@ def _matrix_text(model: POEModel, form: str) -> str:
         m = model if form == "base" else to_tool(model)
         A = np.column_stack([m.twists.T, lie.log(m.M)])
     n = model.n
-    unit = " ".join(str(model.length_unit).split())  # one token: the header is one line
+    unit = escape.visible(model.length_unit)  # the header is one line
     head = [f"# POE model, 6 x {n + 1}: columns 1..{n} the joint twists, column {n + 1} the tool twist log(M); "
             "rows w (1-3) then v (4-6)",
             f"# form: {form}",

@@ -9,18 +9,20 @@ import numpy as np
 from poe2dh.core import lie
 from poe2dh.core.joints import infer_type, parse_types
 from poe2dh.core.poe import POEModel, ToolPOE, from_tool, length_scale
+from poe2dh.core.units import check_unit
 from poe2dh.errors import InputError, ModelError
 from poe2dh.formats._io import is_number
 from poe2dh.formats.poe_json import MATRIX_FORMS, _matrix_text, _stash
 
 # One header line each; [ \t]* (not \s*) so an empty value never takes the next line's text.
-UNIT_COMMENT = re.compile(r"^[ \t]*#[ \t]*length_unit[ \t]*[:=][ \t]*(\S*)", re.MULTILINE)
+UNIT_COMMENT = re.compile(r"^[ \t]*#[ \t]*length_unit[ \t]*[:=][ \t]*([^\r\n]*?)[ \t]*\r?$", re.MULTILINE)
 
 
-def matrix_unit(text: str) -> str:
-    """The length unit a matrix file declares in a '# length_unit: mm' comment, or ''."""
+def matrix_unit(text: str, where: str = "a POE matrix") -> str:
+    """The length unit a matrix file declares in a '# length_unit: mm' comment, or ''; InputError if it is
+    not a unit (core.units.check_unit)."""
     m = UNIT_COMMENT.search(text)
-    return m.group(1) if m else ""
+    return check_unit(m.group(1), f"{where}: '# length_unit:'") if m else ""
 
 
 def parse_matrix(text: str, where: str) -> np.ndarray:

@@ -207,11 +207,13 @@ def _load(path, types, unit, base, tip, packages, trust_xacro) -> Source:
         return _table_source(_checked(model, path), kind, path, table)
     if text.lstrip().startswith("<"):
         raise InputError(f"{path}: looks like XML; name it .urdf (or .xacro) to load it as a URDF, .xml as MJCF")
+    from poe2dh.core.units import check_unit
     from poe2dh.formats.poe_json import matrix_form
     from poe2dh.formats.poe_matrix import matrix_unit, model_from_matrix, parse_matrix
 
     robot = os.path.splitext(os.path.basename(path))[0]
-    model = model_from_matrix(parse_matrix(text, path), types, path, unit=unit or matrix_unit(text), robot=robot,
+    unit = check_unit(unit, "--unit") if unit else matrix_unit(text, path)
+    model = model_from_matrix(parse_matrix(text, path), types, path, unit=unit, robot=robot,
                               form=matrix_form(text, path))
     return Source(_checked(model, path), "matrix", path)
 
@@ -266,8 +268,9 @@ def _checked(model, path):
 
 
 def _with_unit(model, unit):
+    from poe2dh.core.units import check_unit
 
-    return replace(model, length_unit=unit)
+    return replace(model, length_unit=check_unit(unit, "--unit"))
 
 
 def _is_dh_csv(text: str) -> bool:

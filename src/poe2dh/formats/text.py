@@ -26,7 +26,7 @@ def text_table(model: DHModel, convention: str = "standard", angle_unit: str = "
         return _hayati_table(model, angle_unit, digits)
     m = model if convention == "standard" else to_modified(model)
     f = FIELDS[convention]
-    lu = model.length_unit or "length"
+    lu = visible(model.length_unit) or "length"
     unit = {"theta": angle_unit, "alpha": angle_unit, "d": lu, "a": lu}
     cols = ["row", "name", "type", "variable"] + [f"{k} [{unit[k]}]" for k in f["joint"]] + \
         [f"pitch [{lu}/rad]", "scale"]
@@ -54,7 +54,7 @@ def text_table(model: DHModel, convention: str = "standard", angle_unit: str = "
 
 def _hayati_table(table, angle_unit: str, digits: int | None) -> str:
     fields = FIELDS["hayati"]["joint"]
-    lu = table.length_unit or "length"
+    lu = visible(table.length_unit) or "length"
     unit = _units(table, angle_unit)
     cols = ["row", "name", "type", "variable", "step"] + [f"{k} [{unit[k]}]" for k in fields] + \
         [f"pitch [{lu}/rad]", "scale"]

@@ -11,6 +11,7 @@ from poe2dh.core.joints import HELICAL, REVOLUTE, TYPE_NAMES
 from poe2dh.core.units import METRES_PER
 from poe2dh.errors import InputError
 from poe2dh.formats import _escape as escape
+from poe2dh.formats._escape import xml_attr as _xattr
 from poe2dh.formats._table import (
     ExportNote,
     _header_line,
@@ -18,7 +19,6 @@ from poe2dh.formats._table import (
     _no_scale,
     _num,
     _unique,
-    _xattr,
     to_dict,
     with_limits,
 )
