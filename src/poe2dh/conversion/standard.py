@@ -178,17 +178,18 @@ def _prismatic_step(v):
 def _tool_step(G, L: float, origin: float, tol_len: float):
     """Lemma 4: G = Rz(t1) Tz(d1) Rx(a1) Tx(l1) . Rz(tt) Tz(dt); returns ((t1, d1, a1, l1), (tt, dt), info).
 
-    G is the 3x4 top of the transform, as rows of floats.
+    G is the 3x4 top of the transform, as rows of floats.  t1 and a1 put z on the tool z-axis; tt is
+    what is left of G's rotation after Rz(t1) Rx(a1), and l1, dt the tool origin in that frame.  So
+    the step is exact whatever t1's conditioning: near-parallel axes (small a1) leave t1 and tt each
+    ill-determined (~eps / a1), but their sum, which is what FK sees, is right to rounding.
     """
     g13, g23, g33 = G[0][2], G[1][2], G[2][2]
     delta = math.hypot(g13, g23)
     bx, by, bz = G[0][3], G[1][3], G[2][3]
-    alpha = math.atan2(delta, g33)  # in [0, pi]
     if delta > 0:
+        # Lemma 4's offset along the tool axis, |dt| = |r0 x z| / delta: what a kept tilt costs.
         t1 = math.atan2(g13, -g23)
-        c1, s1 = math.cos(t1), math.sin(t1)
-        dt = -(-s1 * bx + c1 * by) / delta
-        d_keep = abs(dt)
+        d_keep = abs(math.cos(t1) * by - math.sin(t1) * bx) / delta
     else:
         d_keep = math.inf
     cost_snap = delta * (L + origin)
@@ -196,13 +197,19 @@ def _tool_step(G, L: float, origin: float, tol_len: float):
     if delta <= ANGLE_SNAP or cost_snap <= cost_keep:
         alpha = 0.0 if g33 > 0 else math.pi
         l1 = math.hypot(bx, by)
-        t1 = math.atan2(by, bx) if l1 > tol_len else 0.0
+        t1 = _clean_angle(math.atan2(by, bx)) if l1 > tol_len else 0.0
         rest = math.atan2(G[1][0], G[0][0])
         tt = rest - t1 if alpha == 0.0 else t1 - rest
         return (t1, bz, alpha, l1), (tt, 0.0), (delta, d_keep, True, cost_snap)
-    tt = math.atan2(G[2][0], G[2][1])
+    # The angles as the table will hold them (snapped as convert snaps them), then the rest from those.
+    t1, alpha = _clean_angle(t1), _clean_angle(math.atan2(delta, g33))  # alpha in [0, pi]
+    c1, s1 = cos_sin(t1)
+    ca, sa = cos_sin(alpha)
+    # (Rz(t1) Rx(alpha))^T G: its first column gives tt; its translation l1, dt and d1.
+    tt = math.atan2((-s1 * ca * G[0][0] + c1 * ca * G[1][0]) + sa * G[2][0], c1 * G[0][0] + s1 * G[1][0])
     l1 = c1 * bx + s1 * by
-    d1 = bz - dt * g33
+    dt = (s1 * bx - c1 * by) / sa
+    d1 = bz - dt * ca
     return (t1, d1, alpha, l1), (tt, dt), (delta, d_keep, False, cost_keep)
 
 
