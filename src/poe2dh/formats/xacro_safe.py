@@ -25,19 +25,11 @@ import re
 from contextlib import contextmanager
 
 from poe2dh.errors import InputError
+from poe2dh.formats.xacro_limits import (MAX_EXPR, MAX_ITEMS, MAX_BITS, _BOUNDED, Budget, Refused, _check_value,
+                                         _round, _size, _sum)
 
 __all__ = ['guard', 'evaluate', 'Refused']
 
-
-#: Largest string, list or dict an expression may build, and largest integer (bits): a file must not be
-#: able to exhaust memory or time with '"x" * 10**12' or '9 ** 9 ** 9'.
-MAX_ITEMS = 1_000_000
-
-
-MAX_BITS = 4096
-
-
-MAX_EXPR = 10_000
 
 #: Macro calls one expansion may make: a macro calling another twice, 30 deep, is 2^30 calls from a 2 KB
 #: file (minutes, then all memory); a real robot description makes hundreds (measured: 20000 calls of this
@@ -63,56 +55,6 @@ _MATH_SMALL = {"factorial": 1000, "comb": 10_000, "perm": 10_000}
 _PCT_WIDTH = re.compile(r"%[-+ #0]*(\*|\d{4,})|%[-+ #0]*\d*\.(\*|\d{4,})")
 
 
-class Refused(Exception):
-    """An expression uses something the safe evaluator does not allow."""
-
-
-def _size(v) -> int:
-    return len(v) if isinstance(v, (str, list, tuple, dict)) else 0
-
-
-def _check_value(v):
-    """v if it is plain data poe2dh lets an expression produce, else Refused."""
-    if isinstance(v, bool) or v is None or isinstance(v, float):
-        return v
-    if isinstance(v, int):
-        if v.bit_length() > MAX_BITS:
-            raise Refused(f"an integer of more than {MAX_BITS} bits")
-        return v
-    if isinstance(v, (str, list, tuple, dict)):
-        if _deep_size(v) > MAX_ITEMS:
-            raise Refused(f"a value of more than {MAX_ITEMS} items")
-        return v
-    raise Refused(f"a value of type {type(v).__name__}")
-
-
-def _deep_size(v) -> int:
-    """Characters and items in v, nested containers counted each time they occur (what str(v) costs);
-    the walk stops once past MAX_ITEMS."""
-    total, stack = 0, [v]
-    while stack and total <= MAX_ITEMS:
-        x = stack.pop()
-        if isinstance(x, str):
-            total += len(x)
-        elif isinstance(x, dict):
-            total += 1 + len(x)
-            stack.extend(x.keys())
-            stack.extend(dict.values(x))
-        elif isinstance(x, (list, tuple)):
-            total += 1 + len(x)
-            stack.extend(list.__iter__(x) if isinstance(x, list) else x)
-        else:
-            total += 1
-    return total
-
-
-def _sum(values, start=0):
-    """sum() of numbers only (summing lists or strings is quadratic)."""
-    if not isinstance(start, (int, float)):
-        raise Refused("sum() of anything but numbers")
-    return sum(values, start)
-
-
 class _Method:
     """A whitelisted method of a plain value, bound but not yet called."""
 
@@ -123,14 +65,18 @@ class _Method:
 class Evaluator:
     """Evaluate one expression's syntax tree against lookup(name) -> value (KeyError if undefined)."""
 
-    def __init__(self, lookup, functions=None, namespaces=()):
+    def __init__(self, lookup, functions=None, namespaces=(), budget: Budget | None = None):
         self.lookup = lookup
+        self.budget = budget or Budget()
         # id -> replacement callable: the whitelist, by identity (a property named 'abs' is not abs).
         self.functions = {id(f): f for f in _BUILTINS}
         for k, v in vars(math).items():
             if not k.startswith("_") and callable(v):
                 self.functions[id(v)] = v
         self.functions[id(sum)] = _sum
+        self.functions[id(round)] = _round
+        for f in (math.prod, math.lcm):
+            self.functions[id(f)] = _BOUNDED[f]
         for orig, repl in (functions or {}).items():
             self.functions[id(orig)] = repl
         for repl in list(self.functions.values()):
@@ -145,7 +91,12 @@ class Evaluator:
         v = self.eval(tree.body)
         if isinstance(v, _Method) or id(v) in self.functions:
             raise Refused("a function that is not called")
-        return _check_value(v)
+        v = self._value(v)
+        self.budget.charge(v)
+        return v
+
+    def _value(self, v):
+        return _check_value(v, self.budget)
 
     def eval(self, node):
         meth = getattr(self, "_" + type(node).__name__, None)
@@ -157,7 +108,7 @@ class Evaluator:
     def _Constant(self, n):
         if isinstance(n.value, (bytes, complex)) or n.value is Ellipsis:
             raise Refused(f"a {type(n.value).__name__} literal")
-        return _check_value(n.value)
+        return self._value(n.value)
 
     def _Name(self, n):
         if n.id.startswith("_"):
@@ -178,7 +129,7 @@ class Evaluator:
         if callable(v) and not isinstance(v, (str, list, tuple, dict)):
             raise Refused(f"the function {what!r}")
         try:
-            return _check_value(v)
+            return self._value(v)
         except Refused as e:
             raise Refused(f"{what!r} is {e}") from None
 
@@ -217,15 +168,15 @@ class Evaluator:
 
     # -- containers
     def _List(self, n):
-        return _check_value([self.eval(e) for e in n.elts])
+        return self._value([self.eval(e) for e in n.elts])
 
     def _Tuple(self, n):
-        return _check_value(tuple(self.eval(e) for e in n.elts))
+        return self._value(tuple(self.eval(e) for e in n.elts))
 
     def _Dict(self, n):
         if any(k is None for k in n.keys):
             raise Refused("'**' in a dict")
-        return _check_value({self.eval(k): self.eval(v) for k, v in zip(n.keys, n.values)})
+        return self._value({self.eval(k): self.eval(v) for k, v in zip(n.keys, n.values)})
 
     # -- operators
     def _UnaryOp(self, n):
@@ -234,7 +185,7 @@ class Evaluator:
             return not v
         if not isinstance(v, (int, float)):
             raise Refused(f"a unary operator on a {type(v).__name__}")
-        return _check_value({ast.UAdd: lambda x: +x, ast.USub: lambda x: -x, ast.Invert: lambda x: ~x}
+        return self._value({ast.UAdd: lambda x: +x, ast.USub: lambda x: -x, ast.Invert: lambda x: ~x}
                             [type(n.op)](v))
 
     def _BinOp(self, n):
@@ -263,8 +214,8 @@ class Evaluator:
               ast.Pow: lambda x, y: x ** y, ast.LShift: lambda x, y: x << y, ast.RShift: lambda x, y: x >> y,
               ast.BitAnd: lambda x, y: x & y, ast.BitOr: lambda x, y: x | y, ast.BitXor: lambda x, y: x ^ y}[op]
         if isinstance(a, str) and op is ast.Mod:
-            b = tuple(_check_value(x) for x in b) if isinstance(b, tuple) else _check_value(b)
-        return _check_value(fn(a, b))
+            b = tuple(self._value(x) for x in b) if isinstance(b, tuple) else self._value(b)
+        return self._value(fn(a, b))
 
     def _BoolOp(self, n):
         is_and = isinstance(n.op, ast.And)
@@ -306,7 +257,7 @@ class Evaluator:
         if isinstance(fn, _Method):
             if fn.name == "join" and sum(_size(x) + len(fn.obj) for x in args[0] if isinstance(x, str)) > MAX_ITEMS:
                 raise Refused(f"a value of more than {MAX_ITEMS} items")
-            return _check_value(getattr(fn.obj, fn.name)(*args, **kwargs))
+            return self._value(getattr(fn.obj, fn.name)(*args, **kwargs))
         f = self.functions.get(id(fn))
         if f is None:
             raise Refused(f"calling a {type(fn).__name__}")
@@ -403,8 +354,19 @@ def guard(path: str, packages: dict | None = None, trusted: bool = False, label:
                    "(pass --package NAME=DIR for it, or --trust-xacro)")
 
     orig = {"safe_eval": xacro.safe_eval, "get_include_files": xacro.get_include_files,
-            "eval_extension": xacro.eval_extension, "_eval": sa._eval, "handle_macro_call": xacro.handle_macro_call}
+            "eval_extension": xacro.eval_extension, "_eval": sa._eval, "handle_macro_call": xacro.handle_macro_call,
+            "eval_text": xacro.eval_text}
     calls = [0]
+    budget = Budget()
+
+    def eval_text(text, symbols):
+        # Bounded whether trusted or not, as macro calls: every attribute and text of the output passes here.
+        out = orig["eval_text"](text, symbols)
+        try:
+            budget.charge_text(out)
+        except Refused as e:
+            refuse(str(e))
+        return out
 
     def handle_macro_call(node, macros, symbols):
         # Bounded whether trusted or not: this is about time and memory, not code.
@@ -451,7 +413,7 @@ def guard(path: str, packages: dict | None = None, trusted: bool = False, label:
             return globals[k]
 
         try:
-            return Evaluator(lookup, swaps, namespaces=(xacro.NameSpace,))(expr)
+            return Evaluator(lookup, swaps, namespaces=(xacro.NameSpace,), budget=budget)(expr)
         except Refused as e:
             if refused and str(e) == refused[-1]:
                 raise
@@ -478,7 +440,7 @@ def guard(path: str, packages: dict | None = None, trusted: bool = False, label:
         except Refused as e:
             refuse(f"xacro substitution '$(eval {s})' uses {e}; refused unless --trust-xacro")
 
-    xacro.get_include_files, xacro.handle_macro_call = include_files, handle_macro_call
+    xacro.get_include_files, xacro.handle_macro_call, xacro.eval_text = include_files, handle_macro_call, eval_text
     if not trusted:
         xacro.safe_eval, xacro.eval_extension, sa._eval = safe_eval, eval_extension, eval_subst
     try:
@@ -490,4 +452,4 @@ def guard(path: str, packages: dict | None = None, trusted: bool = False, label:
     finally:
         xacro.safe_eval, xacro.get_include_files = orig["safe_eval"], orig["get_include_files"]
         xacro.eval_extension, sa._eval = orig["eval_extension"], orig["_eval"]
-        xacro.handle_macro_call = orig["handle_macro_call"]
+        xacro.handle_macro_call, xacro.eval_text = orig["handle_macro_call"], orig["eval_text"]
