@@ -112,19 +112,34 @@ def _table(table) -> tuple[DHModel, dict | None]:
     return standard_table(table, "export takes"), limits
 
 
-def export(table, format: str = "text", *, convention: str = "standard", angle_unit: str = "rad",
-           precision: int | None = None, limits: dict | None = None) -> str:
+def export(table, format: str = "text", *, convention: str = "standard", angles: str | None = None,
+           precision: int | None = None, length_unit: str | None = None, limits: dict | None = None,
+           angle_unit: str | None = None) -> str:
     """A D-H table (or a Conversion, POE model or Source, converted first) -> text of the format.
 
-    format: text, json, csv, yaml, markdown, latex, matlab, rtb, urdf (``poe2dh.formats.FORMATS``);
-    convention standard or modified; angle_unit rad or deg; precision in significant digits
-    (default 6 for text, markdown and latex, full precision otherwise).  A Source from a URDF or MJCF
-    gives the URDF and MJCF writers its joint limits unless limits is given.
+    The options are ``poe2dh convert``'s, under the same names: format text, json, csv, yaml, markdown,
+    latex, matlab, rtb, urdf, mjcf (``poe2dh.formats.FORMATS``); convention standard, modified or
+    hayati; angles rad or deg (``angle_unit`` is the same option's older name); precision in
+    significant digits (default 6 for text, markdown and latex, full precision otherwise);
+    length_unit converts the lengths (e.g. "mm").  A Source from a URDF or MJCF gives the URDF and
+    MJCF writers its joint limits unless limits is given.
     """
     from poe2dh.formats import export as _export_table
 
+    if angles is not None and angle_unit is not None and angles != angle_unit:
+        raise _input_error(f"export: angles={angles!r} and angle_unit={angle_unit!r} are one option; give one")
+    unit = angles if angles is not None else angle_unit if angle_unit is not None else "rad"
+    if limits is not None and not isinstance(limits, dict):
+        raise _input_error(f"export: limits must be a dict of joint names to (lower, upper, ...), "
+                           f"got {type(limits).__name__}")
     dh, own = _table(table)
-    return _export_table(dh, format, convention, angle_unit, precision, own if limits is None else limits)
+    if length_unit is not None:
+        from poe2dh.core.units import length_factor, scale_dh
+
+        if not isinstance(length_unit, str):
+            raise _input_error(f"export: length_unit must be a string, got {type(length_unit).__name__}")
+        dh = scale_dh(dh, length_factor(dh.length_unit, length_unit, "export"), length_unit)
+    return _export_table(dh, format, convention, unit, precision, own if limits is None else limits)
 
 
 def verify(path, samples: int = 1000, seed: int = 0, tolerance: float | None = None, **load_options):
@@ -134,9 +149,15 @@ def verify(path, samples: int = 1000, seed: int = 0, tolerance: float | None = N
     D-H table within it or its documented bound; print(report) for the text the CLI prints.
     load_options are those of :func:`load` (base, tip, types, unit, packages, trust_xacro).
     """
-    from poe2dh.checks.verify import verify_source  # imports Pinocchio: only when verifying
+    from poe2dh.checks.verify import check_sampling, verify_source  # imports Pinocchio: only when verifying
 
     from poe2dh.formats import Source
+
+    check_sampling(samples, seed)
+    unknown = sorted(set(load_options) - {"base", "tip", "types", "unit", "packages", "trust_xacro"})
+    if unknown:
+        raise _input_error(f"verify: unknown option {unknown[0]!r} (load options: base, tip, types, unit, "
+                           "packages, trust_xacro)")
 
     src = path if isinstance(path, Source) else load(path, **load_options)
     return verify_source(src, convert(src, warn=False), samples=samples, seed=seed, tolerance=tolerance)

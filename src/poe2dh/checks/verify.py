@@ -328,6 +328,15 @@ def _oracle_mjcf(chain, Q: np.ndarray, reach: float, tol: float):
                    f"{e.max_rotation:.3g} rad (MuJoCo is the reference; not counted against the table)"]
 
 
+def check_sampling(samples, seed) -> None:
+    """InputError unless samples is a positive integer and seed a non-negative one (booleans are neither)."""
+    for name, value, low in (("samples", samples, 1), ("seed", seed, 0)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+            raise InputError(f"--{name} must be an integer, got {type(value).__name__}")
+        if value < low:
+            raise InputError(f"--{name} must be {'a positive' if low else 'a non-negative'} integer, got {value}")
+
+
 def verify_source(src, conv, samples: int = 1000, seed: int = 0, tolerance: float | None = None,
                   hayati=None, progress=None) -> Report:
     """FK of conv.dh, of the hayati table (given, or the source's) and of src.model vs the most independent oracle.
@@ -338,8 +347,9 @@ def verify_source(src, conv, samples: int = 1000, seed: int = 0, tolerance: floa
     from poe2dh.core import hayati as hayati_mod
     from poe2dh.formats.registry import hayati_source
 
-    if samples < 1:
-        raise InputError(f"--samples must be a positive integer, got {samples}")
+    check_sampling(samples, seed)
+    if tolerance is not None and (isinstance(tolerance, bool) or not isinstance(tolerance, (int, float))):
+        raise InputError(f"tolerance must be a positive number, got {type(tolerance).__name__}")
     tol = DEFAULT_TOLERANCE if tolerance is None else float(tolerance)
     if not (tol > 0 and math.isfinite(tol)):
         raise InputError(f"--tolerance must be a positive number, got {tolerance}")

@@ -59,7 +59,11 @@ def check_text_fields(m, label: str) -> None:
 
 
 def as_floats(x, label: str) -> np.ndarray:
-    """x as a float array, every entry finite and at most MAX_MAGNITUDE in size; ModelError naming label."""
+    """x as a float array, every entry finite and at most MAX_MAGNITUDE in size; ModelError naming label.
+
+    Only real numbers are numbers: complex values (numpy would drop their imaginary part with a warning),
+    strings ('1.5' would be parsed) and booleans (True would be 1) are refused."""
+    only_real_numbers(x, label)
     try:
         a = np.asarray(x, dtype=float)
     except (TypeError, ValueError, OverflowError):
@@ -69,6 +73,38 @@ def as_floats(x, label: str) -> np.ndarray:
     if a.size and np.abs(a).max() > MAX_MAGNITUDE:
         raise ModelError(f"{label}: a number of size {np.abs(a).max():.3g}, beyond the {MAX_MAGNITUDE:g} poe2dh accepts")
     return a
+
+
+def only_real_numbers(x, label: str, error=ModelError) -> None:
+    """error naming label if x (an array, or nested lists and tuples) holds anything but real numbers:
+    booleans, strings, complex numbers, None or other objects (numpy would coerce or drop them)."""
+    bad = _first_not_real(x)
+    if bad is not _REAL:
+        what = ("booleans" if isinstance(bad, (bool, np.bool_)) else "complex numbers"
+                if isinstance(bad, (complex, np.complexfloating)) else "strings" if isinstance(bad, (str, bytes))
+                else "None" if bad is None else f"{type(bad).__name__} values")
+        raise error(f"{label}: expected real numbers, got {what}")
+
+
+_REAL = object()
+
+
+def _first_not_real(x):
+    """The first entry of x that is not a real number (_REAL if there is none); arrays by their dtype."""
+    stack = [x]
+    while stack:
+        v = stack.pop()
+        if isinstance(v, np.ndarray):
+            if v.dtype.kind in "fiu":
+                continue
+            if v.dtype.kind != "O":
+                return v.dtype.type(0) if v.size == 0 or v.dtype.kind in "bcUS" else v.ravel()[0]
+            stack.extend(v.ravel().tolist())
+        elif isinstance(v, (list, tuple)):
+            stack.extend(v)
+        elif isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+            return v
+    return _REAL
 
 
 #: A scale within this of 1 is exactly 1 (16 eps = 3.6e-15).  A URDF axis is

@@ -20,7 +20,8 @@ import numpy as np
 from poe2dh.core import _soa, lie
 from poe2dh.core._render import Shown
 from poe2dh.core._scalar import cross3, dot3, norm3
-from poe2dh.core.joints import PRISMATIC, ROUNDING, TYPES, as_floats, as_tuple, check_text_fields, normalise_row
+from poe2dh.core.joints import (PRISMATIC, ROUNDING, TYPES, as_floats, as_tuple, check_text_fields, normalise_row,
+                                only_real_numbers)
 from poe2dh.core.units import check_unit
 from poe2dh.errors import InputError, ModelError, expect
 
@@ -183,6 +184,7 @@ def _normalised_rows(model: POEModel, L: float):
 
 def check_q(q, n: int):
     """q of shape (n,) or (N, n) -> ((N, n) array, batched?)."""
+    only_real_numbers(q, "q", InputError)
     try:
         q = np.asarray(q, dtype=float)
     except (TypeError, ValueError, OverflowError):
@@ -195,16 +197,45 @@ def check_q(q, n: int):
     return (q if batched else q[None, :]), batched
 
 
+#: Largest joint motion the samplers draw: 1000 rad (R, H; about 160 turns) or 1000 length scales (P).
+#: A limit beyond it (a URDF's 1e100 standing for "unlimited") is sampled within it, with a note: at
+#: |q| = 1e100 no float FK means anything (its angle's rounding is 1e84 rad), so a check there would
+#: fail any table.  Within it FK's rounding stays below ~1e-12 of the reach.
+MAX_SAMPLED_MOTION = 1000.0
+
+
 def sample_configurations(model: POEModel, samples: int, rng: np.random.Generator,
                           lower=None, upper=None) -> np.ndarray:
-    """(samples, n) configurations uniform in [lower, upper]; default [-pi, pi] rad (R/H) and [-L, L] (P, L the length scale)."""
+    """(samples, n) configurations uniform in [lower, upper]; default [-pi, pi] rad (R/H) and [-L, L] (P, L the length scale).
+
+    Limits beyond MAX_SAMPLED_MOTION (of the joint's motion s q) are clipped to it, with an InputNote."""
     if samples < 1:
         raise InputError(f"--samples must be a positive integer, got {samples}")
     L = length_scale(model)
     default = np.array([L if t == PRISMATIC else math.pi for t in model.types])
     lo = -default if lower is None else np.asarray(lower, dtype=float)
     hi = default if upper is None else np.asarray(upper, dtype=float)
+    if lower is not None or upper is not None:
+        lo, hi = _clip_limits(model, lo, hi, L)
     return lo + (hi - lo) * rng.random((samples, model.n))
+
+
+def _clip_limits(model: POEModel, lo: np.ndarray, hi: np.ndarray, L: float):
+    """lo, hi clipped to MAX_SAMPLED_MOTION of each joint's motion (an InputNote names the joints clipped)."""
+    prismatic = np.array([t == PRISMATIC for t in model.types])
+    s = np.where(prismatic, np.linalg.norm(model.twists[:, 3:], axis=1), np.linalg.norm(model.twists[:, :3], axis=1))
+    bound = MAX_SAMPLED_MOTION * np.where(prismatic, L, 1.0) / s
+    wide = (np.abs(lo) > bound) | (np.abs(hi) > bound)
+    if not wide.any():
+        return lo, hi
+    import warnings
+
+    from poe2dh.errors import InputNote
+
+    names = ", ".join(f"{model.names[i]!r} [{lo[i]:.3g}, {hi[i]:.3g}]" for i in np.flatnonzero(wide)[:5])
+    warnings.warn(f"joint limits beyond {MAX_SAMPLED_MOTION:g} rad (revolute, helical) or {MAX_SAMPLED_MOTION:g} "
+                  f"length scales (prismatic) are sampled within that: {names}", InputNote, stacklevel=3)
+    return np.clip(lo, -bound, bound), np.clip(hi, -bound, bound)
 
 
 def fk(model: POEModel, q) -> np.ndarray:

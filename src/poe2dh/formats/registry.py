@@ -159,6 +159,14 @@ def load(path: str, types: str | None = None, unit: str | None = None, base: str
     path = os.fspath(path)
     if not isinstance(path, str):
         raise InputError("load: expected a file path as text")
+    for name, value in (("types", types), ("unit", unit), ("base", base), ("tip", tip)):
+        if value is not None and not isinstance(value, str):
+            raise InputError(f"load: {name} must be a string or None, got {type(value).__name__}")
+    if packages is not None and not (isinstance(packages, dict) and all(
+            isinstance(k, str) and isinstance(v, (str, os.PathLike)) for k, v in packages.items())):
+        raise InputError("load: packages must be a dict of package names to folders")
+    if not isinstance(trust_xacro, bool):
+        raise InputError(f"load: trust_xacro must be True or False, got {type(trust_xacro).__name__}")
     try:
         return _load(path, types, unit, base, tip, packages, trust_xacro)
     except InputError as e:  # a model's own check (ModelError) does not know the file: name it
