@@ -194,6 +194,7 @@ def _prepare_folder(args, files: list[str]) -> dict[str, str]:
 
 def _run_one(cmd, args, path: str, output: str | None, row: Row) -> int:
     from poe2dh.cli import _one_line
+    from poe2dh.formats._escape import visible
     from poe2dh.errors import Poe2dhError
 
     global _current
@@ -217,18 +218,19 @@ def _run_one(cmd, args, path: str, output: str | None, row: Row) -> int:
             warnings.showwarning = counting
             return cmd(sub)
     except Poe2dhError as e:
-        msg = _one_line(e)
-        sys.stderr.write(f"{PROG}: error: {msg if msg.startswith(path) else f'{path}: {msg}'}\n")
+        msg, shown = _one_line(e), visible(path)
+        sys.stderr.write(f"{PROG}: error: {msg if msg.startswith(shown) else f'{shown}: {msg}'}\n")
         return 2
     except (MemoryError, RecursionError) as e:
-        sys.stderr.write(f"{PROG}: error: {path}: input too large or too deeply nested ({type(e).__name__})\n")
+        sys.stderr.write(f"{PROG}: error: {visible(path)}: input too large or too deeply nested "
+                         f"({type(e).__name__})\n")
         return 2
     except (BrokenPipeError, KeyboardInterrupt):
         raise
     except Exception as e:
         if os.environ.get("POE2DH_DEBUG"):
             raise
-        sys.stderr.write(f"{PROG}: internal error: {path}: {type(e).__name__}: {_one_line(e)} "
+        sys.stderr.write(f"{PROG}: internal error: {visible(path)}: {type(e).__name__}: {_one_line(e)} "
                          "(please report it; POE2DH_DEBUG=1 shows the traceback)\n")
         return 70
     finally:
@@ -247,7 +249,8 @@ def run_batch(cmd, args, files: list[str], empty: list[str]) -> int:
     targets = _prepare_folder(args, files) if to_files else {}
     rows, t0 = [], time.perf_counter()
     for folder in empty:
-        sys.stderr.write(f"{PROG}: error: {folder}: no file matches --glob {args.glob or DEFAULT_GLOB!r}\n")
+        sys.stderr.write(terminal(f"{PROG}: error: {folder}: no file matches --glob {args.glob or DEFAULT_GLOB!r}")
+                         + "\n")
     with progress(args, len(files), args.command, unit="robot", delay=0.0) as bar:
         for f in files:
             bar.set_postfix_str(terminal(os.path.basename(f)))

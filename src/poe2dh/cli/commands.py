@@ -8,6 +8,7 @@ import warnings
 
 from poe2dh.cli import batch
 from poe2dh.cli.parser import PROG, _packages, _trust
+from poe2dh.formats._escape import visible
 from poe2dh.formats._io import _stdout, check_distinct, check_output, write_output
 
 
@@ -49,7 +50,7 @@ def cmd_convert(args) -> int:
                                    hayati=table, progress=bar.update)
         batch.note(error=report.dh.max_position_relative)
         if not report.ok:
-            sys.stderr.write(f"{PROG}: verification failed: {args.input}: {report.summary()}\n")
+            sys.stderr.write(f"{PROG}: verification failed: {visible(args.input)}: {report.summary()}\n")
             return 1
     dh = conv.dh
     if args.like:
@@ -92,7 +93,7 @@ def _nearest(src, args):
 
     Q = sample_configurations(old, args.samples, np.random.default_rng(args.seed), *src.limits)
     what = " and ".join(w for w, on in (("--as-revolute", args.as_revolute), ("--unit-scale", args.unit_scale)) if on)
-    sys.stderr.write(f"{PROG}: note: {args.input}: {what} changes FK by {fk_change(old, new, Q).text()}\n")
+    sys.stderr.write(f"{PROG}: note: {visible(args.input)}: {what} changes FK by {fk_change(old, new, Q).text()}\n")
     return replace(src, model=new, dh=None, hayati=None, chain=None, kind=src.kind + "+nearest") \
         if src.chain is not None else replace(src, model=new, dh=None, hayati=None)
 
@@ -242,9 +243,9 @@ def cmd_simulate(args) -> int:
         write_output(path, text, inputs=(args.input,), force=args.force)
     moved = np.linalg.norm(fk(truth, q)[:, :3, 3] - fk(src.model, q)[:, :3, 3], axis=-1).max()
     unit = f" {src.model.length_unit}" if src.model.length_unit else ""
-    sys.stderr.write(f"{PROG}: simulated {len(q)} poses of the perturbed {src.model.robot or 'robot'} "
+    sys.stderr.write(f"{PROG}: simulated {len(q)} poses of the perturbed {visible(src.model.robot or 'robot')} "
                      f"(its tool is up to {moved:.3g}{unit} from the nominal's at these poses) -> "
-                     f"{'stdout' if _to_stdout(args.output) else args.output}\n")
+                     f"{'stdout' if _to_stdout(args.output) else visible(args.output)}\n")
     return 0
 
 
