@@ -9,6 +9,7 @@ over and over (``[big, big, ...]``), or through copying a large property into th
 from __future__ import annotations
 
 import math
+import re
 
 __all__ = ['Budget', 'Refused', 'MAX_ITEMS', 'MAX_BITS', 'MAX_EXPR', 'MAX_TOTAL_ITEMS', 'MAX_TEXT',
            'MAX_ROUND_DIGITS']
@@ -34,6 +35,9 @@ MAX_TEXT = 16 * 1024 * 1024
 
 #: round()'s ndigits: its cost grows with 10**|ndigits| (round(1, -10**9) runs for minutes); a float has 17 digits.
 MAX_ROUND_DIGITS = 400
+
+
+_XML_INVALID = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ud800-\udfff\ufffe\uffff]")
 
 
 class Refused(Exception):
@@ -88,7 +92,12 @@ class Budget:
         return sizes[id(root)][1]
 
     def charge(self, v) -> None:
-        """Count an expression's result against MAX_TOTAL_ITEMS (each use: text substitution copies it)."""
+        """Count an expression's result against MAX_TOTAL_ITEMS (each use: text substitution copies it); a
+        string goes into the XML text, so it must not hold what XML cannot (a NUL, a lone surrogate)."""
+        if isinstance(v, str) and not v.isprintable():
+            bad = _XML_INVALID.search(v)
+            if bad:
+                raise Refused(f"a string holding {bad.group()!r}, which XML cannot hold")
         self.items += self.deep_size(v)
         if self.items > MAX_TOTAL_ITEMS:
             raise Refused(f"more than {MAX_TOTAL_ITEMS} items produced by the file's expressions in all "
