@@ -87,7 +87,7 @@ def measurements_csv(meas: Measurements, comment: str = "") -> str:
     """Measurements -> CSV text: comment lines, then header q1..qn,x,y,z[,qw,qx,qy,qz], full precision."""
     n = meas.q.shape[1]
     cols = [f"q{i + 1}" for i in range(n)] + list(POSE_COLUMNS) + ([] if meas.position_only else list(QUAT_COLUMNS))
-    lines = [f"# {visible(c)}" for c in comment.splitlines()] if comment else []
+    lines = [f"# {visible(c)}" for c in comment.split("\n")] if comment else []  # the caller's lines
     lines.append(f"# length_unit: {meas.length_unit}" if meas.length_unit else "# length_unit: (unspecified)")
     lines.append(",".join(cols))
     data = [meas.q, meas.p] + ([] if meas.position_only else [matrix_to_quaternion(meas.R)])

@@ -21,6 +21,7 @@ from poe2dh.core.joints import PRISMATIC
 from poe2dh.core.poe import POEModel, length_scale, normalised
 from poe2dh.core.units import METRES_PER, scale_poe
 from poe2dh.errors import InputError
+from poe2dh.formats._escape import visible
 from poe2dh.formats.urdf.reader import rpy_of
 
 __all__ = ['Comparison', 'compare_models', 'compare_sources', 'DEFAULT_TOLERANCE']
@@ -84,7 +85,7 @@ class Comparison:
             lines.append(f"note: the tip links differ (A {self.chain_a[1]!r}, B {self.chain_b[1]!r}); "
                          "pass --tip (and --tip-b) to compare the same chain")
         if self.n_a != self.n_b:
-            return "\n".join(lines) + "\n"
+            return "\n".join(map(visible, lines)) + "\n"
         lines.append(f"A: {self.a} ({self.types_a}); B: {self.b} ({self.types_b}); "
                      f"same joint order, q in each model's own units")
         if self.unit_note:
@@ -102,7 +103,7 @@ class Comparison:
             for j in self.joints:
                 lines.append(f"  {j['joint']:<6}{j['angle']:>18.3g}{j['distance']:>16.3g}{j['pitch']:>14.3g}"
                              f"{j['scale']:>14.3g}")
-        return "\n".join(lines) + "\n"
+        return "\n".join(map(visible, lines)) + "\n"
 
     @staticmethod
     def _chain(c) -> str:

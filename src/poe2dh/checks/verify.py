@@ -182,10 +182,19 @@ def pinocchio_from_poe(model: POEModel):
             joint = (pin.JointModelHelicalUnaligned(w.copy(), float(h[i])) if model.types[i] == HELICAL
                      else pin.JointModelRevoluteUnaligned(w.copy()))
         placement = pin.SE3(lie.inv(prev) @ frame)
-        parent = pm.addJoint(parent, joint, placement, model.names[i])
+        parent = pm.addJoint(parent, joint, placement, _utf8_name(model.names[i]))
         prev = frame
     pm.addFrame(pin.Frame("tool", parent, pin.SE3(lie.inv(prev) @ model.M), pin.FrameType.OP_FRAME))
     return pm, s
+
+
+def _utf8_name(name: str) -> str:
+    """name as Pinocchio (a C++ std::string of UTF-8) can hold it: itself, or escaped if it holds a lone surrogate."""
+    try:
+        name.encode("utf-8")
+        return name
+    except UnicodeEncodeError:
+        return visible(name)
 
 
 def _oracle_from_poe(model: POEModel):

@@ -224,7 +224,7 @@ def cmd_simulate(args) -> int:
     truth = perturb(src.model, args.perturb, rng)
     q = sample_configurations(src.model, args.samples, rng, *src.limits)
     meas = simulate(truth, q, args.noise, args.rotation_noise, rng, args.position_only)
-    outputs = [(args.output, measurements_csv(meas, f"poe2dh simulate {args.input} --perturb {args.perturb:g} "
+    outputs = [(args.output, measurements_csv(meas, f"poe2dh simulate {visible(args.input)} --perturb {args.perturb:g} "
                                                     f"--noise {args.noise:g} --seed {args.seed}"))]
     if args.truth:
         from poe2dh.conversion.standard import poe_to_dh
