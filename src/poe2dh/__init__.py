@@ -112,9 +112,19 @@ def _table(table) -> tuple[DHModel, dict | None]:
     return standard_table(table, "export takes"), limits
 
 
+class _NotGiven:
+    """export()'s angle_unit when the caller gives none (None is a value, refused as any other non-unit)."""
+
+    def __repr__(self):
+        return "(not given)"
+
+
+_NOT_GIVEN = _NotGiven()
+
+
 def export(table, format: str = "text", *, convention: str = "standard", angles: str | None = None,
            precision: int | None = None, length_unit: str | None = None, limits: dict | None = None,
-           angle_unit: str | None = None) -> str:
+           angle_unit=_NOT_GIVEN) -> str:
     """A D-H table (or a Conversion, POE model or Source, converted first) -> text of the format.
 
     The options are ``poe2dh convert``'s, under the same names: format text, json, csv, yaml, markdown,
@@ -126,9 +136,9 @@ def export(table, format: str = "text", *, convention: str = "standard", angles:
     """
     from poe2dh.formats import export as _export_table
 
-    if angles is not None and angle_unit is not None and angles != angle_unit:
+    if angles is not None and angle_unit is not _NOT_GIVEN and angles != angle_unit:
         raise _input_error(f"export: angles={angles!r} and angle_unit={angle_unit!r} are one option; give one")
-    unit = angles if angles is not None else angle_unit if angle_unit is not None else "rad"
+    unit = angles if angles is not None else "rad" if angle_unit is _NOT_GIVEN else angle_unit
     if limits is not None and not isinstance(limits, dict):
         raise _input_error(f"export: limits must be a dict of joint names to (lower, upper, ...), "
                            f"got {type(limits).__name__}")
