@@ -102,6 +102,19 @@ def test_contradicted_declaration_names_both_encodings(bad3_runs, name):
     assert f"declares encoding {declared!r}" in err and ("UTF-8" in err or "does not know" in err), err
 
 
+#: What each refusal must say: the guard that caught it, not a later failure (a MemoryError, a parser's
+#: complaint) that the old code reached too, after its gigabytes or minutes.
+REASONS = {"surrogate": "lone surrogate", "nul": "NUL", "unit": "length unit", "declares": "declares encoding",
+           "round": "round() to more than", "prod": "math.prod of integers", "amplification": "items produced",
+           "repeated": "more than 1000000 items"}
+
+
+@pytest.mark.parametrize("name", [n for n in CORPUS3 if n not in CONVERTS])
+def test_bad3_refused_for_the_right_reason(bad3_runs, name):
+    reason = next(v for k, v in REASONS.items() if k in name)
+    assert reason in bad3_runs[name][4], bad3_runs[name][4]
+
+
 def _mujoco_names(path):
     mujoco = pytest.importorskip("mujoco")
     m = mujoco.MjModel.from_xml_path(str(path))

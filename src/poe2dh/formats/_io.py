@@ -330,10 +330,10 @@ def _unique_keys(pairs):
 
 
 def parse_json(text: str, path: str):
-    """Strict JSON: NaN/Infinity literals (which Python's json accepts) are refused."""
+    """Strict JSON: NaN/Infinity literals (which Python's json accepts) are refused, and keys or strings holding
+    a NUL or a lone surrogate (check_strings)."""
     try:
-        return check_strings(json.loads(text, parse_constant=_no_constant, object_pairs_hook=_unique_keys,
-                                        parse_int=json_int), path)
+        doc = json.loads(text, parse_constant=_no_constant, object_pairs_hook=_unique_keys, parse_int=json_int)
     except json.JSONDecodeError as e:
         raise InputError(f"{path}:{e.lineno}: invalid JSON: {e.msg}") from None
     except InputError as e:
@@ -342,6 +342,7 @@ def parse_json(text: str, path: str):
         raise InputError(f"{path}: JSON nested too deeply") from None
     except ValueError as e:  # Python's own limits (integer digits)
         raise InputError(f"{path}: invalid JSON: {str(e).splitlines()[0]}") from None
+    return check_strings(doc, path)
 
 
 def _field(obj, key, where, kind=None):

@@ -97,7 +97,10 @@ class Budget:
         if isinstance(v, str) and not v.isprintable():
             bad = _XML_INVALID.search(v)
             if bad:
-                raise Refused(f"a string holding {bad.group()!r}, which XML cannot hold")
+                c = bad.group()
+                what = ("a NUL character" if c == "\0" else f"a lone surrogate ({c!r})" if "\ud800" <= c <= "\udfff"
+                        else f"the control character {c!r}")
+                raise Refused(f"a string holding {what}, which XML cannot hold")
         self.items += self.deep_size(v)
         if self.items > MAX_TOTAL_ITEMS:
             raise Refused(f"more than {MAX_TOTAL_ITEMS} items produced by the file's expressions in all "
