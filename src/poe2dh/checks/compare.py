@@ -272,7 +272,8 @@ def compare_models(A: POEModel, B: POEModel, lower=None, upper=None, free_base: 
         half = np.array([0.5 * L if t == PRISMATIC else math.pi for t in A.types])
         lower, upper = -half, half
     rng = np.random.default_rng(seed)
-    Q = np.asarray(lower) + (np.asarray(upper) - np.asarray(lower)) * rng.random((samples, A.n))
+    # the samplers' draw, limits beyond their bound clipped to it (with a note)
+    Q = poe_mod.sample_configurations(A, samples, rng, lower, upper)
     Q[0] = 0.0  # q = 0 first: the fit's starting point
     TA, TB = poe_mod.fk(A, Q), poe_mod.fk(B, Q)
     X, Y = _fit(TA, TB, free_base, free_tool, L)
