@@ -26,10 +26,10 @@ METRES_PER = {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "dm": 1e-1, "km": 1e3, "um": 1e-
 #: Longest length unit poe2dh keeps (a unit is a token such as "mm", or a short word).
 MAX_UNIT_LENGTH = 32
 
-#: A unit other than METRES_PER's is plain text: letters, digits, inner spaces and . / ^ * ( ) - + ° ·.
+#: A unit other than METRES_PER's is plain text: letters, digits, inner spaces and . / ^ * ( ) - +.
 #: A unit is written into every output's header, comments and column titles: it must not hold a line
 #: break, a control or formatting character, a quote, a comment marker or a markup character.
-_UNIT_TEXT = re.compile(r"(?:[^\W_]|[./^*()+°·-])(?:(?:[^\W_]|[ ./^*()+°·-])*(?:[^\W_]|[./^*()+°·-]))?\Z")
+_UNIT_TEXT = re.compile(r"(?:[^\W_]|[./^*()+-])(?:(?:[^\W_]|[ ./^*()+-])*(?:[^\W_]|[./^*()+-]))?\Z")
 
 
 def check_unit(unit, where: str) -> str:
