@@ -8,6 +8,7 @@ import warnings
 
 from poe2dh.cli import batch
 from poe2dh.cli.parser import PROG, _packages, _trust
+from poe2dh.formats._escape import visible
 from poe2dh.formats._io import _stdout, check_distinct, check_output, write_output
 
 
@@ -49,7 +50,7 @@ def cmd_convert(args) -> int:
                                    hayati=table, progress=bar.update)
         batch.note(error=report.dh.max_position_relative)
         if not report.ok:
-            sys.stderr.write(f"{PROG}: verification failed: {args.input}: {report.summary()}\n")
+            sys.stderr.write(f"{PROG}: verification failed: {visible(args.input)}: {report.summary()}\n")
             return 1
     dh = conv.dh
     if args.like:
@@ -70,7 +71,7 @@ def cmd_convert(args) -> int:
     if REGISTRY[args.format].limits and getattr(orig, "chain", None) is not None:
         limits = chain_limits(orig.chain)  # keep the source's joint limits in the D-H URDF or MJCF
     text = export(table if hayati else dh, args.format, args.convention, args.angles, args.precision, limits)
-    write_output(args.output, text, inputs=(args.input,), force=args.force)
+    write_output(args.output, text, inputs=(args.input,), force=args.force, within=batch.output_folder(args))
     return 0
 
 
@@ -92,7 +93,7 @@ def _nearest(src, args):
 
     Q = sample_configurations(old, args.samples, np.random.default_rng(args.seed), *src.limits)
     what = " and ".join(w for w, on in (("--as-revolute", args.as_revolute), ("--unit-scale", args.unit_scale)) if on)
-    sys.stderr.write(f"{PROG}: note: {args.input}: {what} changes FK by {fk_change(old, new, Q).text()}\n")
+    sys.stderr.write(f"{PROG}: note: {visible(args.input)}: {what} changes FK by {fk_change(old, new, Q).text()}\n")
     return replace(src, model=new, dh=None, hayati=None, chain=None, kind=src.kind + "+nearest") \
         if src.chain is not None else replace(src, model=new, dh=None, hayati=None)
 
@@ -133,7 +134,7 @@ def cmd_verify(args) -> int:
                                progress=bar.update)
     batch.note(error=report.dh.max_position_relative)
     write_output(args.output, report.to_json() if args.format == "json" else report.to_text(), inputs=(args.input,),
-                 force=args.force)
+                 force=args.force, within=batch.output_folder(args))
     return 0 if report.ok else 1
 
 
@@ -232,7 +233,7 @@ def cmd_identifiability(args) -> int:
         report = identifiability(src.model, samples=args.samples, seed=args.seed, lower=lower, upper=upper,
                                  input_name=args.input, progress=bar.update)
     write_output(args.output, report.to_json() if args.format == "json" else report.to_text(), inputs=(args.input,),
-                 force=args.force)
+                 force=args.force, within=batch.output_folder(args))
     return 0
 
 
@@ -260,7 +261,7 @@ def cmd_simulate(args) -> int:
     truth = perturb(src.model, args.perturb, rng)
     q = sample_configurations(src.model, args.samples, rng, *src.limits)
     meas = simulate(truth, q, args.noise, args.rotation_noise, rng, args.position_only)
-    outputs = [(args.output, measurements_csv(meas, f"poe2dh simulate {args.input} --perturb {args.perturb:g} "
+    outputs = [(args.output, measurements_csv(meas, f"poe2dh simulate {visible(args.input)} --perturb {args.perturb:g} "
                                                     f"--noise {args.noise:g} --seed {args.seed}"))]
     if args.truth:
         from poe2dh.conversion.standard import poe_to_dh
@@ -279,9 +280,9 @@ def cmd_simulate(args) -> int:
         write_output(path, text, inputs=(args.input,), force=args.force)
     moved = np.linalg.norm(fk(truth, q)[:, :3, 3] - fk(src.model, q)[:, :3, 3], axis=-1).max()
     unit = f" {src.model.length_unit}" if src.model.length_unit else ""
-    sys.stderr.write(f"{PROG}: simulated {len(q)} poses of the perturbed {src.model.robot or 'robot'} "
+    sys.stderr.write(f"{PROG}: simulated {len(q)} poses of the perturbed {visible(src.model.robot or 'robot')} "
                      f"(its tool is up to {moved:.3g}{unit} from the nominal's at these poses) -> "
-                     f"{'stdout' if _to_stdout(args.output) else args.output}\n")
+                     f"{'stdout' if _to_stdout(args.output) else visible(args.output)}\n")
     return 0
 
 

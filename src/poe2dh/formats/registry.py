@@ -159,6 +159,14 @@ def load(path: str, types: str | None = None, unit: str | None = None, base: str
     path = os.fspath(path)
     if not isinstance(path, str):
         raise InputError("load: expected a file path as text")
+    for name, value in (("types", types), ("unit", unit), ("base", base), ("tip", tip)):
+        if value is not None and not isinstance(value, str):
+            raise InputError(f"load: {name} must be a string or None, got {type(value).__name__}")
+    if packages is not None and not (isinstance(packages, dict) and all(
+            isinstance(k, str) and isinstance(v, (str, os.PathLike)) for k, v in packages.items())):
+        raise InputError("load: packages must be a dict of package names to folders")
+    if not isinstance(trust_xacro, bool):
+        raise InputError(f"load: trust_xacro must be True or False, got {type(trust_xacro).__name__}")
     try:
         return _load(path, types, unit, base, tip, packages, trust_xacro)
     except InputError as e:  # a model's own check (ModelError) does not know the file: name it
@@ -207,11 +215,13 @@ def _load(path, types, unit, base, tip, packages, trust_xacro) -> Source:
         return _table_source(_checked(model, path), kind, path, table)
     if text.lstrip().startswith("<"):
         raise InputError(f"{path}: looks like XML; name it .urdf (or .xacro) to load it as a URDF, .xml as MJCF")
+    from poe2dh.core.units import check_unit
     from poe2dh.formats.poe_json import matrix_form
     from poe2dh.formats.poe_matrix import matrix_unit, model_from_matrix, parse_matrix
 
     robot = os.path.splitext(os.path.basename(path))[0]
-    model = model_from_matrix(parse_matrix(text, path), types, path, unit=unit or matrix_unit(text), robot=robot,
+    unit = check_unit(unit, "--unit") if unit else matrix_unit(text, path)
+    model = model_from_matrix(parse_matrix(text, path), types, path, unit=unit, robot=robot,
                               form=matrix_form(text, path))
     return Source(_checked(model, path), "matrix", path)
 
@@ -266,8 +276,9 @@ def _checked(model, path):
 
 
 def _with_unit(model, unit):
+    from poe2dh.core.units import check_unit
 
-    return replace(model, length_unit=unit)
+    return replace(model, length_unit=check_unit(unit, "--unit"))
 
 
 def _is_dh_csv(text: str) -> bool:
