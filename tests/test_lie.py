@@ -50,27 +50,57 @@ def pin_log(T) -> np.ndarray:
     return np.concatenate([m.angular, m.linear])
 
 
-def exp_series(xi) -> np.ndarray:
-    """exp of the 4x4 matrix [xi] by scaling-and-squaring Taylor series in long double.
+#: The series' number type: 80-bit long double where the platform has it (x86), else 28-digit decimals (long
+#: double is plain float64 on MSVC and Apple arm64): the reference's precision is checked, never assumed.
+EXTENDED = np.longdouble if np.finfo(np.longdouble).eps <= 2.0**-63 else None
+
+
+def exp_series(xi, number=None) -> np.ndarray:
+    """exp of the 4x4 matrix [xi] by scaling-and-squaring Taylor series in extended precision.
 
     A reference independent of both lie.exp and Pinocchio, accurate to ~1e-18
-    on x86 (80-bit long double); rounded to float64 on return.
+    (long double with a 64-bit mantissa, or decimal.Decimal in a 28-digit context); rounded to float64 on return.
     """
-    ld = np.longdouble
-    w = np.asarray(xi[:3], dtype=ld)
-    X = np.zeros((4, 4), dtype=ld)
+    import decimal
+
+    number = number or EXTENDED or _decimal
+    with decimal.localcontext(decimal.Context(prec=28)):
+        return _series(xi, number)
+
+
+def _series(xi, number) -> np.ndarray:
+    X = np.array([[number(0.0)] * 4 for _ in range(4)], dtype=object if number is _decimal else number)
+    w = [number(float(c)) for c in xi[:3]]
     X[0, 1], X[0, 2], X[1, 0], X[1, 2], X[2, 0], X[2, 1] = -w[2], w[1], w[2], -w[0], -w[1], w[0]
-    X[:3, 3] = np.asarray(xi[3:], dtype=ld)
+    for r in range(3):
+        X[r, 3] = number(float(xi[3 + r]))
     k = 10
-    X = X / ld(2**k)
-    E = np.eye(4, dtype=ld)
-    term = np.eye(4, dtype=ld)
+    X = X / number(2**k)
+    E = np.array([[number(float(r == c)) for c in range(4)] for r in range(4)], dtype=X.dtype)
+    term = E.copy()
     for i in range(1, 25):
-        term = term @ X / ld(i)
+        term = term @ X / number(i)
         E = E + term
     for _ in range(k):
         E = E @ E
-    return E.astype(float)
+    return np.array([[float(x) for x in row] for row in E])
+
+
+def _decimal(x):
+    import decimal
+
+    return decimal.Decimal(x)  # exact for a float or an int; the arithmetic rounds to the context's 28 digits
+
+
+def test_the_series_reference_is_the_same_in_either_number_type():
+    """Both reference paths run on every platform: the decimal one (where long double is float64) agrees
+    with long double to the reference's own accuracy where that is extended."""
+    for xi in random_twists(rng(23), 3, 2.5):
+        D = exp_series(xi, _decimal)
+        np.testing.assert_allclose(D, lie.exp(xi), rtol=0, atol=2e-15)
+        if EXTENDED is not None:
+            # each is within ~1e-18 of exp before its rounding to float64: at most one ulp apart after it
+            assert np.all(np.abs(D - exp_series(xi, EXTENDED)) <= np.spacing(np.abs(D)))
 
 
 def random_transform(g, scale: float = 2.0) -> np.ndarray:

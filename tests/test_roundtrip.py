@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
@@ -27,21 +29,40 @@ def run(*argv):
 
 # ----------------------------------------------------------------------------- scale within rounding of 1
 
+#: A twist scaled by this is off unit length by ~2**-49 whatever the platform's rounding of the axis before:
+#: beyond the last bits of any |w| a reader computes, inside the conversion's 16 eps snap of a scale to 1.
+NUDGE = 1 + 2**-50
+
+
+def _exact_norm2(v) -> Fraction:
+    """|v|^2 of float components in exact rational arithmetic: no platform rounding in the precondition."""
+    return sum(Fraction(float(x)) ** 2 for x in v)
+
+
+def _nudged(model, i: int):
+    """The model with joint i's twist scaled by NUDGE, after checking the precondition that builds."""
+    twists = model.twists.copy()
+    twists[i] *= NUDGE
+    w2 = _exact_norm2(twists[i, :3])
+    assert 1 < w2 < (1 + Fraction(16, 2**52)) ** 2, float(w2 - 1)  # off 1, and within the snap
+    return replace(model, twists=twists)
+
+
 def test_urdf_scale_within_rounding_of_one_is_one():
     src = load(str(DATA / "scale_ulp.urdf"))
-    assert np.linalg.norm(src.model.twists[0, :3]) != 1.0  # the file reproduces the rounding
-    dh = convert(src.model).dh
-    assert dh.scale[0] == 1.0  # exactly
-    assert '"scale": 1.0,' in exporters.export(dh, "json")
-    for fmt in ("urdf", "rtb", "matlab"):  # these refuse any scale != 1
-        assert exporters.export(dh, fmt).strip()
+    for model in (src.model, _nudged(src.model, 0)):  # as read (rotated axis), and explicitly off unit length
+        dh = convert(model).dh
+        assert dh.scale[0] == 1.0  # exactly
+        assert '"scale": 1.0,' in exporters.export(dh, "json")
+        for fmt in ("urdf", "rtb", "matlab"):  # these refuse any scale != 1
+            assert exporters.export(dh, fmt).strip()
 
 
 def test_table_with_generic_alpha_keeps_exact_scales():
     src = load(str(DATA / "scale_ulp.csv"))
-    assert np.linalg.norm(src.model.twists[1, :3]) != 1.0  # its POE model carries the rounding
     assert np.all(convert(src.model).dh.scale == 1.0)  # re-derived: still exact
     assert np.all(convert_source(src).dh.scale == 1.0)
+    assert np.all(convert(_nudged(src.model, 1)).dh.scale == 1.0)
     assert exporters.export(convert_source(src).dh, "urdf").strip()
 
 
