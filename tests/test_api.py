@@ -259,7 +259,7 @@ def test_dataframe_columns_and_values_are_the_json_documents(ur5e, erd):
 
 def test_dataframe_without_pandas_says_how_to_install(ur5e, monkeypatch):
     monkeypatch.setitem(sys.modules, "pandas", None)  # import pandas raises ImportError
-    with pytest.raises(InputError, match=re.escape('pip install "poe2dh[pandas]"')):
+    with pytest.raises(InputError, match=re.escape("pip install 'poe2dh[pandas]'")):
         ur5e[1].dh.to_dataframe()
 
 

@@ -41,7 +41,7 @@ def single(argv) -> str:
 
 def test_folder_batch_writes_what_each_single_run_writes(tmp_path):
     out_dir = tmp_path / "tables"
-    rc, out, err = run(["convert", ROBOTS, "--format", "json", "-o", out_dir])
+    rc, out, err = run(["convert", ROBOTS, "--format", "json", "-o", f"{out_dir}/"])
     assert rc == 0, err
     urdfs = sorted(ROBOTS.glob("*.urdf"))
     assert sorted(p.name for p in out_dir.iterdir()) == sorted(p.stem + ".json" for p in urdfs)
@@ -57,7 +57,7 @@ def test_folder_batch_writes_what_each_single_run_writes(tmp_path):
 def test_a_failure_is_one_line_and_the_others_go_on(tmp_path):
     out_dir = tmp_path / "o"
     rc, out, err = run(["convert", ROBOTS / "ur5e.urdf", BAD, tmp_path / "missing.urdf", ROBOTS / "scara.urdf",
-                        "--format", "csv", "-o", out_dir])
+                        "--format", "csv", "-o", f"{out_dir}/"])
     assert rc == 2
     lines = errors(err)
     assert len(lines) == 2 and str(BAD) in lines[0] and "missing.urdf" in lines[1], err
@@ -109,12 +109,12 @@ def test_one_input_runs_as_before(tmp_path):
 def test_output_names_follow_the_format(tmp_path):
     for fmt, ext in [("urdf", ".urdf"), ("markdown", ".md"), ("text", ".txt"), ("matlab", ".m")]:
         d = tmp_path / fmt
-        rc, out, err = run(["convert", ROBOTS / "ur5e.urdf", ROBOTS / "puma560.urdf", "--format", fmt, "-o", d])
+        rc, out, err = run(["convert", ROBOTS / "ur5e.urdf", ROBOTS / "puma560.urdf", "--format", fmt, "-o", f"{d}/"])
         assert rc == 0, err
         assert sorted(p.name for p in d.iterdir()) == sorted(["ur5e" + ext, "puma560" + ext])
     d = tmp_path / "reports"
     rc, out, err = run(["identifiability", ROBOTS / "scara.urdf", ROBOTS / "ur5e.urdf", "--samples", "20",
-                        "--format", "json", "-o", d])
+                        "--format", "json", "-o", f"{d}/"])
     assert rc == 0, err
     assert sorted(p.name for p in d.iterdir()) == ["scara.json", "ur5e.json"]
     assert (d / "ur5e.json").read_text() == single(["identifiability", ROBOTS / "ur5e.urdf", "--samples", "20",
@@ -126,7 +126,7 @@ def test_same_stem_collision_is_refused_up_front(tmp_path):
     other.mkdir()
     shutil.copy(ROBOTS / "scara.urdf", other / "UR5E.urdf")  # differs by case only: one file on some systems
     out_dir = tmp_path / "o"
-    rc, out, err = run(["convert", ROBOTS / "ur5e.urdf", ROBOTS / "panda.urdf", other / "UR5E.urdf", "-o", out_dir])
+    rc, out, err = run(["convert", ROBOTS / "ur5e.urdf", ROBOTS / "panda.urdf", other / "UR5E.urdf", "-o", f"{out_dir}/"])
     assert rc == 2 and len(errors(err)) == 1, err
     assert str(ROBOTS / "ur5e.urdf") in err and str(other / "UR5E.urdf") in err
     assert not out_dir.exists() and out == ""  # nothing read, nothing written
@@ -151,16 +151,16 @@ def test_glob(tmp_path):
     for name in ("ur5e.urdf", "scara.urdf", "puma560_nominal_poe.txt"):
         shutil.copy(ROBOTS / name, folder / name)
     (folder / "sub.urdf").mkdir()  # a folder matching the pattern is not an input
-    rc, out, err = run(["convert", folder, "-o", tmp_path / "a"])  # default: *.urdf
+    rc, out, err = run(["convert", folder, "-o", f"{tmp_path / 'a'}/"])  # default: *.urdf
     assert rc == 0, err
     assert sorted(p.name for p in (tmp_path / "a").iterdir()) == ["scara.txt", "ur5e.txt"]
-    rc, out, err = run(["convert", folder, "--glob", "*.txt", "--types", "RRRRRR", "-o", tmp_path / "b"])
+    rc, out, err = run(["convert", folder, "--glob", "*.txt", "--types", "RRRRRR", "-o", f"{tmp_path / 'b'}/"])
     assert rc == 0, err
     assert [p.name for p in (tmp_path / "b").iterdir()] == ["puma560_nominal_poe.txt"]
     # A folder without a match is one error line among the others' results; with nothing at all, a refusal.
     empty = tmp_path / "empty"
     empty.mkdir()
-    rc, out, err = run(["convert", empty, ROBOTS / "ur5e.urdf", "-o", tmp_path / "c"])
+    rc, out, err = run(["convert", empty, ROBOTS / "ur5e.urdf", "-o", f"{tmp_path / 'c'}/"])
     assert rc == 2 and errors(err) == [f"poe2dh: error: {empty}: no file matches --glob '*.urdf'"]
     assert [p.name for p in (tmp_path / "c").iterdir()] == ["ur5e.txt"]
     rc, out, err = run(["convert", empty])
@@ -176,7 +176,7 @@ def test_warnings_are_counted_per_robot(tmp_path):
         pytest.skip("this input gives no warning any more")
     copy = tmp_path / "copy.urdf"
     shutil.copy(near, copy)
-    rc, out, err = run(["convert", near, copy, "-o", tmp_path / "o"])
+    rc, out, err = run(["convert", near, copy, "-o", f"{tmp_path / 'o'}/"])
     assert sum(ln.startswith("poe2dh: warning:") for ln in err.splitlines()) == 2 * n
     counts = [int(ln.split()[3]) for ln in out.splitlines()[1:-1]]
     assert counts == [n, n]
@@ -224,14 +224,14 @@ def test_progress_bar_only_on_a_terminal_and_not_with_quiet(tmp_path):
     pytest.importorskip("tqdm")
     argv = ["convert", ROBOTS / "ur5e.urdf", ROBOTS / "scara.urdf", "-o"]
     with terminal() as (tty, read):
-        rc, _, _ = run(argv + [tmp_path / "a"], stderr=tty)
+        rc, _, _ = run(argv + [f"{tmp_path / 'a'}/"], stderr=tty)
         shown = read()
     assert rc == 0
     assert "convert:" in shown and "0/2 [" in shown and "robot/s" in shown, shown  # tqdm: "n/total [.. robot/s]"
-    rc, out, err = run(argv + [tmp_path / "b"])  # a pipe: no bar
+    rc, out, err = run(argv + [f"{tmp_path / 'b'}/"])  # a pipe: no bar
     assert rc == 0 and err == "" and "\r" not in out
     with terminal() as (tty, read):
-        rc, _, _ = run(argv + [tmp_path / "c", "--quiet"], stderr=tty)
+        rc, _, _ = run(argv + [f"{tmp_path / 'c'}/", "--quiet"], stderr=tty)
         shown = read()
     assert rc == 0 and shown == "", shown
 

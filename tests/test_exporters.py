@@ -214,7 +214,7 @@ def test_yaml_without_pyyaml_is_a_clear_error(tmp_path, monkeypatch):
     p = tmp_path / "t.yaml"
     p.write_text("schema: poe2dh/general-dh/v1\n")
     monkeypatch.setitem(sys.modules, "yaml", None)  # makes 'import yaml' raise ImportError
-    with pytest.raises(InputError, match="pip install pyyaml"):
+    with pytest.raises(InputError, match=re.escape("pip install 'poe2dh[yaml]'")):
         load(str(p))
 
 
@@ -335,23 +335,24 @@ def _rtb_python():
     return exe if ok.returncode == 0 else None
 
 
-@pytest.mark.parametrize("convention", ["standard", "modified"])
-@pytest.mark.parametrize("angles", ["rad", "deg"])
-def test_rtb_script_executed_by_roboticstoolbox(convention, angles, tmp_path):
+def test_rtb_script_executed_by_roboticstoolbox(tmp_path):
+    """Every convention and angle unit, every Pinocchio-readable robot: one interpreter runs all the scripts."""
     exe = _rtb_python()
     if exe is None:
-        pytest.skip("roboticstoolbox-python is not installed (pip install roboticstoolbox-python, or set "
+        pytest.fail("roboticstoolbox-python is a test dependency (pip install -e '.[test]', or set "
                     "POE2DH_RTB_PYTHON to a python that has it)")
     jobs = []
-    for path in PINOCCHIO_READABLE:
-        src = load(str(path))
-        Q = configurations(src, 30)
-        script = tmp_path / f"{path.stem}_{convention}_{angles}.py"
-        script.write_text(exporters.export(convert(src.model).dh, "rtb", convention, angles))
-        jobs.append((path, src, Q, script))
-    for (path, src, Q, _), T in zip(jobs, rtb_fkine(exe, [(script, Q) for _, _, Q, script in jobs], tmp_path)):
+    for convention in ("standard", "modified"):
+        for angles in ("rad", "deg"):
+            for path in PINOCCHIO_READABLE:
+                src = load(str(path))
+                Q = configurations(src, 30)
+                script = tmp_path / f"{path.stem}_{convention}_{angles}.py"
+                script.write_text(exporters.export(convert(src.model).dh, "rtb", convention, angles))
+                jobs.append((path, src, Q, script))
+    for (path, src, Q, script), T in zip(jobs, rtb_fkine(exe, [(script, Q) for _, _, Q, script in jobs], tmp_path)):
         dp, rot = errors(T, oracle(src, Q), length_scale(src.model))
-        assert dp < 1e-12 and rot < 1e-12, (path, dp, rot)
+        assert dp < 1e-12 and rot < 1e-12, (script.name, dp, rot)
 
 
 def test_rtb_helical_is_an_error_naming_the_joint():

@@ -144,7 +144,8 @@ def test_matlab_script_by_the_documented_toolbox_rules(angles, near_parallel):
 def test_rtb_script_executed_by_roboticstoolbox(near_parallel, tmp_path):
     exe = _rtb_python()
     if exe is None:
-        pytest.skip("roboticstoolbox-python is not installed (set POE2DH_RTB_PYTHON to a python that has it)")
+        pytest.fail("roboticstoolbox-python is a test dependency (pip install -e '.[test]', or set POE2DH_RTB_PYTHON "
+                    "to a python that has it)")
     jobs = []
     for k, src in enumerate(_sources(near_parallel)):
         for angles in ("rad", "deg"):

@@ -19,6 +19,37 @@ class ModelError(InputError):
     """A kinematic model is inconsistent (zero twist, wrong type, bad shape)."""
 
 
+class MissingDependency(InputError):
+    """An optional package a feature needs is not installed; the message names the extra that installs it."""
+
+
+#: Optional packages: the top-level module poe2dh imports -> (its distribution, the poe2dh extra installing it).
+OPTIONAL = {
+    "matplotlib": ("matplotlib", "plot"),
+    "mpl_toolkits": ("matplotlib", "plot"),
+    "yaml": ("PyYAML", "yaml"),
+    "pandas": ("pandas", "pandas"),
+    "xacrodoc": ("xacrodoc", "xacro"),
+    "mujoco": ("mujoco", "mjcf"),
+}
+
+
+def missing_dependency(module: str, purpose: str) -> MissingDependency:
+    """The error for a feature (purpose: 'poe2dh plot', 'reading YAML') whose optional module is not installed."""
+    top = module.split(".")[0]
+    dist, extra = OPTIONAL.get(top, (top, None))
+    how = f"pip install 'poe2dh[{extra}]'" if extra else f"pip install {dist}"
+    return MissingDependency(f"{purpose} needs {dist}, which is not installed: {how}")
+
+
+def dependency_error(e: ImportError) -> MissingDependency | None:
+    """A MissingDependency for an ImportError of a package outside poe2dh (None for our own modules: a bug)."""
+    name = getattr(e, "name", None) or ""
+    if not name or name.split(".")[0] == "poe2dh":
+        return None
+    return missing_dependency(name, "this command")
+
+
 class VerificationError(Poe2dhError):
     """A converted model does not reproduce its source's forward kinematics."""
 

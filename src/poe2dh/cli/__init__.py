@@ -51,6 +51,15 @@ def _on_signal(signum, frame):
         os._exit(code)
 
 
+def _internal(e: Exception, where: str = "") -> int:
+    """A bug: one line naming it (re-raised with POE2DH_DEBUG set, for the traceback); exit 70."""
+    if os.environ.get("POE2DH_DEBUG"):
+        raise e
+    sys.stderr.write(f"{PROG}: internal error: {where}{type(e).__name__}: {_one_line(e)} "
+                     "(please report it; POE2DH_DEBUG=1 shows the traceback)\n")
+    return 70
+
+
 def main(argv=None) -> int:
     old = {}
     for sig in _SIGNALS:
@@ -70,7 +79,11 @@ def main(argv=None) -> int:
 def _main(argv) -> int:
     from poe2dh.cli.commands import COMMANDS
 
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    if not (sys.argv[1:] if argv is None else argv):  # no command: what each one does, to choose from
+        sys.stderr.write(parser.format_help())
+        return 2
+    args = parser.parse_args(argv)
 
     def show_warning(message, category, filename, lineno, file=None, line=None):
         # Only our own warnings reach the user; a library's RuntimeWarning on a
@@ -92,17 +105,21 @@ def _main(argv) -> int:
     except (MemoryError, RecursionError) as e:
         sys.stderr.write(f"{PROG}: error: input too large or too deeply nested ({type(e).__name__})\n")
         return 2
+    except ImportError as e:  # an optional package that is not installed: say which extra installs it
+        from poe2dh.errors import dependency_error
+
+        missing = dependency_error(e)
+        if missing is None or os.environ.get("POE2DH_DEBUG"):
+            return _internal(e)
+        sys.stderr.write(f"{PROG}: error: {missing}\n")
+        return 2
     except BrokenPipeError:  # the reader of stdout went away (| head): not an error of ours
         from poe2dh.formats._io import silence_stdout
 
         silence_stdout()  # so the interpreter's final flush does not fail again
         return 0
     except Exception as e:  # a bug: one line, not a traceback, unless asked for
-        if os.environ.get("POE2DH_DEBUG"):
-            raise
-        sys.stderr.write(f"{PROG}: internal error: {type(e).__name__}: {_one_line(e)} "
-                         "(please report it; POE2DH_DEBUG=1 shows the traceback)\n")
-        return 70
+        return _internal(e)
     except KeyboardInterrupt:
         sys.stderr.write(f"{PROG}: interrupted\n")
         return 130

@@ -156,13 +156,19 @@ def output_names(files: list[str], folder: str, ext: str) -> dict[str, str]:
 
 def dispatch(cmd, args) -> int:
     """Run cmd on args: as before for one file, as a batch for several files or a folder."""
+    from poe2dh.cli.outputs import FORMAT_OF, check_folder, resolve_format
+
     items = getattr(args, "input", None)
-    if not isinstance(items, list):
+    if not isinstance(items, list) or (len(items) == 1 and not os.path.isdir(items[0])):
+        resolve_format(args)
+        if isinstance(items, list):
+            args.input = items[0]
         return cmd(args)
+    if getattr(args, "output", None) not in (None, "-"):
+        check_folder(args.output)
+    if getattr(args, "format", "") is None:  # one output per input: the format is --format's (or the default)
+        args.format = FORMAT_OF[args.command][1]
     files, empty = expand(items, getattr(args, "glob", None) or DEFAULT_GLOB)
-    if len(items) == 1 and not os.path.isdir(items[0]):
-        args.input = items[0]
-        return cmd(args)
     return run_batch(cmd, args, files, empty)
 
 
@@ -172,8 +178,6 @@ def _prepare_folder(args, files: list[str]) -> dict[str, str]:
     from poe2dh.formats._io import check_output
 
     folder = args.output
-    if os.path.exists(folder) and not os.path.isdir(folder):
-        raise InputError(f"{folder}: several inputs write one file each into -o FOLDER, and this is a file")
     targets = output_names(files, folder, output_extension(args))
     made = not os.path.isdir(folder)
     os.makedirs(folder, exist_ok=True)
@@ -188,7 +192,7 @@ def _prepare_folder(args, files: list[str]) -> dict[str, str]:
 
 
 def _run_one(cmd, args, path: str, output: str | None, row: Row) -> int:
-    from poe2dh.cli import _one_line
+    from poe2dh.cli import _internal, _one_line
     from poe2dh.errors import Poe2dhError
 
     global _current
@@ -219,12 +223,16 @@ def _run_one(cmd, args, path: str, output: str | None, row: Row) -> int:
         return 2
     except (BrokenPipeError, KeyboardInterrupt):
         raise
+    except ImportError as e:
+        from poe2dh.errors import dependency_error
+
+        missing = dependency_error(e)
+        if missing is None or os.environ.get("POE2DH_DEBUG"):
+            return _internal(e, f"{path}: ")
+        sys.stderr.write(f"{PROG}: error: {path}: {missing}\n")
+        return 2
     except Exception as e:
-        if os.environ.get("POE2DH_DEBUG"):
-            raise
-        sys.stderr.write(f"{PROG}: internal error: {path}: {type(e).__name__}: {_one_line(e)} "
-                         "(please report it; POE2DH_DEBUG=1 shows the traceback)\n")
-        return 70
+        return _internal(e, f"{path}: ")
     finally:
         row.seconds = time.perf_counter() - t0
         _current = None

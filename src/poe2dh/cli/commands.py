@@ -212,8 +212,11 @@ def cmd_simulate(args) -> int:
     from poe2dh.core.poe import sample_configurations
     from poe2dh.core.poe import fk
 
+    from poe2dh.cli.outputs import TABLES, output_format
+
     if args.truth is not None and _to_stdout(args.truth):
         raise InputError("--truth needs a file name (stdout carries the measurements)")
+    truth_format = args.truth and output_format(args.truth, TABLES, "json", "--truth", "simulate")
     check_distinct([None if _to_stdout(args.output) else args.output, args.truth])  # before anything is read
     for path in filter(None, (args.output, args.truth)):
         if not _to_stdout(path):
@@ -227,11 +230,11 @@ def cmd_simulate(args) -> int:
                                                     f"--noise {args.noise:g} --seed {args.seed}"))]
     if args.truth:
         from poe2dh.conversion.standard import poe_to_dh
-        from poe2dh.formats.dh_json import dumps_table
+        from poe2dh.formats.registry import export
 
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            table = dumps_table(poe_to_dh(truth))
+            table = export(poe_to_dh(truth), truth_format)
         for wmsg in caught:  # the truth's conditioning notes name the file they describe
             warnings.warn_explicit(f"{args.truth}: {wmsg.message}", wmsg.category, wmsg.filename, wmsg.lineno)
         outputs.append((args.truth, table))
@@ -248,18 +251,16 @@ def cmd_simulate(args) -> int:
     return 0
 
 
-#: calibrate -o: the machine table formats, which read back exactly whatever the joint scales.
-TABLE_OUTPUTS = {".json": "json", ".csv": "csv", ".yaml": "yaml", ".yml": "yaml"}
-
-
 def _table_output_format(path: str) -> str:
     """json, csv or yaml from -o's extension (json for stdout or another name); an export's extension is refused."""
     from poe2dh.errors import InputError
     from poe2dh.formats.registry import EXTENSIONS
 
+    from poe2dh.cli.outputs import TABLES  # the machine table formats: they read back whatever the joint scales
+
     ext = os.path.splitext(path)[1].lower() if not _to_stdout(path) else ""
-    if ext in TABLE_OUTPUTS:
-        return TABLE_OUTPUTS[ext]
+    if ext in TABLES:
+        return TABLES[ext]
     if ext in set(EXTENSIONS.values()) | {".xml", ".xacro"}:
         stem = os.path.splitext(path)[0]
         raise InputError(f"{path}: calibrate -o writes the actual table as .json, .csv or .yaml; write -o "
@@ -278,9 +279,12 @@ def cmd_calibrate(args) -> int:
         raise InputError("-o - and --poe-output - cannot both go to stdout")
     # "-" is standard input (a pipe from 'poe2dh simulate'), not a file an output could overwrite.
     inputs = (args.input,) if args.measurements == "-" else (args.input, args.measurements)
+    from poe2dh.cli.outputs import POE_OUTPUTS, output_format
+
     outputs = [p for p in (args.output, args.poe_output, args.urdf_output) if p and not _to_stdout(p)]
     check_distinct(outputs)
     table_format = _table_output_format(args.output)
+    poe_format = args.poe_output and output_format(args.poe_output, POE_OUTPUTS, "json", "--poe-output", "calibrate")
     for path in outputs:  # refuse before minutes of fitting, not after
         check_output(path, inputs, args.force)
     src = _load(args)
@@ -312,7 +316,7 @@ def cmd_calibrate(args) -> int:
         from poe2dh.formats.poe_matrix import matrix_text
         from poe2dh.formats.poe_json import poe_json_text
 
-        text = matrix_text(res.actual) if args.poe_output.lower().endswith(".txt") else poe_json_text(res.actual)
+        text = matrix_text(res.actual) if poe_format == "txt" else poe_json_text(res.actual)
         write_output(args.poe_output, text, inputs=inputs, force=args.force)
     if urdf_text is not None:
         write_output(args.urdf_output, urdf_text, inputs=inputs, force=args.force)

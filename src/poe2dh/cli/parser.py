@@ -80,7 +80,8 @@ def _add_quiet(p):
 
 def _add_report_output(p):
     p.add_argument("-o", "--output", help="report file (default: stdout); written atomically; with several inputs "
-                   "a folder (created if missing): one report per input, its name's stem + .txt or .json")
+                   "a folder (an existing one, or a new name ending in /): one report per input, its name's stem + "
+                   ".txt or .json")
     p.add_argument("--force", action="store_true", help="replace an existing output file")
 
 
@@ -102,6 +103,7 @@ def _trust(args, *paths) -> bool:
 CONVENTION_HELP = "D-H convention of the table: standard (Rz Tz Rx Tx per row) or modified (Craig: Rx Tx Rz Tz)"
 ANGLES_HELP = "angle unit of the table: rad (default) or deg"
 REPORT_HELP = "report as text (default) or json"
+FILE_REPORT_HELP = "report as text or json (default: from -o's extension, .txt or .json, else text)"
 
 
 def _version() -> str:
@@ -125,10 +127,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     c = sub.add_parser("convert", help="model -> general D-H table")
     _add_input(c, many=True)
-    c.add_argument("--format", choices=CONVERT_FORMATS, default="text",
+    c.add_argument("--format", choices=CONVERT_FORMATS, default=None,
                    help="text, json (poe2dh/general-dh/v1), csv, yaml, markdown, latex, matlab (Robotics System "
                         "Toolbox script), rtb (Robotics Toolbox for Python script), urdf (D-H frames as links), mjcf "
-                        "(MuJoCo model, D-H frames as bodies)")
+                        "(MuJoCo model, D-H frames as bodies); default: from -o's extension (.txt .json .csv .yaml "
+                        ".md .tex .m .py .urdf .xml), else text")
     c.add_argument("--convention", choices=["standard", "modified", "hayati"], default="standard",
                    help="standard or modified D-H, or hayati: the parallel-safe table, a hayati step "
                         "Rz(theta) Tx(a) Rx(alpha) Ry(beta) where consecutive axes are nearer parallel than "
@@ -153,8 +156,9 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--like", metavar="TABLE",
                    help="pick each row's sign choices (x-axis flips; base/tool split) closest to this D-H table of "
                         "the same robot (JSON, CSV or YAML, e.g. the vendor's); FK is unchanged")
-    c.add_argument("-o", "--output", help="output file (default: stdout); written atomically; with several inputs "
-                   "a folder (created if missing): one file per input, its name's stem + the format's extension")
+    c.add_argument("-o", "--output", help="output file (default: stdout); written atomically; its extension picks "
+                   "the format when --format is not given; with several inputs a folder (an existing one, or a new "
+                   "name ending in /): one file per input, its name's stem + the format's extension")
     c.add_argument("--force", action="store_true", help="replace an existing output file")
 
     d = sub.add_parser("dh2poe", help="D-H table (JSON, CSV or YAML) -> POE model")
@@ -162,8 +166,9 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--form", choices=["base", "tool", "local"], default="base",
                    help="POE form written: base (space) twists, tool (body) twists, or local frames and twists "
                         "(default base)")
-    d.add_argument("--format", choices=["text", "json", "txt"], default="text",
-                   help="text: readable; json: poe2dh/poe/v1; txt: the 6 x (n+1) POE matrix")
+    d.add_argument("--format", choices=["text", "json", "txt"], default=None,
+                   help="text: readable; json: poe2dh/poe/v1; txt: the 6 x (n+1) POE matrix; default: from -o's "
+                        "extension (.json, .txt), else text")
     d.add_argument("-o", "--output", help="output file (default: stdout); written atomically")
     d.add_argument("--force", action="store_true", help="replace an existing output file")
 
@@ -172,7 +177,7 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--samples", type=integer, default=1000, help="random configurations checked (default 1000)")
     v.add_argument("--seed", type=integer, default=0, help="random seed of the configurations (default 0)")
     v.add_argument("--tolerance", type=decimal, default=None, help="max position error relative to reach (default 1e-9)")
-    v.add_argument("--format", choices=["text", "json"], default="text", help=REPORT_HELP)
+    v.add_argument("--format", choices=["text", "json"], default=None, help=FILE_REPORT_HELP)
     _add_report_output(v)
 
     m = sub.add_parser("compare", help="are two models the same robot? FK of A vs B; exit 1 when they differ")
@@ -218,7 +223,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_input(i, many=True)
     i.add_argument("--samples", type=integer, default=100, help="random configurations (default 100)")
     i.add_argument("--seed", type=integer, default=0, help="random seed of the configurations (default 0)")
-    i.add_argument("--format", choices=["text", "json"], default="text", help=REPORT_HELP)
+    i.add_argument("--format", choices=["text", "json"], default=None, help=FILE_REPORT_HELP)
     _add_report_output(i)
 
     sm = sub.add_parser("simulate", help="perturb a nominal model at random and write measured poses (CSV)")
@@ -286,6 +291,10 @@ def _check_options(args) -> None:
     seed = getattr(args, "seed", None)
     if seed is not None and seed < 0:
         raise InputError(f"--seed must be a non-negative integer, got {seed}")
+    for opt, flag in (("output", "-o"), ("truth", "--truth"), ("poe_output", "--poe-output"),
+                      ("urdf_output", "--urdf-output")):
+        if getattr(args, opt, None) == "":
+            raise InputError(f"{flag} '': the file name is empty; name a file")
     tol = getattr(args, "tolerance", None)
     if tol is not None and not (math.isfinite(tol) and tol > 0):
         raise InputError(f"--tolerance must be a positive number, got {tol}")

@@ -12,7 +12,7 @@ The one-line repr needs no writer and is made here.
 
 from __future__ import annotations
 
-from poe2dh.errors import InputError
+from poe2dh.errors import InputError, missing_dependency
 
 #: (class name, kind) -> function(obj) -> str (kinds "text", "markdown", "html") or list of row dicts ("rows").
 _RENDERERS: dict = {}
@@ -73,7 +73,7 @@ class Shown:
         try:
             import pandas
         except ImportError:
-            raise InputError('to_dataframe needs pandas: pip install "poe2dh[pandas]"') from None
+            raise missing_dependency("pandas", "to_dataframe") from None
         rows = render(self, "rows")
         if rows is None:
             raise InputError(f"no table rows for a {type(self).__name__} (import poe2dh to register them)")

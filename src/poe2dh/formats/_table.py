@@ -146,11 +146,18 @@ def _q_units(model: DHModel, angle_unit: str) -> str:
     return " and ".join(parts)
 
 
+#: How to go on when a format cannot hold a joint scale, or a helical joint (the machine tables hold both).
+SCALE_WAYS = ("convert with --unit-scale for the nearest model with every scale 1 (the FK change is reported), "
+              "calibrate with --fix-scale, or write a JSON, CSV or YAML table, which keeps the scales")
+HELICAL_WAYS = ("convert with --as-revolute for the nearest model without pitches (the FK change is reported), "
+                "or write a JSON, CSV or YAML table, which keeps them")
+
+
 def _no_scale(model: DHModel, fmt: str) -> None:
     for i in range(model.n):
         if model.scale[i] != 1.0:
             raise InputError(f"joint {i + 1} ({model.names[i]!r}) has scale {float(model.scale[i])!r}; "
-                             f"{fmt} has no joint scale (the joint variable would read s*q)")
+                             f"{fmt} has no joint scale (the joint variable would read s*q); {SCALE_WAYS}")
 
 
 def _unique(base: str, taken: set) -> str:
@@ -165,7 +172,7 @@ def _no_helical(model: DHModel, why: str) -> None:
     """InputError naming the first helical joint, for formats that cannot express one."""
     for i, t in enumerate(model.types):
         if t == HELICAL:
-            raise InputError(f"joint {i + 1} ({model.names[i]!r}) is helical; {why}")
+            raise InputError(f"joint {i + 1} ({model.names[i]!r}) is helical; {why}; {HELICAL_WAYS}")
 
 
 # ---------------------------------------------------------------------------- URDF

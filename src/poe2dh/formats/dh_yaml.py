@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 
 from poe2dh.core.dh import DHModel
-from poe2dh.errors import InputError
+from poe2dh.errors import InputError, missing_dependency
 from poe2dh.formats import _escape as escape
 from poe2dh.formats._io import is_number, json_int, number
 from poe2dh.formats._table import FIELDS, _header_line, _num, to_dict
@@ -88,8 +88,7 @@ def load_yaml(text: str, where: str) -> dict:
     try:
         import yaml
     except ImportError:
-        raise InputError(f"{where}: reading YAML needs PyYAML: pip install pyyaml "
-                         "(or pip install 'poe2dh[yaml]')") from None
+        raise missing_dependency("yaml", f"{where}: reading YAML") from None
     class NoAliases(yaml.SafeLoader):
         """Safe loader refusing aliases: a table never needs them, and nested ones expand exponentially."""
 

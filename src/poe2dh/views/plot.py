@@ -20,7 +20,7 @@ import os
 import numpy as np
 
 from poe2dh.core.dh import DHModel, dh_matrix, jk
-from poe2dh.errors import InputError
+from poe2dh.errors import InputError, missing_dependency
 from poe2dh.formats._io import is_number
 
 __all__ = ['Frames', 'VIEWS', 'figure', 'frames_at', 'parse_view', 'render', 'IMAGE_FORMATS']
@@ -156,8 +156,8 @@ def figure(table, q=None, convention: str = "standard", title: str | None = None
         from matplotlib.lines import Line2D
         from matplotlib.ticker import MaxNLocator
         from mpl_toolkits.mplot3d import Axes3D  # noqa: F401  (registers the 3d projection)
-    except ImportError:
-        raise InputError("poe2dh plot needs matplotlib: pip install 'poe2dh[plot]'") from None
+    except ImportError as e:
+        raise missing_dependency(e.name or "matplotlib", "poe2dh plot") from None
 
     fr = frames_at(model, q)
     n = model.n

@@ -10,6 +10,7 @@ import numpy as np
 
 from poe2dh.core.joints import HELICAL, PRISMATIC, ROUNDING
 from poe2dh.errors import InputError
+from poe2dh.formats._table import HELICAL_WAYS, SCALE_WAYS
 from poe2dh.formats.mjcf.reader import WORLD, _elementary
 
 __all__ = ['TABLE_NUMERIC', 'kept_table', 'mjcf_text']
@@ -82,12 +83,12 @@ def mjcf_text(model, convention: str = "standard", angle_unit: str = "rad", prec
         raise InputError(f"--precision must be between 1 and 17 significant digits, got {precision}")
     for i, t in enumerate(model.types):
         if t == HELICAL:
-            raise InputError(f"joint {i + 1} ({model.names[i]!r}) is helical; MJCF has no helical joint")
+            raise InputError(f"joint {i + 1} ({model.names[i]!r}) is helical; MJCF has no helical joint; {HELICAL_WAYS}")
     for i in range(model.n):
         # A scale within rounding of 1 (a unit axis after a rotation) is 1: q is written unscaled.
         if abs(model.scale[i] - 1.0) > ROUNDING:
             raise InputError(f"joint {i + 1} ({model.names[i]!r}) has scale {float(model.scale[i])!r}; "
-                             "MJCF has no joint scale (the joint variable would read s*q)")
+                             f"MJCF has no joint scale (the joint variable would read s*q); {SCALE_WAYS}")
     unit = model.length_unit
     if unit and unit not in METRES_PER:
         raise InputError(f"cannot convert length unit {unit!r} to metres for MJCF "
