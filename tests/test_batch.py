@@ -172,8 +172,8 @@ def test_warnings_are_counted_per_robot(tmp_path):
     near = Path(__file__).resolve().parent / "data" / "near_parallel_tool.urdf"
     rc1, _, err1 = run(["convert", near])
     n = sum(ln.startswith("poe2dh: warning:") for ln in err1.splitlines())
-    if n == 0:
-        pytest.skip("this input gives no warning any more")
+    # the file is built for it: joint 2 and the tool z-axis 3.2e-9 rad from parallel, which the table snaps
+    assert rc1 == 0 and n >= 1 and "near-parallel" in err1, err1
     copy = tmp_path / "copy.urdf"
     shutil.copy(near, copy)
     rc, out, err = run(["convert", near, copy, "-o", f"{tmp_path / 'o'}/"])

@@ -6,9 +6,10 @@ except for one line in ``SAMPLE_VALUES`` when the option takes a free value; the
 when the parser has an option the table does not cover, so none is silently skipped.
 
 Each case runs in-process through ``cli.main(argv)`` with stdout/stderr captured. A case passes
-when it exits 0, 1 or 2 (70 is an internal error; an exception escaping main is a bug too), a
-refusal (2) is one ``poe2dh: error:`` line on stderr, and a success (0) printed or wrote what
-the command promises (non-empty stdout, or non-empty -o / --truth / --poe-output files).
+when it exits with the status the documented rules give it (:func:`expected`: each refusal the
+commands' docs list, with the words its message must hold; every other case succeeds), a refusal
+(2) is one ``poe2dh: error:`` line on stderr, and a success (0) printed or wrote what the command
+promises (non-empty stdout, or non-empty -o / --truth / --poe-output files).
 
 Time: every case goes through main(argv), but the two pure computations that cost tenths of a
 second, the calibration fit and the image render, are memoized on their exact arguments, so the
@@ -125,7 +126,7 @@ OPTION_KINDS = ("urdf", "screw-urdf", "poe-matrix-txt", "dh-json")
 
 #: Options that only work together with others (each the one place that says so): a calibrated
 #: URDF needs fixed joint scales, since a URDF joint reads q, not s * q.
-REQUIRES = {"--urdf-output": ("--fix-scale",)}
+REQUIRES = {"--urdf-output": ("--fix-scale",), "--rotation-noise": ("--noise", "1e-5")}
 
 
 def subcommands() -> dict[str, argparse.ArgumentParser]:
@@ -229,8 +230,9 @@ def kinds(tmp_path_factory) -> list[Kind]:
         Kind("mjcf", ROBOTS.parent / "tests" / "data" / "mjcf" / "ur5e.xml", "RRRRRR", True),
     ]
     for k in ks:
+        # unit joint scales in the truth, so calibrate --fix-scale (and --urdf-output) explain them too
         k.measurements = made(["simulate", k.path, "--perturb", "1e-3", "--noise", "1e-5", "--samples", "16",
-                               "--seed", "1"], tmp / f"{k.name}_meas.csv")
+                               "--seed", "1", "--fix-scale"], tmp / f"{k.name}_meas.csv")
     return ks
 
 
@@ -310,8 +312,53 @@ def check(argv, rc, out, err) -> str | None:
 
 
 SUBCOMMANDS = subcommands()
-#: (command, input kind) pairs that must be refused: dh2poe reads D-H tables only.
-REFUSED = {("dh2poe", k) for k in ("urdf", "poe-matrix-txt", "poe-json", "screw-urdf", "prismatic-urdf", "mjcf")}
+
+#: Input kinds by what they are: the D-H tables, the files that declare their joint types (all but a POE
+#: matrix), the ones without a chain to choose (--base/--tip), and the screw chain (a helical joint).
+TABLES = {"dh-json", "dh-csv", "dh-yaml"}
+CHAINLESS = {"poe-matrix-txt", "dh-json", "dh-csv", "dh-yaml", "poe-json"}
+HELICAL_KINDS = {"screw-urdf", "dh-yaml"}
+
+
+def expected(command: str, kind: str, option: str | None, chosen: dict) -> tuple[int, list[str]]:
+    """(exit status, words one of which the refusal's line holds) that the documented rules give one case.
+
+    Written from the commands' documentation, not from a run: a new refusal, or a lost one, fails the matrix.
+    """
+    rules = []  # (status, words) of every rule that applies; a case may break several (any one's message)
+    if command == "dh2poe" and kind not in TABLES:
+        rules.append((2, "expected a D-H table"))  # dh2poe reads D-H tables only
+    if command == "dh2poe" and chosen.get("--form") == "local" and chosen.get("--format") == "txt":
+        rules.append((2, "base or tool form only"))  # the 6 x (n+1) matrix has no local frames
+    if option == "--types" and kind != "poe-matrix-txt":
+        rules.append((2, "--types applies to POE matrix files only"))
+    if option in ("--base", "--tip", "--base-b", "--tip-b") and kind in CHAINLESS:
+        rules.append((2, "apply to"))  # URDF and MJCF input only
+    fmt, conv, angles = chosen.get("--format"), chosen.get("--convention"), chosen.get("--angles")
+    if command == "convert":
+        if fmt == "urdf" and angles == "deg":
+            rules.append((2, "always in radians"))
+        if fmt == "mjcf" and conv == "hayati":
+            rules.append((2, "standard or modified D-H tables only"))
+        if fmt in ("matlab", "rtb", "mjcf") and kind in HELICAL_KINDS:
+            rules.append((2, "is helical"))
+        if option == "--like" and kind == "screw-urdf":  # the reference is the 6-joint UR5e's table
+            rules.append((2, "the reference has 6 joints"))
+        if option == "--max-pitch" and kind == "screw-urdf":  # its screw has 1.6e-3 m/rad, the bound is 1e-3
+            rules.append((2, "above --max-pitch"))
+    if command == "calibrate" and option == "--urdf-output":
+        if kind not in ("urdf", "screw-urdf", "prismatic-urdf"):
+            rules.append((2, "needs a URDF"))
+        elif kind in HELICAL_KINDS:
+            rules.append((2, "URDF has no helical joint"))
+    # --unit mm relabels a table written in m: its robot is then 1000 times smaller than the measured
+    # (calibrate: no fit explains them) or than the same file read as it is (compare: DIFFERENT).
+    if option in ("--unit", "--unit-a", "--unit-b") and kind == "dh-json" and command in ("calibrate", "compare"):
+        rules.append((1, ""))
+    refusals = [w for rc, w in rules if rc == 2]
+    if refusals:
+        return 2, refusals
+    return (1, []) if rules else (0, [])
 
 
 def test_sample_table_covers_every_option():
@@ -343,19 +390,22 @@ def test_cli_matrix(command, kinds, fast, tmp_path, monkeypatch):
             outcomes[rc] += 1
             if rc == 0:
                 succeeded.add(option)
-            if (command, kind.name) in REFUSED:
-                if rc != 2:
-                    failures.append(f"{label}: expected a refusal, got exit {rc}")
+            values = {} if option is not None else dict(zip(chosen, values_of(argv, chosen)))
+            want, words = expected(command, kind.name, option, values)
+            if rc != want:
+                failures.append(f"{label}: expected exit {want}, got {rc}: {err.strip()[:300]}")
+            elif rc == 2 and not any(w in err for w in words):
+                failures.append(f"{label}: the refusal names none of {words}: {err.strip()[:300]}")
             elif option is None and rc == 0:
                 plain_ok.add(kind.name)
-                choices_ok.update(zip(chosen, values_of(argv, chosen)))
+                choices_ok.update(values.items())
     print(f"matrix {command}: {sum(outcomes.values()) + len(failures)} cases, exits {outcomes}, "
           f"{time.perf_counter() - t0:.2f} s wall, {time.process_time() - c0:.2f} s CPU")
     assert not failures, f"{len(failures)} failing cases:\n" + "\n".join(failures)
     # Refusals are allowed (urdf output has no degrees; MATLAB has no screw joint), but not everywhere:
     # every input kind runs plainly, and every choice value works on some input.
-    expected = {k.name for k in kinds if (command, k.name) not in REFUSED}
-    assert plain_ok == expected, f"{command}: no plain run succeeded on {sorted(expected - plain_ok)}"
+    plain = {k.name for k in kinds if command != "dh2poe" or k.name in TABLES}
+    assert plain_ok == plain, f"{command}: no plain run succeeded on {sorted(plain - plain_ok)}"
     never = [(o, v) for o, a in options(parser)[1] if o in chosen for v in a.choices
              if (o, v) not in choices_ok]
     assert not never, f"{command}: choice values that never succeeded: {never}"
@@ -370,7 +420,7 @@ def test_simulate_to_stdout_pipes_into_calibrate_in_process(kinds, tmp_path, mon
     urdf = ROBOTS / "ur5e.urdf"
     rc, csv, err = run(["simulate", urdf, "--perturb", "1e-3", "--noise", "1e-5", "--samples", "20"])
     assert rc == 0 and csv.startswith("# ") and "q1,q2" in csv and "poe2dh: simulated 20 poses" in err
-    assert csv.count("\n") == 20 + 3  # comment, unit comment, header, 20 rows
+    assert csv.count("\n") == 20 + 4  # comment, length and angle unit comments, header, 20 rows
     monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(csv.encode())))
     out_file = tmp_path / "actual.json"
     rc, out, err = run(["calibrate", urdf, "--measurements", "-", "-o", out_file])

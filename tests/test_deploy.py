@@ -49,7 +49,9 @@ def _rel_err(Ta, Tb, L):
 def test_fix_scale_cli_and_exports(name, tmp_path, capsys):
     src = str(ROBOTS / name)
     meas, actual = str(tmp_path / "m.csv"), str(tmp_path / "a.json")
-    assert cli.main(["simulate", src, "--perturb", "0.002", "--noise", "1e-5", "--samples", "40", "-o", meas]) == 0
+    # the truth's scales are 1 (simulate --fix-scale), the robot calibrate --fix-scale fits
+    assert cli.main(["simulate", src, "--perturb", "0.002", "--noise", "1e-5", "--samples", "40", "-o", meas,
+                     "--fix-scale"]) == 0
     assert cli.main(["calibrate", src, "--measurements", meas, "-o", actual, "--fix-scale"]) == 0
     report = capsys.readouterr().out
     assert "joint scales: held at exactly 1 (--fix-scale)" in report
@@ -202,7 +204,7 @@ def test_urdf_output_fk_and_surgical_diff(tmp_path, capsys):
     src = ROBOTS / "panda.urdf"
     meas, actual, poe_out, urdf_out = (str(tmp_path / f) for f in ("m.csv", "a.json", "a.txt", "cal.urdf"))
     assert cli.main(["simulate", str(src), "--perturb", "0.003", "--noise", "1e-5", "--samples", "50", "-o", meas,
-                     "--seed", "4"]) == 0
+                     "--seed", "4", "--fix-scale"]) == 0
     assert cli.main(["calibrate", str(src), "--measurements", meas, "-o", actual, "--urdf-output", urdf_out]) == 2
     assert "needs --fix-scale" in capsys.readouterr().err
     assert not (tmp_path / "a.json").exists()

@@ -32,7 +32,7 @@ import pytest
 from conftest import erd_robots_dir
 from poe2dh.formats import registry as exporters
 from poe2dh.formats.urdf.writer import urdf_limits
-from poe2dh.conversion.standard import error_bound, rotation_bound
+from poe2dh.conversion.standard import error_bound, limiting_steps
 from poe2dh.core.dh import fk as dh_fk
 from poe2dh.errors import Poe2dhError
 from poe2dh.formats.registry import convert_source, load
@@ -317,11 +317,12 @@ def test_zoo_verify_and_compare_with_the_urdf_export(rel, tip, names, erd, tmp_p
         out = capsys.readouterr()
         assert rc == 0, out.out + out.err
         # A table that had to snap a near-parallel pair is the same robot within its documented bound
-        # (verify says so); compare is then held to that bound, and to 1e-9 otherwise.
-        tol = max(1e-9, 2 * rotation_bound(conv), 2 * error_bound(conv) / length_scale(src.model))
-        rc = cli.main(["compare", orig, str(export), "--tip", tip, "--samples", "30", "--tolerance", f"{tol:.3g}"])
+        # (verify says so); compare holds it to that bound by itself, and to its default 1e-9 otherwise.
+        rc = cli.main(["compare", orig, str(export), "--tip", tip, "--samples", "30"])
         out = capsys.readouterr()
     assert rc == 0 and "SAME" in out.out, out.out + out.err
+    if limiting_steps(conv, 1e-9):
+        assert "documented conversion bound" in out.out and "--convention hayati" in out.out, out.out
 
 
 if __name__ == "__main__":  # survey: python tests/test_zoo.py

@@ -12,7 +12,7 @@ import numpy as np
 from poe2dh.calibration.identifiability import null_combinations, numerical_rank
 from poe2dh.calibration.jacobians import (ANGLE, LENGTH, PITCH, SCALE, chart_point, poe_chart,
     poe_fk_jacobian, unit_scales)
-from poe2dh.calibration.measurements import Measurements, in_unit
+from poe2dh.calibration.measurements import Measurements, in_radians, in_unit
 from poe2dh.calibration.uncertainty import (FRAGILE_AMPLIFICATION, ParameterTable, _residual_jacobian,
     _unit_free_covariance, comparison, dh_uncertainty, hayati_uncertainty)
 from poe2dh.core import lie
@@ -119,6 +119,12 @@ class Calibration:
     hayati: HayatiModel | None = None  # the actual robot as the parallel-safe table
     hayati_params: ParameterTable | None = None  # its parameters' 1-sigma and status, as dh_* for the D-H table
     tables: dict = field(default_factory=dict)  # standard D-H vs hayati: worst |d|, fragile, FK error / L
+    verdict: object = None  # poe2dh.calibration.verdict.Verdict: does the fitted model explain the data?
+
+    @property
+    def ok(self) -> bool:
+        """Converged, and the fitted model explains the measurements (see :mod:`poe2dh.calibration.verdict`)."""
+        return self.converged and (self.verdict is None or self.verdict.ok)
 
     @property
     def fragile(self) -> list[str]:
@@ -161,6 +167,7 @@ class Calibration:
             "hayati": [] if self.hayati_params is None else self.hayati_params.to_list(),
             "hayati_fragile": [] if self.hayati_params is None else self.hayati_params.fragile,
             "tables": self.tables,
+            "ok": self.ok, "verdict": None if self.verdict is None else self.verdict.to_dict(),
         }
 
     def to_json(self) -> str:
@@ -203,6 +210,8 @@ class Calibration:
             f"noise estimate (weighted residual RMS per equation): {self.sigma:.4g} {u}",
             self.fitted_text(),
         ]
+        if self.verdict is not None:
+            lines[5:5] = self.verdict.lines()
         if self.unit_note:
             lines.insert(1, f"units: {self.unit_note}")
         if self.holdout is not None:
@@ -255,7 +264,8 @@ def _forward_differences(f, z: np.ndarray) -> np.ndarray:
 def calibrate(nominal: POEModel, meas: Measurements, position_only: bool = False,
               rotation_weight: float | None = None, helical: bool = False, jacobian: str = "analytic",
               max_evaluations: int = 200, fix_scale: bool = False, loss: str = "linear",
-              holdout: float = 0.0, seed: int = 0, progress=None) -> Calibration:
+              holdout: float = 0.0, seed: int = 0, progress=None, noise: float | None = None,
+              rotation_noise: float | None = None, lower=None, upper=None, angles: str = "rad") -> Calibration:
     """Identify the actual POE model from measured poses, starting at ``nominal``; see the module docstring.
 
     ``helical`` treats every revolute joint as helical (its pitch identified: the
@@ -273,6 +283,11 @@ def calibrate(nominal: POEModel, meas: Measurements, position_only: bool = False
     unit-free Jacobian at the nominal model, see
     :func:`poe2dh.identification.numerical_rank`) are held at nominal.
     ``progress``, if given, is called with 1 after each residual evaluation (a progress bar).
+    ``noise`` (position std per axis, length) and ``rotation_noise`` (rad; default noise / L) are the
+    measurement noise the verdict holds the residual to (None: estimated, see
+    :mod:`poe2dh.calibration.verdict`); ``lower``/``upper`` the nominal's joint limits (NaN or None
+    where it states none), which the verdict's diagnosis reads; ``angles`` the unit of the measured
+    revolute and helical joint values when the measurements do not state theirs.
     """
     try:
         from scipy.linalg import qr
@@ -286,6 +301,12 @@ def calibrate(nominal: POEModel, meas: Measurements, position_only: bool = False
     if meas.q.shape[1] != n:
         raise InputError(f"{meas.source or 'measurements'}: {meas.q.shape[1]} joint columns, the model has {n} joints")
     meas, unit_note = in_unit(meas, nominal.length_unit, nominal.types)
+    angles_stated = bool(meas.angle_unit)
+    meas, angle_note = in_radians(meas, nominal.types, angles)
+    unit_note = "; ".join(x for x in (unit_note, angle_note) if x)
+    for label, v in (("--noise", noise), ("--rotation-noise", rotation_noise)):
+        if v is not None and not (v >= 0 and math.isfinite(v)):
+            raise InputError(f"{label} must be a non-negative number, got {v}")
     if jacobian not in ("analytic", "finite-difference"):
         raise InputError(f"unknown jacobian {jacobian!r} (expected analytic or finite-difference)")
     if loss not in LOSSES:
@@ -387,10 +408,11 @@ def calibrate(nominal: POEModel, meas: Measurements, position_only: bool = False
     if fix_scale:
         actual = unit_scale_model(actual)
     after = residual_stats(actual, meas, position_only)
-    outliers = []
+    outliers, robust = [], []
     if loss != "linear":
         r = np.abs(res_u(x)).reshape(len(meas), -1).max(axis=1)
-        outliers = [int(fit_index[i]) + 1 for i in np.flatnonzero(r > f_scale)]
+        robust = list(np.flatnonzero(r > f_scale))
+        outliers = [int(fit_index[i]) + 1 for i in robust]
     A = A_all[:, free]
     dof = max(A.shape[0] - int(free.sum()), 1)
     sigma_u = float(np.sqrt(2 * sol.cost / dof))  # unit-free; times L is length
@@ -410,6 +432,11 @@ def calibrate(nominal: POEModel, meas: Measurements, position_only: bool = False
         table = replace(table, scale=np.ones(n))
     hayati_params = hayati_uncertainty(table, actual, meas, w, position_only, sigma_u, L)
     dh_diag = dh_params.astuple()
+    from poe2dh.calibration.verdict import judge
+
+    verdict = judge(actual, meas, _residual(fk(actual, Q), meas, w, position_only), int(free.sum()), w,
+                    position_only, L, helical, fix_scale, noise, rotation_noise, lower, upper, loss, robust,
+                    angles_stated, fit_index + 1)
     return Calibration(
         nominal, actual, chart.names, chart.kinds, x, std, tuple(nm for nm, f in zip(chart.names, free) if not f),
         held_combos, before, after, iterations, evaluations, int(sol.status), str(sol.message),
@@ -417,7 +444,7 @@ def calibrate(nominal: POEModel, meas: Measurements, position_only: bool = False
         conditioning=conv.warnings(), jacobian=jacobian, fix_scale=fix_scale, helical=helical, loss=loss,
         outliers=outliers, holdout=None if held_out is None else residual_stats(actual, held_out, position_only),
         holdout_count=0 if held_out is None else len(held_out), unit_note=unit_note, hayati=table, hayati_params=hayati_params,
-        tables=comparison(dh, dh_params, table, hayati_params, actual, meas.q))
+        tables=comparison(dh, dh_params, table, hayati_params, actual, meas.q), verdict=verdict)
 
 
 def _hayati_lines(cal: Calibration, conv: dict, unit: dict) -> list[str]:

@@ -15,7 +15,7 @@ from poe2dh.core.poe import POEModel, fk, length_scale
 from poe2dh.errors import InputError
 from poe2dh.formats._io import is_number
 
-__all__ = ['Measurements', 'in_unit', 'quaternion_to_matrix', 'matrix_to_quaternion', 'measurements_csv', 'parse_measurements', 'read_measurements', 'perturb', 'simulate']
+__all__ = ['Measurements', 'in_unit', 'in_radians', 'ANGLE_UNITS', 'quaternion_to_matrix', 'matrix_to_quaternion', 'measurements_csv', 'parse_measurements', 'read_measurements', 'perturb', 'simulate']
 
 
 #: A measured quaternion may be off unit length by this much (rounding of a printed file); it is normalised.
@@ -37,6 +37,7 @@ class Measurements:
     R: np.ndarray | None = None
     length_unit: str = ""
     source: str = ""
+    angle_unit: str = ""  # of the revolute and helical joint values: rad, deg, or "" (the file does not say)
 
     @property
     def position_only(self) -> bool:
@@ -87,6 +88,7 @@ def measurements_csv(meas: Measurements, comment: str = "") -> str:
     cols = [f"q{i + 1}" for i in range(n)] + list(POSE_COLUMNS) + ([] if meas.position_only else list(QUAT_COLUMNS))
     lines = [f"# {c}" for c in comment.splitlines()] if comment else []
     lines.append(f"# length_unit: {meas.length_unit}" if meas.length_unit else "# length_unit: (unspecified)")
+    lines.append(f"# angle_unit: {meas.angle_unit or 'rad'}")
     lines.append(",".join(cols))
     data = [meas.q, meas.p] + ([] if meas.position_only else [matrix_to_quaternion(meas.R)])
     for row in np.hstack(data):
@@ -96,13 +98,18 @@ def measurements_csv(meas: Measurements, comment: str = "") -> str:
 
 _UNIT_COMMENT = re.compile(r"^#\s*length_unit\s*[:=]\s*(.*?)\s*$", re.IGNORECASE)
 
+_ANGLE_COMMENT = re.compile(r"^#\s*angle_unit\s*[:=]\s*(.*?)\s*$", re.IGNORECASE)
+
+#: The joint-angle units a measurements file may state (``# angle_unit: deg``, or ``q1 [deg]`` in the header).
+ANGLE_UNITS = ("rad", "deg")
+
 
 _HEADER_CELL = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)\s*(?:\[\s*([^\]]*?)\s*\])?$")
 
 
 def parse_measurements(text: str, where: str, n: int) -> Measurements:
     """CSV text (see :func:`measurements_csv`) for an n-joint model -> Measurements; InputError naming line/column."""
-    unit = None
+    unit = angle = None
     header, rows = None, []
     for lineno, raw in enumerate(text.splitlines(), 1):
         line = raw.strip()
@@ -112,12 +119,17 @@ def parse_measurements(text: str, where: str, n: int) -> Measurements:
             m = _UNIT_COMMENT.match(line)
             if m and m.group(1) and m.group(1) != "(unspecified)":
                 unit = _merge_unit(unit, m.group(1), f"{where}:{lineno}")
+            m = _ANGLE_COMMENT.match(line)
+            if m:
+                angle = _merge_unit(angle, _angle_unit(m.group(1), f"{where}:{lineno}"), f"{where}:{lineno}")
             continue
         cells = [c.strip() for c in line.split(",")]
         if header is None:
             header = _parse_header(cells, f"{where}:{lineno}", n)
             for u in header[1]:
                 unit = _merge_unit(unit, u, f"{where}:{lineno}")
+            for u in header[2]:
+                angle = _merge_unit(angle, _angle_unit(u, f"{where}:{lineno}"), f"{where}:{lineno}")
             continue
         if len(cells) != len(header[0]):
             raise InputError(f"{where}:{lineno}: {len(cells)} fields, the header has {len(header[0])}")
@@ -137,7 +149,7 @@ def parse_measurements(text: str, where: str, n: int) -> Measurements:
         raise InputError(f"{where}: no header row (expected q1..q{n},x,y,z[,qw,qx,qy,qz])")
     if not rows:
         raise InputError(f"{where}: no measurement rows after the header")
-    cols, _ = header
+    cols = header[0]
     A = np.array([v for _, v in rows])
     idx = {c: k for k, c in enumerate(cols)}
     q = A[:, [idx[f"q{i + 1}"] for i in range(n)]]
@@ -152,7 +164,34 @@ def parse_measurements(text: str, where: str, n: int) -> Measurements:
             raise InputError(f"{where}:{rows[k][0]}: quaternion (qw, qx, qy, qz) has norm {norms[k]:.9g}, "
                              f"expected 1 (to {QUATERNION_TOLERANCE:g})")
         R = quaternion_to_matrix(quat / norms[:, None])
-    return Measurements(q, p, R, unit or "", where)
+    return Measurements(q, p, R, unit or "", where, angle or "")
+
+
+def _angle_unit(text: str, where: str) -> str:
+    u = text.strip().lower()
+    if u not in ANGLE_UNITS:
+        raise InputError(f"{where}: angle unit {text!r}: expected rad or deg")
+    return u
+
+
+def in_radians(meas: Measurements, types, default: str = "rad") -> tuple[Measurements, str]:
+    """The measurements with revolute and helical joint values in rad, and a one-line note when converted.
+
+    The file's own angle unit wins; ``default`` (the command's --angles) is the unit of a file that states none.
+    """
+    from dataclasses import replace
+
+    unit = meas.angle_unit or default
+    if unit == "rad":
+        return replace(meas, angle_unit="rad"), ""
+    if unit != "deg":
+        raise InputError(f"unknown angle unit {unit!r} (expected rad or deg)")
+    q = meas.q.copy()
+    turning = [i for i, t in enumerate(types) if t != PRISMATIC]
+    q[:, turning] = np.radians(q[:, turning])
+    how = "the file says so" if meas.angle_unit else "--angles deg"
+    return replace(meas, q=q, angle_unit="rad"), (f"{meas.source or 'measurements'}: revolute and helical joint "
+                                                   f"values read in degrees ({how}), converted to rad")
 
 
 def in_unit(meas: Measurements, unit: str, types) -> tuple[Measurements, str]:
@@ -183,16 +222,20 @@ def _merge_unit(old, new, where):
 
 
 def _parse_header(cells, where, n):
-    names, units = [], []
+    names, units, angles = [], [], []
     for c in cells:
         m = _HEADER_CELL.match(c)
         if not m:
             raise InputError(f"{where}: header cell {c!r} is not a column name (like x or x [mm])")
         name = m.group(1).lower()
         if m.group(2):
-            if name not in POSE_COLUMNS:
-                raise InputError(f"{where}: column {name!r}: only x, y, z carry a length unit")
-            units.append(m.group(2))
+            if name in POSE_COLUMNS:
+                units.append(m.group(2))
+            elif re.fullmatch(r"q\d+", name) and m.group(2).lower() in ANGLE_UNITS:
+                angles.append(m.group(2).lower())
+            else:
+                raise InputError(f"{where}: column {name!r}: only x, y, z carry a length unit, and q columns an "
+                                 "angle unit (rad or deg)")
         names.append(name)
     dup = sorted({c for c in names if names.count(c) > 1})
     if dup:
@@ -211,7 +254,9 @@ def _parse_header(cells, where, n):
         raise InputError(f"{where}: quaternion needs all of qw, qx, qy, qz (has {', '.join(quat)})")
     if len(set(units)) > 1:
         raise InputError(f"{where}: columns x, y, z state different units {sorted(set(units))}")
-    return names, units[:1]
+    if len(set(angles)) > 1:
+        raise InputError(f"{where}: q columns state different angle units {sorted(set(angles))}")
+    return names, units[:1], angles[:1]
 
 
 #: How errors name measurements read from standard input (``--measurements -``).

@@ -56,26 +56,60 @@ class Comparison:
     names_differ: bool = False
     chain_a: list = field(default_factory=lambda: ["", ""])  # [base link, tip link] each side used
     chain_b: list = field(default_factory=lambda: ["", ""])
+    # Where one side is a standard (or modified) D-H table of a robot with near-parallel axes, the table is
+    # held to the documented conversion bound, as verify holds it: which side, the bound, and why.
+    dh_table: str = ""  # "A" or "B", or "" (no side is such a table, or no near-parallel step limits it)
+    dh_bound: float = 0.0  # position bound relative to the reach
+    dh_rotation_bound: float = 0.0  # rad
+    dh_limits: list = field(default_factory=list)
 
     @property
     def max_position_relative(self) -> float:
         return self.max_position / self.reach
 
     @property
+    def position_tolerance(self) -> float:
+        return max(self.tolerance, self.dh_bound) if self.dh_limits else self.tolerance
+
+    @property
+    def rotation_tolerance(self) -> float:
+        return max(self.tolerance, self.dh_rotation_bound) if self.dh_limits else self.tolerance
+
+    @property
     def same(self) -> bool:
-        return (self.n_a == self.n_b and self.max_position_relative <= self.tolerance
-                and self.max_rotation <= self.tolerance)
+        return (self.n_a == self.n_b and self.max_position_relative <= self.position_tolerance
+                and self.max_rotation <= self.rotation_tolerance)
+
+    @property
+    def within_bound_only(self) -> bool:
+        """The same robot, but only to the documented D-H bound (not to the tolerance)."""
+        return self.same and (self.max_position_relative > self.tolerance or self.max_rotation > self.tolerance)
+
+    def bound_lines(self) -> list[str]:
+        """Why a D-H table is held to its documented bound, and the exact alternative."""
+        if not self.dh_limits:
+            return []
+        side = self.a if self.dh_table == "A" else self.b
+        return ([f"{self.dh_table} ({side}) is a standard D-H table of a robot with near-parallel axes: held, as "
+                 f"verify holds it, to the documented conversion bound {self.dh_bound:.3g} x reach, "
+                 f"{self.dh_rotation_bound:.3g} rad, where no standard D-H table meets the tolerance:"]
+                + [f"  {x}" for x in self.dh_limits]
+                + ["the parallel-safe table is exact on this robot: write it with 'poe2dh convert MODEL "
+                   "--convention hayati' (any machine format) and compare that"])
 
     def verdict(self) -> str:
         if self.n_a != self.n_b:
             return f"DIFFERENT: {self.a} has {self.n_a} joints, {self.b} has {self.n_b}"
         u = f" {self.length_unit}" if self.length_unit else ""
-        what = "SAME robot" if self.same else "DIFFERENT"
+        what = ("SAME robot to its documented D-H bound" if self.within_bound_only else "SAME robot") \
+            if self.same else "DIFFERENT"
         factored = [w for w, on in (("base", self.free_base), ("tool", self.free_tool)) if on]
         after = f" after factoring out a constant {' and '.join(factored)}" if factored else ""
+        held = (f"; {self.dh_table} held to its documented D-H bound {self.dh_bound:.3g} x reach, "
+                f"{self.dh_rotation_bound:.3g} rad") if self.dh_limits else ""
         return (f"{what}{after}: max FK difference {self.max_position:.3g}{u} "
                 f"({self.max_position_relative:.3g} x reach), {self.max_rotation:.3g} rad over {self.samples} "
-                f"configurations (tolerance {self.tolerance:g})")
+                f"configurations (tolerance {self.tolerance:g}{held})")
 
     def to_text(self) -> str:
         u = self.length_unit or "length"
@@ -91,6 +125,7 @@ class Comparison:
             lines.append(f"units: {self.unit_note}")
         if self.names_differ:
             lines.append("note: the joint names differ; joints are matched by position in the chain")
+        lines += self.bound_lines()
         lines.append(f"reach (A's length scale): {self.reach:.6g} {u}; position difference max {self.max_position:.3g} "
                      f"{u}, rms {self.rms_position:.3g} {u}; rotation difference max {self.max_rotation:.3g} rad")
         for label, T in (("base X", self.base), ("tool Y", self.tool)):
@@ -110,7 +145,10 @@ class Comparison:
 
     def to_dict(self) -> dict:
         d = asdict(self)
-        d.update(same=self.same, verdict=self.verdict(), max_position_relative=self.max_position_relative)
+        d.update(same=self.same, verdict=self.verdict(), max_position_relative=self.max_position_relative,
+                 within_bound_only=self.within_bound_only, position_tolerance=self.position_tolerance,
+                 rotation_tolerance=self.rotation_tolerance,
+                 exact_alternative="--convention hayati" if self.dh_limits else "")
         return d
 
 
@@ -251,8 +289,12 @@ def _unit_factor(ua: str, ub: str) -> tuple[float, str]:
 
 def compare_models(A: POEModel, B: POEModel, lower=None, upper=None, free_base: bool = False,
                    free_tool: bool = False, samples: int = 1000, seed: int = 0,
-                   tolerance: float | None = None, labels=("A", "B")) -> Comparison:
-    """FK of A vs FK of B (base-form POE, same joint order) at random q in [lower, upper] (default +-pi, P: +-L/2)."""
+                   tolerance: float | None = None, labels=("A", "B"), dh_table: str = "") -> Comparison:
+    """FK of A vs FK of B (base-form POE, same joint order) at random q in [lower, upper] (default +-pi, P: +-L/2).
+
+    ``dh_table`` "A" or "B": that side is a standard or modified D-H table of the other; where the other's
+    near-parallel axes put the tolerance out of reach of any such table, the table is held to the
+    documented conversion bound of the other's model (as verify holds it)."""
     if samples < 1:
         raise InputError(f"--samples must be a positive integer, got {samples}")
     tol = DEFAULT_TOLERANCE if tolerance is None else float(tolerance)
@@ -267,6 +309,8 @@ def compare_models(A: POEModel, B: POEModel, lower=None, upper=None, free_base: 
                      chain_a=[A.base_link or "", A.tip_link or ""], chain_b=[B.base_link or "", B.tip_link or ""])
     if A.n != B.n:
         return res
+    if dh_table in ("A", "B"):
+        _hold_to_bound(res, B if dh_table == "A" else A, dh_table)
     if lower is None or upper is None:
         half = np.array([0.5 * L if t == PRISMATIC else math.pi for t in A.types])
         lower, upper = -half, half
@@ -289,12 +333,41 @@ def compare_models(A: POEModel, B: POEModel, lower=None, upper=None, free_base: 
     return res
 
 
+def _hold_to_bound(res: Comparison, model: POEModel, side: str) -> None:
+    """Fill res.dh_*: the documented bound of model's standard D-H conversion, where near-parallel steps
+    put res.tolerance out of reach of any standard D-H table (verify's rule)."""
+    from poe2dh.conversion.standard import convert, error_bound, limiting_steps, rotation_bound
+
+    conv = convert(model, warn=False)
+    limits = limiting_steps(conv, res.tolerance)
+    if limits:
+        res.dh_table, res.dh_limits = side, limits
+        res.dh_bound, res.dh_rotation_bound = error_bound(conv) / conv.length_scale, rotation_bound(conv)
+
+
+#: The comment every URDF poe2dh writes from a D-H table begins with (a hayati one says 'parallel-safe').
+_DH_URDF = "Generated by poe2dh: every link frame is a D-H frame"
+
+
+def holds_dh_table(src) -> bool:
+    """Is this source a standard or modified D-H table (a table file, or an MJCF or URDF poe2dh wrote from one)?"""
+    if getattr(src, "dh", None) is not None:
+        return True
+    head = (getattr(getattr(src, "chain", None), "urdf_text", "") or "")[:4096]
+    return _DH_URDF in head and "parallel-safe" not in head
+
+
 def compare_sources(sa, sb, **kw) -> Comparison:
-    """Compare two inputs.Source; q is sampled within the URDF joint limits of A (or else B) when known."""
+    """Compare two inputs.Source; q is sampled within the URDF joint limits of A (or else B) when known.
+
+    A side that is a standard or modified D-H table (:func:`holds_dh_table`) while the other is not is held to
+    the other's documented D-H bound where near-parallel axes limit every such table."""
     lower = upper = None
     for s in (sa, sb):
         chain = getattr(s, "chain", None)
         if chain is not None and chain.model.n == sa.model.n == sb.model.n:
             lower, upper = chain.lower, chain.upper
             break
-    return compare_models(sa.model, sb.model, lower, upper, labels=(sa.path, sb.path), **kw)
+    tables = [holds_dh_table(sa), holds_dh_table(sb)]
+    side = "B" if tables == [False, True] else "A" if tables == [True, False] else ""
+    return compare_models(sa.model, sb.model, lower, upper, labels=(sa.path, sb.path), dh_table=side, **kw)

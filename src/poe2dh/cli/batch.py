@@ -37,6 +37,7 @@ class Row:
     warnings: int = 0
     error: float | None = None  # D-H max position error / reach, when the command verified
     seconds: float = 0.0
+    message: str = ""  # the error line of a refused input
 
 
 _current: Row | None = None  # the batch row being filled, None outside batches
@@ -156,7 +157,7 @@ def output_names(files: list[str], folder: str, ext: str) -> dict[str, str]:
 
 def dispatch(cmd, args) -> int:
     """Run cmd on args: as before for one file, as a batch for several files or a folder."""
-    from poe2dh.cli.outputs import FORMAT_OF, check_folder, resolve_format
+    from poe2dh.cli.outputs import FORMAT_OF, resolve_format
 
     items = getattr(args, "input", None)
     if not isinstance(items, list) or (len(items) == 1 and not os.path.isdir(items[0])):
@@ -164,8 +165,6 @@ def dispatch(cmd, args) -> int:
         if isinstance(items, list):
             args.input = items[0]
         return cmd(args)
-    if getattr(args, "output", None) not in (None, "-"):
-        check_folder(args.output)
     if getattr(args, "format", "") is None:  # one output per input: the format is --format's (or the default)
         args.format = FORMAT_OF[args.command][1]
     files, empty = expand(items, getattr(args, "glob", None) or DEFAULT_GLOB)
@@ -216,11 +215,9 @@ def _run_one(cmd, args, path: str, output: str | None, row: Row) -> int:
             return cmd(sub)
     except Poe2dhError as e:
         msg = _one_line(e)
-        sys.stderr.write(f"{PROG}: error: {msg if msg.startswith(path) else f'{path}: {msg}'}\n")
-        return 2
+        return _refused(row, msg if msg.startswith(path) else f"{path}: {msg}")
     except (MemoryError, RecursionError) as e:
-        sys.stderr.write(f"{PROG}: error: {path}: input too large or too deeply nested ({type(e).__name__})\n")
-        return 2
+        return _refused(row, f"{path}: input too large or too deeply nested ({type(e).__name__})")
     except (BrokenPipeError, KeyboardInterrupt):
         raise
     except ImportError as e:
@@ -229,8 +226,7 @@ def _run_one(cmd, args, path: str, output: str | None, row: Row) -> int:
         missing = dependency_error(e)
         if missing is None or os.environ.get("POE2DH_DEBUG"):
             return _internal(e, f"{path}: ")
-        sys.stderr.write(f"{PROG}: error: {path}: {missing}\n")
-        return 2
+        return _refused(row, f"{path}: {missing}")
     except Exception as e:
         return _internal(e, f"{path}: ")
     finally:
@@ -238,14 +234,47 @@ def _run_one(cmd, args, path: str, output: str | None, row: Row) -> int:
         _current = None
 
 
+def _refused(row: Row, message: str) -> int:
+    row.message = message
+    sys.stderr.write(f"{PROG}: error: {message}\n")
+    return 2
+
+
+def _json_line(cmd, args, path: str, row: Row) -> int:
+    """Run one input with its JSON output captured; write it as one JSON Lines record on stdout:
+    {"input": path, "status": exit status, "result": the command's JSON (null if it wrote none), "error": line}."""
+    import io
+    import json
+
+    from poe2dh.formats._io import _stdout
+
+    captured = io.StringIO()
+    with contextlib.redirect_stdout(captured):
+        row.status = _run_one(cmd, args, path, None, row)
+    text = captured.getvalue().strip()
+    record = {"input": path, "status": row.status, "result": json.loads(text) if text else None}
+    if row.message:
+        record["error"] = row.message
+    _stdout(json.dumps(record) + "\n")
+    return row.status
+
+
 def run_batch(cmd, args, files: list[str], empty: list[str]) -> int:
-    """Each file in turn; the summary on stdout when the outputs went to files, else on stderr."""
+    """Each file in turn; the summary on stdout when the outputs went to files, else on stderr.
+
+    To stdout, text outputs follow a header line each (``==> INPUT <==``); JSON ones are JSON Lines, one
+    record per input (:func:`_json_line`), so the stream parses line by line."""
     from poe2dh.errors import InputError
     from poe2dh.formats._escape import terminal
 
     to_files = getattr(args, "output", None) not in (None, "-")
+    json_lines = not to_files and getattr(args, "format", None) == "json"
     if not files:
         raise InputError(f"no input: {', '.join(empty)} has no file matching --glob {args.glob or DEFAULT_GLOB!r}")
+    if to_files:
+        from poe2dh.cli.outputs import check_folder
+
+        check_folder(args.output)
     targets = _prepare_folder(args, files) if to_files else {}
     rows, t0 = [], time.perf_counter()
     for folder in empty:
@@ -253,13 +282,16 @@ def run_batch(cmd, args, files: list[str], empty: list[str]) -> int:
     with progress(args, len(files), args.command, unit="robot", delay=0.0) as bar:
         for f in files:
             bar.set_postfix_str(terminal(os.path.basename(f)))
-            if not to_files:
-                sys.stdout.write(terminal(f"==> {f} <==\n"))
             row = Row(f)
-            row.status = _run_one(cmd, args, f, targets.get(f), row)
             rows.append(row)
-            if not to_files:
-                sys.stdout.write("\n")
+            if json_lines:
+                _json_line(cmd, args, f, row)
+            else:
+                if not to_files:
+                    sys.stdout.write(terminal(f"==> {f} <==\n"))
+                row.status = _run_one(cmd, args, f, targets.get(f), row)
+                if not to_files:
+                    sys.stdout.write("\n")
             bar.update(1)
     total = time.perf_counter() - t0
     worst = max([r.status for r in rows] + [2 if empty else 0])

@@ -223,7 +223,12 @@ def cmd_simulate(args) -> int:
             check_output(path, (args.input,), args.force)
     src = _load(args)
     rng = np.random.default_rng(args.seed)
-    truth = perturb(src.model, args.perturb, rng)
+    nominal = src.model
+    if args.helical:  # a pitch coordinate for every revolute joint, perturbed like the others
+        from dataclasses import replace
+
+        nominal = replace(nominal, types=tuple("H" if t == "R" else t for t in nominal.types))
+    truth = perturb(nominal, args.perturb, rng, scale=not args.fix_scale)
     q = sample_configurations(src.model, args.samples, rng, *src.limits)
     meas = simulate(truth, q, args.noise, args.rotation_noise, rng, args.position_only)
     outputs = [(args.output, measurements_csv(meas, f"poe2dh simulate {args.input} --perturb {args.perturb:g} "
@@ -293,10 +298,18 @@ def cmd_calibrate(args) -> int:
 
         check_urdf_output(src, args.fix_scale, args.helical)
     meas = read_measurements(args.measurements, src.model.n)
+    if args.rotation_noise is not None and args.noise is None:
+        raise InputError("--rotation-noise needs --noise (the position noise it goes with)")
+    import numpy as np
+
+    bounds = src.joint_limits()  # the limits the source states (not the samplers' defaults), for the diagnosis
+    lower, upper = (np.array([bounds.get(nm, (np.nan, np.nan))[k] for nm in src.model.names], dtype=float)
+                    for k in (0, 1))
     with batch.progress(args, None, "calibrate", "evaluation") as bar:
         res = calibrate(src.model, meas, position_only=args.position_only, rotation_weight=args.rotation_weight,
                         helical=args.helical, fix_scale=args.fix_scale, loss=args.loss, holdout=args.holdout,
-                        seed=args.seed, progress=bar.update)
+                        seed=args.seed, progress=bar.update, noise=args.noise, rotation_noise=args.rotation_noise,
+                        lower=lower, upper=upper, angles=args.angles)
     if not res.converged:
         sys.stderr.write(f"{PROG}: calibration did not converge after {res.iterations} iterations: {res.message}\n")
         return 1
@@ -324,6 +337,10 @@ def cmd_calibrate(args) -> int:
 
     report = sys.stderr if "-" in (args.output, args.poe_output) else sys.stdout
     report.write(terminal(res.to_json() if args.format == "json" else res.to_text(args.angles)))
+    if not res.ok:  # the outputs are written (nothing is lost), and the report says the fit failed
+        sys.stderr.write(terminal(f"{PROG}: calibration failed: {args.input}: the fitted model does not explain "
+                                  f"the measurements; likely cause: {'; '.join(res.verdict.causes)}\n"))
+        return 1
     return 0
 
 

@@ -234,6 +234,12 @@ def build_parser() -> argparse.ArgumentParser:
                     help="position noise std per axis, in the model's length unit")
     sm.add_argument("--rotation-noise", type=decimal, default=None, metavar="RAD",
                     help="rotation noise std per axis in rad (default: noise / length scale)")
+    sm.add_argument("--fix-scale", action="store_true",
+                    help="keep every joint scale at exactly 1 (default: perturb each), the robot calibrate "
+                         "--fix-scale fits")
+    sm.add_argument("--helical", action="store_true",
+                    help="perturb a pitch for every revolute joint too (the truth is helical), the robot calibrate "
+                         "--helical fits")
     sm.add_argument("--samples", type=integer, default=100, help="measured poses (default 100)")
     sm.add_argument("--position-only", action="store_true", help="write positions only (no quaternion columns)")
     sm.add_argument("--seed", type=integer, default=0, help="random seed of the perturbation, poses and noise (default 0)")
@@ -251,6 +257,12 @@ def build_parser() -> argparse.ArgumentParser:
     cb.add_argument("--fix-scale", action="store_true",
                     help="hold every joint scale at exactly 1 (default: fit one per joint); URDF, MATLAB and "
                          "Robotics Toolbox outputs need it")
+    cb.add_argument("--noise", type=decimal, default=None, metavar="SIGMA",
+                    help="measurement noise, position std per axis in the model's length unit: the residual is "
+                         "held to it (chi-square); default: estimated from the residual (docs/calibration.md, "
+                         "'The verdict')")
+    cb.add_argument("--rotation-noise", type=decimal, default=None, metavar="RAD",
+                    help="with --noise: rotation noise std per axis in rad (default: noise / length scale)")
     cb.add_argument("--loss", choices=["linear", "soft_l1", "huber"], default="linear",
                     help="linear: least squares (default); soft_l1, huber: robust to outliers (listed in the report)")
     cb.add_argument("--holdout", type=decimal, default=0.0, metavar="FRACTION",
@@ -268,7 +280,10 @@ def build_parser() -> argparse.ArgumentParser:
     cb.add_argument("--convention", choices=["standard", "modified", "hayati"], default="standard",
                     help="table convention of -o (hayati: the parallel-safe table, regular where consecutive "
                          "axes are near-parallel, as on every calibrated arm)")
-    cb.add_argument("--angles", choices=["rad", "deg"], default="rad", help=ANGLES_HELP)
+    cb.add_argument("--angles", choices=["rad", "deg"], default="rad",
+                    help="angle unit of the table and the report, and of the measured revolute joint values when "
+                         "the measurements do not state theirs ('# angle_unit: deg', or q1 [deg]): rad (default) "
+                         "or deg")
     cb.add_argument("--format", choices=["text", "json"], default="text", help="format of the report on stdout")
     cb.add_argument("--force", action="store_true", help="replace existing output files")
     _add_quiet(cb)
