@@ -66,6 +66,8 @@ def cmd_convert(args) -> int:
             sys.stderr.write(f"{PROG}: note: lengths converted from {dh.length_unit} to {args.length_unit} "
                              f"(x {k:.12g})\n")
         dh = scale_dh(dh, k, args.length_unit)
+        if table is not None:  # the hayati table is the one written: its lengths too
+            table = scale_dh(table, k, args.length_unit)
     limits = None
     if REGISTRY[args.format].limits and getattr(orig, "chain", None) is not None:
         limits = chain_limits(orig.chain)  # keep the source's joint limits in the D-H URDF or MJCF

@@ -48,16 +48,23 @@ def scale_poe(model, k: float, unit: str):
 
 
 def scale_dh(model, k: float, unit: str):
-    """The same D-H table with every length multiplied by k: d, a (base, rows, tool), pitches, prismatic limits."""
+    """The same D-H (or hayati) table with every length multiplied by k: d, a (base, rows, tool), pitches,
+    prismatic limits."""
     if k == 1.0:
         return replace(model, length_unit=unit)
     joints = model.joints.copy()
-    joints[:, [1, 3]] *= k
     base, tool = model.base.copy(), model.tool.copy()
-    if base.shape == (4,):  # standard: base theta, d, alpha, a; tool theta, d
+    kinds = getattr(model, "kinds", None)
+    if kinds is not None:  # a hayati table: a dh row's lengths are d and a, a hayati row's a only; tool theta, d
+        for row, kind in zip([base, *joints], kinds):
+            row[[1, 3] if kind == "dh" else [1]] *= k
+        tool[1] *= k
+    elif base.shape == (4,):  # standard: base theta, d, alpha, a; tool theta, d
+        joints[:, [1, 3]] *= k
         base[[1, 3]] *= k
         tool[1] *= k
     else:  # modified: base theta, d; tool alpha, a, theta, d
+        joints[:, [1, 3]] *= k
         base[1] *= k
         tool[[1, 3]] *= k
     lim = {}
