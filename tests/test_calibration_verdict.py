@@ -76,14 +76,18 @@ def test_joint_values_in_degrees(tmp_path):
         cells[:6] = [repr(math.degrees(float(c))) for c in cells[:6]]
     deg = edit_rows(plain, tmp_path / "deg.csv", to_degrees)
     assert "angle_unit" not in deg.read_text()
-    r = calibrate(tmp_path, deg)
-    line = failed(r, "joint values beyond the model's limits", "shoulder_pan_joint", "limits -6.283 .. 6.283",
-                  "pass --angles deg")
-    assert position_rms(r.stdout) > 0.1  # before: exit 0 with a residual of tens of centimetres on a 0.85 m arm
-    assert (tmp_path / "a.json").exists(), "a failed fit still writes its table"
-    doc = json.loads(calibrate(tmp_path, deg, "--format", "json").stdout)
+    r = calibrate(tmp_path, deg, "--format", "json")  # the JSON report here, the text one in the other cases
+    lines = [ln for ln in r.stderr.splitlines() if ln.startswith("poe2dh: calibration failed: ")]
+    assert r.returncode == 1 and len(lines) == 1, r.stderr
+    for words in ("joint values beyond the model's limits", "shoulder_pan_joint", "limits -6.283 .. 6.283",
+                  "pass --angles deg"):
+        assert words in lines[0], lines[0]
+    doc = json.loads(r.stdout)
     assert doc["ok"] is False and doc["verdict"]["ok"] is False and "--angles deg" in doc["verdict"]["causes"][0]
-    assert "--angles deg" in line
+    # before: exit 0 with a residual of tens of centimetres on a 0.85 m arm
+    assert doc["residuals_after"]["position_rms"] > 0.1 and doc["verdict"]["statistic"] > doc["verdict"]["threshold"]
+    assert json.loads((tmp_path / "a.json").read_text())["schema"] == "poe2dh/general-dh/v1", \
+        "a failed fit still writes its table"
     # the way the message names, and the two ways the file can say it
     r = calibrate(tmp_path, deg, "--angles", "deg")
     passed(r)

@@ -1,8 +1,9 @@
 """Command-line shell over the library: ``poe2dh convert | dh2poe | verify | compare | show | plot |
 identifiability | simulate | calibrate``.
 
-Exit status: 0 success, 1 verification failed or compared models differ, 2 bad input (one line on
-stderr, never a traceback, never a partial output file).  Warnings are one
+Exit status: 0 success, 1 verification failed, compared models differ or a calibrated model does not
+explain its measurements, 2 bad input (one line on stderr, never a traceback, never a partial output
+file; a missing optional package too, naming its extra), 70 a bug.  Warnings are one
 line each on stderr.  Each command imports only what it needs.  ``convert``, ``verify`` and
 ``identifiability`` also run batches (several inputs, or folders): see :mod:`poe2dh.cli.batch`.
 """
