@@ -42,12 +42,12 @@ def missing_dependency(module: str, purpose: str) -> MissingDependency:
     return MissingDependency(f"{purpose} needs {dist}, which is not installed: {how}")
 
 
-def dependency_error(e: ImportError) -> MissingDependency | None:
+def dependency_error(e: ImportError, purpose: str = "this command") -> MissingDependency | None:
     """A MissingDependency for an ImportError of a package outside poe2dh (None for our own modules: a bug)."""
     name = getattr(e, "name", None) or ""
     if not name or name.split(".")[0] == "poe2dh":
         return None
-    return missing_dependency(name, "this command")
+    return missing_dependency(name, purpose)
 
 
 class VerificationError(Poe2dhError):

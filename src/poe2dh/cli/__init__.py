@@ -109,7 +109,7 @@ def _main(argv) -> int:
     except ImportError as e:  # an optional package that is not installed: say which extra installs it
         from poe2dh.errors import dependency_error
 
-        missing = dependency_error(e)
+        missing = dependency_error(e, f"{PROG} {args.command}")
         if missing is None or os.environ.get("POE2DH_DEBUG"):
             return _internal(e)
         sys.stderr.write(f"{PROG}: error: {missing}\n")

@@ -223,7 +223,7 @@ def _run_one(cmd, args, path: str, output: str | None, row: Row) -> int:
     except ImportError as e:
         from poe2dh.errors import dependency_error
 
-        missing = dependency_error(e)
+        missing = dependency_error(e, f"{PROG} {args.command}")
         if missing is None or os.environ.get("POE2DH_DEBUG"):
             return _internal(e, f"{path}: ")
         return _refused(row, f"{path}: {missing}")

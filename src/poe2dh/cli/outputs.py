@@ -49,7 +49,7 @@ def resolve_format(args) -> None:
     named = by_ext.get(ext)
     if named is None and ext in KINDS:
         raise InputError(f"-o {path}: {args.command} does not write {KINDS[ext]}; it writes "
-                         f"{_listing(by_ext)}{_hint(args.command, ext)}")
+                         f"{_listing(by_ext, default)}{_hint(args.command, ext)}")
     if args.format is None:
         args.format = named or default
     elif named is not None and named != args.format:
@@ -63,16 +63,18 @@ def output_format(path, by_ext: dict, default: str, option: str, command: str) -
     if ext in by_ext:
         return by_ext[ext]
     if ext in KINDS:
-        raise InputError(f"{option} {path}: {command} writes {_listing(by_ext)} there, not {KINDS[ext]}"
+        raise InputError(f"{option} {path}: {command} writes {_listing(by_ext, default)} there, not {KINDS[ext]}"
                          f"{_hint(command, ext)}")
     return default
 
 
-def _listing(by_ext: dict) -> str:
+def _listing(by_ext: dict, default: str) -> str:
+    """'json (.json), txt (.txt), or text under any other name'."""
     inverse = {}
     for ext, fmt in by_ext.items():
         inverse.setdefault(fmt, []).append(ext)
-    return ", ".join(f"{fmt} ({'/'.join(exts)})" for fmt, exts in inverse.items())
+    return ", ".join(f"{fmt} ({'/'.join(exts)})" for fmt, exts in inverse.items()) + \
+        f", or {default} under any other name"
 
 
 def _first_ext(by_ext: dict, fmt: str) -> str:
@@ -80,8 +82,8 @@ def _first_ext(by_ext: dict, fmt: str) -> str:
 
 
 def _hint(command: str, ext: str) -> str:
-    """How to get the file that name asks for."""
-    if command != "convert" and ext in FORMAT_OF["convert"][0] and ext not in REPORTS:
+    """How to get the table or model file that name asks for, from a command that writes a table or model."""
+    if command in ("dh2poe", "simulate", "calibrate") and ext in FORMAT_OF["convert"][0] and ext not in REPORTS:
         fmt = FORMAT_OF["convert"][0][ext]
         return f"; write a table, then 'poe2dh convert TABLE --format {fmt}'"
     return ""
