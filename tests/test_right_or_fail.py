@@ -110,6 +110,11 @@ def test_a_batch_writes_into_a_folder_only(tmp_path):
     assert sorted(p.name for p in (tmp_path / "existing").iterdir()) == ["scara.txt", "ur5e.txt"]
     (tmp_path / "file.txt").write_text("x\n")
     refused(cli_run("convert", *two, "-o", tmp_path / "file.txt"), "this is a file")
+    # and one input writes one file: a folder name is refused, not taken as a file's name
+    refused(cli_run("convert", two[0], "-o", f"{tmp_path / 'one'}/"), "names a folder", "name the file")
+    refused(cli_run("simulate", two[0], "--perturb", "0", "--noise", "0", "-o", f"{tmp_path / 'one'}/"),
+            "names a folder")
+    assert not (tmp_path / "one").exists()
 
 
 # -- refusals that say how to go on -------------------------------------------------------------------------

@@ -157,10 +157,11 @@ def output_names(files: list[str], folder: str, ext: str) -> dict[str, str]:
 
 def dispatch(cmd, args) -> int:
     """Run cmd on args: as before for one file, as a batch for several files or a folder."""
-    from poe2dh.cli.outputs import FORMAT_OF, resolve_format
+    from poe2dh.cli.outputs import FORMAT_OF, check_files, resolve_format
 
     items = getattr(args, "input", None)
     if not isinstance(items, list) or (len(items) == 1 and not os.path.isdir(items[0])):
+        check_files(args)
         resolve_format(args)
         if isinstance(items, list):
             args.input = items[0]

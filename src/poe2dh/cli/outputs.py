@@ -89,6 +89,19 @@ def _hint(command: str, ext: str) -> str:
     return ""
 
 
+#: The options naming an output file, as the user typed them.
+FILE_OPTIONS = (("output", "-o"), ("truth", "--truth"), ("poe_output", "--poe-output"), ("urdf_output", "--urdf-output"))
+
+
+def check_files(args) -> None:
+    """A single run's outputs are files: a name ending in '/' (a folder, as a batch takes) is refused."""
+    for attr, flag in FILE_OPTIONS:
+        path = getattr(args, attr, None)
+        if path and path.endswith(("/", os.sep)):
+            raise InputError(f"{flag} {path}: names a folder, but one input writes one file; name the file "
+                             f"(a folder is for several inputs)")
+
+
 def check_folder(path: str) -> None:
     """A batch's -o is a folder: one that exists, or a new name ending in '/'; InputError otherwise."""
     if os.path.isdir(path):

@@ -306,8 +306,9 @@ def _check_options(args) -> None:
     seed = getattr(args, "seed", None)
     if seed is not None and seed < 0:
         raise InputError(f"--seed must be a non-negative integer, got {seed}")
-    for opt, flag in (("output", "-o"), ("truth", "--truth"), ("poe_output", "--poe-output"),
-                      ("urdf_output", "--urdf-output")):
+    from poe2dh.cli.outputs import FILE_OPTIONS
+
+    for opt, flag in FILE_OPTIONS:
         if getattr(args, opt, None) == "":
             raise InputError(f"{flag} '': the file name is empty; name a file")
     tol = getattr(args, "tolerance", None)
