@@ -167,7 +167,7 @@ def test_a_stated_noise(tmp_path):
     meas = simulate(tmp_path, noise="1e-5", samples="24")
     r = calibrate(tmp_path, meas, "--noise", "1e-5")
     passed(r)
-    assert "chi-square of the residual over the stated noise (1e-05 per axis" in r.stdout
+    assert "chi-square of the residual over the stated noise (1e-05 m per axis" in r.stdout
     r = calibrate(tmp_path, meas, "--noise", "2e-6")
     failed(r, "the stated noise is too small", "times the stated --noise 2e-06")
     r = calibrate(tmp_path, meas, "--rotation-noise", "1e-5")

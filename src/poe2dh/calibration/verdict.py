@@ -138,7 +138,7 @@ def judge(actual: POEModel, meas: Measurements, r: np.ndarray, free_count: int, 
     row_numbers: each fitted pose's row number in the measurements (default 1..N), for the report.
     """
     N, k = len(meas), 3 if position_only else 6
-    m = r.size
+    u = f" {actual.length_unit}" if actual.length_unit else ""
     floor = NOISE_FLOOR * L
     keep = np.ones(N, dtype=bool)
     keep[list(robust_outliers)] = False
@@ -154,8 +154,7 @@ def judge(actual: POEModel, meas: Measurements, r: np.ndarray, free_count: int, 
         per_pose = np.full(k, 1.0 / L)
     wt = np.tile(per_pose, N)[rows]
     rw = r[rows] * wt
-    m = rw.size
-    dof = max(m - free_count, 1)
+    dof = max(rw.size - free_count, 1)
     chart, groups = _extended(actual, helical, fix_scale)
     T, J = poe_fk_jacobian(chart, meas.q)
     A = _residual_jacobian(T, J, meas, weight, position_only) * unit_scales(chart.kinds, L)
@@ -187,14 +186,14 @@ def judge(actual: POEModel, meas: Measurements, r: np.ndarray, free_count: int, 
         stat, thr = rss, _chi2(SIGNIFICANCE, dof)
         sigma = sp
         ok = stat <= thr  # the stated noise is the criterion; a signature only names the cause
-        rule = (f"chi-square of the residual over the stated noise ({sp:.3g} per axis"
+        rule = (f"chi-square of the residual over the stated noise ({sp:.3g}{u} per axis"
                 + ("" if position_only else f", {sr:.3g} rad") + f"): {stat:.4g} on {dof} degrees of freedom, "
                 f"quantile {1 - SIGNIFICANCE:g} {thr:.4g}" + tests)
     else:
         sigma = max(estimate, floor)
         stat, thr = sigma / L, NOISE_CEILING
         ok = not signatures and stat <= thr
-        rule = (f"noise estimated from the residual ({dof} degrees of freedom): {sigma:.3g} per equation, "
+        rule = (f"noise estimated from the residual ({dof} degrees of freedom): {sigma:.3g}{u} per equation, "
                 f"{stat:.3g} of the reach (at most {NOISE_CEILING:g} for a measurement)" + tests)
     outliers = [] if loss != "linear" else [int(row_numbers[i]) for i in _outliers(r, meas, k, keep)]
     if outliers and noise is None:  # least squares pulled by a few poses (with a stated noise, chi-square judges)
