@@ -178,7 +178,13 @@ def test_each_missing_optional_package_is_one_line_naming_its_extra(tmp_path, mo
              ("yaml", ("convert", table), "yaml"),
              ("xacrodoc", ("convert", xacro, "--package", f"demo_description={xacro.parents[1]}"), "xacro"),
              ("mujoco", ("verify", DATA / "mjcf" / "ur5e.xml", "--samples", "5"), "mjcf")]
+    from poe2dh.errors import OPTIONAL
+
+    # every optional package is tried here, but pandas (an API feature: test_api) and mpl_toolkits (with
+    # matplotlib, in the real process below)
+    assert {c[0] for c in cases} | {"pandas", "mpl_toolkits"} == set(OPTIONAL)
     for module, argv, extra in cases:
+        assert OPTIONAL[module][1] == extra
         with monkeypatch.context() as m:
             block(m, module)
             refused(cli_run(*argv), f"pip install 'poe2dh[{extra}]'")
