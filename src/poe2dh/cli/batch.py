@@ -37,6 +37,7 @@ class Row:
     warnings: int = 0
     error: float | None = None  # D-H max position error / reach, when the command verified
     seconds: float = 0.0
+    message: str = ""  # the error line of a refused input
 
 
 _current: Row | None = None  # the batch row being filled, None outside batches
@@ -161,13 +162,18 @@ def output_names(files: list[str], folder: str, ext: str) -> dict[str, str]:
 
 def dispatch(cmd, args) -> int:
     """Run cmd on args: as before for one file, as a batch for several files or a folder."""
+    from poe2dh.cli.outputs import FORMAT_OF, check_files, resolve_format
+
     items = getattr(args, "input", None)
-    if not isinstance(items, list):
+    if not isinstance(items, list) or (len(items) == 1 and not os.path.isdir(items[0])):
+        check_files(args)
+        resolve_format(args)
+        if isinstance(items, list):
+            args.input = items[0]
         return cmd(args)
+    if getattr(args, "format", "") is None:  # one output per input: the format is --format's (or the default)
+        args.format = FORMAT_OF[args.command][1]
     files, empty = expand(items, getattr(args, "glob", None) or DEFAULT_GLOB)
-    if len(items) == 1 and not os.path.isdir(items[0]):
-        args.input = items[0]
-        return cmd(args)
     return run_batch(cmd, args, files, empty)
 
 
@@ -177,8 +183,6 @@ def _prepare_folder(args, files: list[str]) -> dict[str, str]:
     from poe2dh.formats._io import check_output
 
     folder = args.output
-    if os.path.exists(folder) and not os.path.isdir(folder):
-        raise InputError(f"{folder}: several inputs write one file each into -o FOLDER, and this is a file")
     targets = output_names(files, folder, output_extension(args))
     made = not os.path.isdir(folder)
     os.makedirs(folder, exist_ok=True)
@@ -193,7 +197,7 @@ def _prepare_folder(args, files: list[str]) -> dict[str, str]:
 
 
 def _run_one(cmd, args, path: str, output: str | None, row: Row) -> int:
-    from poe2dh.cli import _one_line
+    from poe2dh.cli import _internal, _one_line
     from poe2dh.formats._escape import visible
     from poe2dh.errors import Poe2dhError
 
@@ -219,33 +223,66 @@ def _run_one(cmd, args, path: str, output: str | None, row: Row) -> int:
             return cmd(sub)
     except Poe2dhError as e:
         msg, shown = _one_line(e), visible(path)
-        sys.stderr.write(f"{PROG}: error: {msg if msg.startswith(shown) else f'{shown}: {msg}'}\n")
-        return 2
+        return _refused(row, msg if msg.startswith(shown) else f"{shown}: {msg}")
     except (MemoryError, RecursionError) as e:
-        sys.stderr.write(f"{PROG}: error: {visible(path)}: input too large or too deeply nested "
-                         f"({type(e).__name__})\n")
-        return 2
+        return _refused(row, f"{visible(path)}: input too large or too deeply nested ({type(e).__name__})")
     except (BrokenPipeError, KeyboardInterrupt):
         raise
+    except ImportError as e:
+        from poe2dh.errors import dependency_error
+
+        missing = dependency_error(e, f"{PROG} {args.command}")
+        if missing is None or os.environ.get("POE2DH_DEBUG"):
+            return _internal(e, f"{visible(path)}: ")
+        return _refused(row, f"{visible(path)}: {missing}")
     except Exception as e:
-        if os.environ.get("POE2DH_DEBUG"):
-            raise
-        sys.stderr.write(f"{PROG}: internal error: {visible(path)}: {type(e).__name__}: {_one_line(e)} "
-                         "(please report it; POE2DH_DEBUG=1 shows the traceback)\n")
-        return 70
+        return _internal(e, f"{visible(path)}: ")
     finally:
         row.seconds = time.perf_counter() - t0
         _current = None
 
 
+def _refused(row: Row, message: str) -> int:
+    row.message = message
+    sys.stderr.write(f"{PROG}: error: {message}\n")
+    return 2
+
+
+def _json_line(cmd, args, path: str, row: Row) -> int:
+    """Run one input with its JSON output captured; write it as one JSON Lines record on stdout:
+    {"input": path, "status": exit status, "result": the command's JSON (null if it wrote none), "error": line}."""
+    import io
+    import json
+
+    from poe2dh.formats._io import _stdout
+
+    captured = io.StringIO()
+    with contextlib.redirect_stdout(captured):
+        row.status = _run_one(cmd, args, path, None, row)
+    text = captured.getvalue().strip()
+    record = {"input": path, "status": row.status, "result": json.loads(text) if text else None}
+    if row.message:
+        record["error"] = row.message
+    _stdout(json.dumps(record) + "\n")
+    return row.status
+
+
 def run_batch(cmd, args, files: list[str], empty: list[str]) -> int:
-    """Each file in turn; the summary on stdout when the outputs went to files, else on stderr."""
+    """Each file in turn; the summary on stdout when the outputs went to files, else on stderr.
+
+    To stdout, text outputs follow a header line each (``==> INPUT <==``); JSON ones are JSON Lines, one
+    record per input (:func:`_json_line`), so the stream parses line by line."""
     from poe2dh.errors import InputError
     from poe2dh.formats._escape import terminal
 
     to_files = getattr(args, "output", None) not in (None, "-")
+    json_lines = not to_files and getattr(args, "format", None) == "json"
     if not files:
         raise InputError(f"no input: {', '.join(empty)} has no file matching --glob {args.glob or DEFAULT_GLOB!r}")
+    if to_files:
+        from poe2dh.cli.outputs import check_folder
+
+        check_folder(args.output)
     targets = _prepare_folder(args, files) if to_files else {}
     rows, t0 = [], time.perf_counter()
     for folder in empty:
@@ -254,13 +291,16 @@ def run_batch(cmd, args, files: list[str], empty: list[str]) -> int:
     with progress(args, len(files), args.command, unit="robot", delay=0.0) as bar:
         for f in files:
             bar.set_postfix_str(terminal(os.path.basename(f)))
-            if not to_files:
-                sys.stdout.write(terminal(f"==> {f} <==\n"))
             row = Row(f)
-            row.status = _run_one(cmd, args, f, targets.get(f), row)
             rows.append(row)
-            if not to_files:
-                sys.stdout.write("\n")
+            if json_lines:
+                _json_line(cmd, args, f, row)
+            else:
+                if not to_files:
+                    sys.stdout.write(terminal(f"==> {f} <==\n"))
+                row.status = _run_one(cmd, args, f, targets.get(f), row)
+                if not to_files:
+                    sys.stdout.write("\n")
             bar.update(1)
     total = time.perf_counter() - t0
     worst = max([r.status for r in rows] + [2 if empty else 0])

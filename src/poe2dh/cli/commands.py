@@ -67,6 +67,8 @@ def cmd_convert(args) -> int:
             sys.stderr.write(f"{PROG}: note: lengths converted from {dh.length_unit} to {args.length_unit} "
                              f"(x {k:.12g})\n")
         dh = scale_dh(dh, k, args.length_unit)
+        if table is not None:  # the hayati table is the one written: its lengths too
+            table = scale_dh(table, k, args.length_unit)
     limits = None
     if REGISTRY[args.format].limits and getattr(orig, "chain", None) is not None:
         limits = chain_limits(orig.chain)  # keep the source's joint limits in the D-H URDF or MJCF
@@ -250,26 +252,34 @@ def cmd_simulate(args) -> int:
     from poe2dh.core.poe import sample_configurations
     from poe2dh.core.poe import fk
 
+    from poe2dh.cli.outputs import TABLES, output_format
+
     if args.truth is not None and _to_stdout(args.truth):
         raise InputError("--truth needs a file name (stdout carries the measurements)")
+    truth_format = args.truth and output_format(args.truth, TABLES, "json", "--truth", "simulate")
     check_distinct([None if _to_stdout(args.output) else args.output, args.truth])  # before anything is read
     for path in filter(None, (args.output, args.truth)):
         if not _to_stdout(path):
             check_output(path, (args.input,), args.force)
     src = _load(args)
     rng = np.random.default_rng(args.seed)
-    truth = perturb(src.model, args.perturb, rng)
+    nominal = src.model
+    if args.helical:  # a pitch coordinate for every revolute joint, perturbed like the others
+        from dataclasses import replace
+
+        nominal = replace(nominal, types=tuple("H" if t == "R" else t for t in nominal.types))
+    truth = perturb(nominal, args.perturb, rng, scale=not args.fix_scale)
     q = sample_configurations(src.model, args.samples, rng, *src.limits)
     meas = simulate(truth, q, args.noise, args.rotation_noise, rng, args.position_only)
     outputs = [(args.output, measurements_csv(meas, f"poe2dh simulate {visible(args.input)} --perturb {args.perturb:g} "
                                                     f"--noise {args.noise:g} --seed {args.seed}"))]
     if args.truth:
         from poe2dh.conversion.standard import poe_to_dh
-        from poe2dh.formats.dh_json import dumps_table
+        from poe2dh.formats.registry import export
 
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            table = dumps_table(poe_to_dh(truth))
+            table = export(poe_to_dh(truth), truth_format)
         for wmsg in caught:  # the truth's conditioning notes name the file they describe
             warnings.warn_explicit(f"{args.truth}: {wmsg.message}", wmsg.category, wmsg.filename, wmsg.lineno)
         outputs.append((args.truth, table))
@@ -286,18 +296,16 @@ def cmd_simulate(args) -> int:
     return 0
 
 
-#: calibrate -o: the machine table formats, which read back exactly whatever the joint scales.
-TABLE_OUTPUTS = {".json": "json", ".csv": "csv", ".yaml": "yaml", ".yml": "yaml"}
-
-
 def _table_output_format(path: str) -> str:
     """json, csv or yaml from -o's extension (json for stdout or another name); an export's extension is refused."""
     from poe2dh.errors import InputError
     from poe2dh.formats.registry import EXTENSIONS
 
+    from poe2dh.cli.outputs import TABLES  # the machine table formats: they read back whatever the joint scales
+
     ext = os.path.splitext(path)[1].lower() if not _to_stdout(path) else ""
-    if ext in TABLE_OUTPUTS:
-        return TABLE_OUTPUTS[ext]
+    if ext in TABLES:
+        return TABLES[ext]
     if ext in set(EXTENSIONS.values()) | {".xml", ".xacro"}:
         stem = os.path.splitext(path)[0]
         raise InputError(f"{path}: calibrate -o writes the actual table as .json, .csv or .yaml; write -o "
@@ -316,11 +324,14 @@ def cmd_calibrate(args) -> int:
         raise InputError("-o - and --poe-output - cannot both go to stdout")
     # "-" is standard input (a pipe from 'poe2dh simulate'), not a file an output could overwrite.
     inputs = (args.input,) if args.measurements == "-" else (args.input, args.measurements)
+    from poe2dh.cli.outputs import POE_OUTPUTS, output_format
+
     outputs = [p for p in (args.output, args.poe_output, args.urdf_output, args.report) if p and not _to_stdout(p)]
     if args.report is not None and _to_stdout(args.report):
         raise InputError("--report needs a file name (an HTML page), not stdout")
     check_distinct(outputs)
     table_format = _table_output_format(args.output)
+    poe_format = args.poe_output and output_format(args.poe_output, POE_OUTPUTS, "json", "--poe-output", "calibrate")
     for path in outputs:  # refuse before minutes of fitting, not after
         check_output(path, inputs, args.force)
     src = _load(args)
@@ -329,10 +340,18 @@ def cmd_calibrate(args) -> int:
 
         check_urdf_output(src, args.fix_scale, args.helical)
     meas = read_measurements(args.measurements, src.model.n)
+    if args.rotation_noise is not None and args.noise is None:
+        raise InputError("--rotation-noise needs --noise (the position noise it goes with)")
+    import numpy as np
+
+    bounds = src.joint_limits()  # the limits the source states (not the samplers' defaults), for the diagnosis
+    lower, upper = (np.array([bounds.get(nm, (np.nan, np.nan))[k] for nm in src.model.names], dtype=float)
+                    for k in (0, 1))
     with batch.progress(args, None, "calibrate", "evaluation") as bar:
         res = calibrate(src.model, meas, position_only=args.position_only, rotation_weight=args.rotation_weight,
                         helical=args.helical, fix_scale=args.fix_scale, loss=args.loss, holdout=args.holdout,
-                        seed=args.seed, progress=bar.update)
+                        seed=args.seed, progress=bar.update, noise=args.noise, rotation_noise=args.rotation_noise,
+                        lower=lower, upper=upper, angles=args.angles)
     if not res.converged:
         sys.stderr.write(f"{PROG}: calibration did not converge after {res.iterations} iterations: {res.message}\n")
         return 1
@@ -361,7 +380,7 @@ def cmd_calibrate(args) -> int:
         from poe2dh.formats.poe_matrix import matrix_text
         from poe2dh.formats.poe_json import poe_json_text
 
-        text = matrix_text(res.actual) if args.poe_output.lower().endswith(".txt") else poe_json_text(res.actual)
+        text = matrix_text(res.actual) if poe_format == "txt" else poe_json_text(res.actual)
         write_output(args.poe_output, text, inputs=inputs, force=args.force)
     if urdf_text is not None:
         write_output(args.urdf_output, urdf_text, inputs=inputs, force=args.force)
@@ -371,6 +390,10 @@ def cmd_calibrate(args) -> int:
 
     report = sys.stderr if "-" in (args.output, args.poe_output) else sys.stdout
     report.write(terminal(res.to_json() if args.format == "json" else res.to_text(args.angles)))
+    if not res.ok:  # the outputs are written (nothing is lost), and the report says the fit failed
+        sys.stderr.write(terminal(f"{PROG}: calibration failed: {args.input}: the fitted model does not explain "
+                                  f"the measurements; likely cause: {'; '.join(res.verdict.causes)}\n"))
+        return 1
     return 0
 
 

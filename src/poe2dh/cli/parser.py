@@ -80,7 +80,8 @@ def _add_quiet(p):
 
 def _add_report_output(p):
     p.add_argument("-o", "--output", help="report file (default: stdout); written atomically; with several inputs "
-                   "a folder (created if missing): one report per input, its name's stem + .txt or .json")
+                   "a folder (an existing one, or a new name ending in /): one report per input, its name's stem + "
+                   ".txt or .json")
     p.add_argument("--force", action="store_true", help="replace an existing output file")
 
 
@@ -102,6 +103,7 @@ def _trust(args, *paths) -> bool:
 CONVENTION_HELP = "D-H convention of the table: standard (Rz Tz Rx Tx per row) or modified (Craig: Rx Tx Rz Tz)"
 ANGLES_HELP = "angle unit of the table: rad (default) or deg"
 REPORT_HELP = "report as text (default) or json"
+FILE_REPORT_HELP = "report as text or json (default: from -o's extension, .txt or .json, else text)"
 
 
 def _version() -> str:
@@ -125,10 +127,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     c = sub.add_parser("convert", help="model -> general D-H table")
     _add_input(c, many=True)
-    c.add_argument("--format", choices=CONVERT_FORMATS, default="text",
+    c.add_argument("--format", choices=CONVERT_FORMATS, default=None,
                    help="text, json (poe2dh/general-dh/v1), csv, yaml, markdown, latex, matlab (Robotics System "
                         "Toolbox script), rtb (Robotics Toolbox for Python script), urdf (D-H frames as links), mjcf "
-                        "(MuJoCo model, D-H frames as bodies)")
+                        "(MuJoCo model, D-H frames as bodies); default: from -o's extension (.txt .json .csv .yaml "
+                        ".md .tex .m .py .urdf .xml), else text")
     c.add_argument("--convention", choices=["standard", "modified", "hayati"], default="standard",
                    help="standard or modified D-H, or hayati: the parallel-safe table, a hayati step "
                         "Tx(x) Ty(y) Rx(alpha) Ry(beta) where consecutive axes are nearer parallel than "
@@ -153,8 +156,9 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--like", metavar="TABLE",
                    help="pick each row's sign choices (x-axis flips; base/tool split) closest to this D-H table of "
                         "the same robot (JSON, CSV or YAML, e.g. the vendor's); FK is unchanged")
-    c.add_argument("-o", "--output", help="output file (default: stdout); written atomically; with several inputs "
-                   "a folder (created if missing): one file per input, its name's stem + the format's extension")
+    c.add_argument("-o", "--output", help="output file (default: stdout); written atomically; its extension picks "
+                   "the format when --format is not given; with several inputs a folder (an existing one, or a new "
+                   "name ending in /): one file per input, its name's stem + the format's extension")
     c.add_argument("--force", action="store_true", help="replace an existing output file")
 
     d = sub.add_parser("dh2poe", help="D-H table (JSON, CSV or YAML) -> POE model")
@@ -162,8 +166,9 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--form", choices=["base", "tool", "local"], default="base",
                    help="POE form written: base (space) twists, tool (body) twists, or local frames and twists "
                         "(default base)")
-    d.add_argument("--format", choices=["text", "json", "txt"], default="text",
-                   help="text: readable; json: poe2dh/poe/v1; txt: the 6 x (n+1) POE matrix")
+    d.add_argument("--format", choices=["text", "json", "txt"], default=None,
+                   help="text: readable; json: poe2dh/poe/v1; txt: the 6 x (n+1) POE matrix; default: from -o's "
+                        "extension (.json, .txt), else text")
     d.add_argument("-o", "--output", help="output file (default: stdout); written atomically")
     d.add_argument("--force", action="store_true", help="replace an existing output file")
 
@@ -172,7 +177,7 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--samples", type=integer, default=1000, help="random configurations checked (default 1000)")
     v.add_argument("--seed", type=integer, default=0, help="random seed of the configurations (default 0)")
     v.add_argument("--tolerance", type=decimal, default=None, help="max position error relative to reach (default 1e-9)")
-    v.add_argument("--format", choices=["text", "json"], default="text", help=REPORT_HELP)
+    v.add_argument("--format", choices=["text", "json"], default=None, help=FILE_REPORT_HELP)
     _add_report_output(v)
 
     m = sub.add_parser("compare", help="are two models the same robot? FK of A vs B; exit 1 when they differ")
@@ -229,7 +234,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_input(i, many=True)
     i.add_argument("--samples", type=integer, default=100, help="random configurations (default 100)")
     i.add_argument("--seed", type=integer, default=0, help="random seed of the configurations (default 0)")
-    i.add_argument("--format", choices=["text", "json"], default="text", help=REPORT_HELP)
+    i.add_argument("--format", choices=["text", "json"], default=None, help=FILE_REPORT_HELP)
     _add_report_output(i)
 
     sm = sub.add_parser("simulate", help="perturb a nominal model at random and write measured poses (CSV)")
@@ -240,6 +245,12 @@ def build_parser() -> argparse.ArgumentParser:
                     help="position noise std per axis, in the model's length unit")
     sm.add_argument("--rotation-noise", type=decimal, default=None, metavar="RAD",
                     help="rotation noise std per axis in rad (default: noise / length scale)")
+    sm.add_argument("--fix-scale", action="store_true",
+                    help="keep every joint scale at exactly 1 (default: perturb each), the robot calibrate "
+                         "--fix-scale fits")
+    sm.add_argument("--helical", action="store_true",
+                    help="perturb a pitch for every revolute joint too (the truth is helical), the robot calibrate "
+                         "--helical fits")
     sm.add_argument("--samples", type=integer, default=100, help="measured poses (default 100)")
     sm.add_argument("--position-only", action="store_true", help="write positions only (no quaternion columns)")
     sm.add_argument("--seed", type=integer, default=0, help="random seed of the perturbation, poses and noise (default 0)")
@@ -257,6 +268,12 @@ def build_parser() -> argparse.ArgumentParser:
     cb.add_argument("--fix-scale", action="store_true",
                     help="hold every joint scale at exactly 1 (default: fit one per joint); URDF, MATLAB and "
                          "Robotics Toolbox outputs need it")
+    cb.add_argument("--noise", type=decimal, default=None, metavar="SIGMA",
+                    help="measurement noise, position std per axis in the model's length unit: the residual is "
+                         "held to it (chi-square); default: estimated from the residual (docs/calibration.md, "
+                         "'The verdict')")
+    cb.add_argument("--rotation-noise", type=decimal, default=None, metavar="RAD",
+                    help="with --noise: rotation noise std per axis in rad (default: noise / length scale)")
     cb.add_argument("--loss", choices=["linear", "soft_l1", "huber"], default="linear",
                     help="linear: least squares (default); soft_l1, huber: robust to outliers (listed in the report)")
     cb.add_argument("--holdout", type=decimal, default=0.0, metavar="FRACTION",
@@ -277,7 +294,10 @@ def build_parser() -> argparse.ArgumentParser:
     cb.add_argument("--convention", choices=["standard", "modified", "hayati"], default="standard",
                     help="table convention of -o (hayati: the parallel-safe table, regular where consecutive "
                          "axes are near-parallel, as on every calibrated arm)")
-    cb.add_argument("--angles", choices=["rad", "deg"], default="rad", help=ANGLES_HELP)
+    cb.add_argument("--angles", choices=["rad", "deg"], default="rad",
+                    help="angle unit of the table and the report, and of the measured revolute joint values when "
+                         "the measurements do not state theirs ('# angle_unit: deg', or q1 [deg]): rad (default) "
+                         "or deg")
     cb.add_argument("--format", choices=["text", "json"], default="text", help="format of the report on stdout")
     cb.add_argument("--force", action="store_true", help="replace existing output files")
     _add_quiet(cb)
@@ -300,6 +320,11 @@ def _check_options(args) -> None:
     seed = getattr(args, "seed", None)
     if seed is not None and seed < 0:
         raise InputError(f"--seed must be a non-negative integer, got {seed}")
+    from poe2dh.cli.outputs import FILE_OPTIONS
+
+    for opt, flag in FILE_OPTIONS:
+        if getattr(args, opt, None) == "":
+            raise InputError(f"{flag} '': the file name is empty; name a file")
     tol = getattr(args, "tolerance", None)
     if tol is not None and not (math.isfinite(tol) and tol > 0):
         raise InputError(f"--tolerance must be a positive number, got {tol}")

@@ -25,26 +25,21 @@ __all__ = ['report_page', 'fit_verdict']
 def fit_verdict(res) -> dict:
     """{'ok', 'headline', 'details'}: the fit's verdict, the result's own where it carries one (``verdict``),
     else from what every result has: convergence and the residuals before and after."""
-    own = getattr(res, "verdict", None)
-    if own is not None:
-        if isinstance(own, dict):
-            ok, text = own.get("ok"), own.get("text") or own.get("message") or str(own)
-            details = list(own.get("details", []))
-        else:
-            ok, text, details = getattr(own, "ok", None), str(getattr(own, "text", "") or own), []
-        return {"ok": bool(ok) if ok is not None else bool(res.converged), "headline": str(text),
-                "details": [str(d) for d in details]}
     u = f" {res.actual.length_unit}" if res.actual.length_unit else ""
     b, a = res.before, res.after
     ratio = b.position_rms / a.position_rms if a.position_rms > 0 else math.inf
-    ok = bool(res.converged) and a.position_rms <= b.position_rms
     state = "converged" if res.converged else "did NOT converge"
-    headline = (f"the fit {state} after {res.iterations} iterations; position RMS {b.position_rms:.4g}{u} before, "
-                f"{a.position_rms:.4g}{u} after" + (f" ({ratio:.3g} x smaller)" if math.isfinite(ratio) else ""))
+    fit = (f"the fit {state} after {res.iterations} iterations; position RMS {b.position_rms:.4g}{u} before, "
+           f"{a.position_rms:.4g}{u} after" + (f" ({ratio:.3g} x smaller)" if math.isfinite(ratio) else ""))
+    own = getattr(res, "verdict", None)
+    if own is not None:  # calibration.verdict.Verdict: its headline, its rule and its likely causes
+        head, *rest = own.lines()
+        return {"ok": bool(own.ok), "headline": head, "details": [fit, *(line.strip() for line in rest)]}
+    ok = bool(res.converged) and a.position_rms <= b.position_rms
     details = [f"noise estimate (weighted residual RMS per equation): {res.sigma:.4g}{u}", str(res.message)]
     if a.position_rms > b.position_rms:
         details.insert(0, "the actual model fits the measurements worse than the nominal one")
-    return {"ok": ok, "headline": headline, "details": details}
+    return {"ok": ok, "headline": fit, "details": details}
 
 
 def _finite(x):
