@@ -1,8 +1,14 @@
-"""MJCF reader, MuJoCo oracle and MJCF exporter: checked against MuJoCo, Pinocchio and the URDF twins."""
+"""MJCF reader, MuJoCo oracle and MJCF exporter: checked against MuJoCo, Pinocchio and the URDF twins.
+
+The reader is MuJoCo's own parse and compile (meshes left out); the independent oracles here are
+MuJoCo's compile of the file by path (``MjModel.from_xml_path``, where the file compiles as it is),
+Pinocchio's MJCF parse and the URDF twins of the bundled robots.
+"""
 
 from __future__ import annotations
 
 import math
+import re
 import warnings
 from pathlib import Path
 
@@ -11,7 +17,7 @@ import pytest
 
 from poe2dh.core import dh as dh_mod
 from poe2dh.checks.mujoco import mujoco_fk, pinocchio_fk
-from poe2dh.formats.mjcf.reader import is_mjcf, load_chain as load_mjcf_chain, read_mjcf
+from poe2dh.formats.mjcf.reader import is_mjcf, load_chain as load_mjcf_chain
 from poe2dh.formats.mjcf.writer import mjcf_text
 from poe2dh.core import poe
 from poe2dh.formats.urdf import reader as urdf
@@ -29,6 +35,11 @@ TWINS = {"ur5e": ROOT / "robots" / "ur5e.urdf", "panda": ROOT / "robots" / "pand
          "scara": ROOT / "robots" / "scara.urdf", "leg": DATA / "leg.urdf"}
 PINOCCHIO_READS = {"ur5e", "panda", "scara"}  # Pinocchio fails on leg.xml's <include>, drops its <frame>
 TOL = 1e-12
+
+
+def _own(path):
+    """MuJoCo's own compile of the file by path (it opens the file and its includes itself): the independent oracle."""
+    return mujoco.MjModel.from_xml_path(str(path))
 
 
 def _configs(chain, N=100, seed=7):
@@ -75,12 +86,14 @@ def test_pinocchio_disagreements_on_leg(tmp_path):
 
     with pytest.raises(InputError, match="Pinocchio cannot parse"):
         pinocchio_fk(str(DATA / "leg.xml"), "pelvis", "foot", ("hip_yaw",), np.zeros((1, 1)))
-    root, text = read_mjcf(str(DATA / "leg.xml"))  # includes inlined
+    defaults = (DATA / "leg_defaults.xml").read_text()
+    inner = defaults[defaults.index("<mujoco>") + len("<mujoco>"):defaults.index("</mujoco>")]
+    text = (DATA / "leg.xml").read_text().replace('<include file="leg_defaults.xml"/>', inner)
     p = tmp_path / "leg_inlined.xml"
     p.write_text(text)
     ch = load_mjcf_chain(str(p))
     Q = _configs(ch, 5)
-    assert _rel(poe.fk(ch.model, Q), mujoco_fk(str(p), "pelvis", "foot", Q), length_scale(ch.model)) <= TOL
+    assert _rel(poe.fk(ch.model, Q), mujoco_fk(_own(p), "pelvis", "foot", Q), length_scale(ch.model)) <= TOL
     with pytest.raises(VerificationError, match="no unique frame for link 'foot'"):
         pinocchio_fk(str(p), "pelvis", "foot", ch.model.names, Q)
 
@@ -100,16 +113,24 @@ def test_ref_is_qpos0_and_degrees_by_default(tmp_path):
     np.testing.assert_allclose(T0[:3, 3], [1 + math.cos(math.radians(-30)), math.sin(math.radians(-30)), 0],
                                atol=1e-15)
     Q = np.linspace(-1.5, 1.5, 7)[:, None]
-    assert _rel(poe.fk(ch.model, Q), mujoco_fk(str(p), "world", "b", Q), 2.0) <= TOL
+    assert _rel(poe.fk(ch.model, Q), mujoco_fk(m, "world", "b", Q), 2.0) <= TOL
 
 
-def test_missing_mesh_falls_back_to_a_mesh_free_copy():
-    path = str(DATA / "scara.xml")
+def test_meshes_are_left_out_of_the_compile(tmp_path):
+    """scara.xml names a mesh file that is not shipped: MuJoCo refuses the file as it is, the reader compiles it
+    without meshes; its chain is MuJoCo's own compile of the same file with the mesh written in as a sphere."""
+    path = DATA / "scara.xml"
     with pytest.raises(ValueError):
-        mujoco.MjModel.from_xml_path(path)  # the mesh file is not shipped
-    ch = load_mjcf_chain(path)
+        _own(path)  # the mesh file is not shipped
+    ch = load_mjcf_chain(str(path))
+    text = path.read_text()
+    edited = re.sub(r'<mesh [^>]*/>', "", text)
+    edited = re.sub(r'type="mesh" mesh="[^"]*"', 'type="sphere" size="0.01"', edited)
+    assert edited != text and "mesh" not in edited.split("<worldbody>")[1]
+    p = tmp_path / "scara_spheres.xml"
+    p.write_text(edited)
     Q = _configs(ch, 10)
-    assert _rel(poe.fk(ch.model, Q), mujoco_fk(path, "base_link", "tool0", Q), length_scale(ch.model)) <= TOL
+    assert _rel(poe.fk(ch.model, Q), mujoco_fk(_own(p), "base_link", "tool0", Q), length_scale(ch.model)) <= TOL
 
 
 def test_oracle_catches_a_perturbed_quaternion(tmp_path):
@@ -121,10 +142,10 @@ def test_oracle_catches_a_perturbed_quaternion(tmp_path):
     ch = load_mjcf_chain(str(DATA / "ur5e.xml"))
     Q = _configs(ch, 20)
     L = length_scale(ch.model)
-    assert _rel(poe.fk(ch.model, Q), mujoco_fk(str(p), "base_link", "tool0", Q), L) > 1e-5
+    assert _rel(poe.fk(ch.model, Q), mujoco_fk(_own(p), "base_link", "tool0", Q), L) > 1e-5
     # and our reader sees the perturbation the same way MuJoCo does
     ch_bad = load_mjcf_chain(str(p))
-    assert _rel(poe.fk(ch_bad.model, Q), mujoco_fk(str(p), "base_link", "tool0", Q), L) <= TOL
+    assert _rel(poe.fk(ch_bad.model, Q), mujoco_fk(_own(p), "base_link", "tool0", Q), L) <= TOL
 
 
 _SPECS = ["xyz", "XYZ", "zyx", "ZYX", "xYz", "zxz", "ZXZ", "yzy", "XyX"]
@@ -175,12 +196,12 @@ def test_several_joints_in_one_body_and_defaults(tmp_path):
       childclass="s"><joint name="j1" class="main" pos="0.1 0 0"/><joint name="j2"/><joint name="j3" class="main"
       axis="0 0 1" pos="0 0.2 0" ref="15"/><geom size="0.05"/><body name="tip" pos="0.3 0 0"/></body></body>
       </worldbody></mujoco>""")
-    with pytest.warns(urdf.InputNote, match="not a unit vector"):
-        ch = load_mjcf_chain(str(p))
+    ch = load_mjcf_chain(str(p))  # MuJoCo normalises the slide's axis (0 1 1)
     assert ch.base_link == "base" and ch.model.types == ("R", "P", "R") and ch.model.names == ("j1", "j2", "j3")
+    assert ch.local.twists[1, 4] == pytest.approx(ch.local.twists[1, 5], abs=1e-15) and ch.local.twists[1, 5] == pytest.approx(math.sqrt(0.5), abs=1e-15)
     rng = np.random.default_rng(3)
     Q = rng.uniform(-1, 1, (50, 3))
-    assert _rel(poe.fk(ch.model, Q), mujoco_fk(str(p), "base", "tip", Q), length_scale(ch.model)) <= TOL
+    assert _rel(poe.fk(ch.model, Q), mujoco_fk(_own(p), "base", "tip", Q), length_scale(ch.model)) <= TOL
 
 
 def test_gymnasium_robots_match_mujoco():
@@ -201,7 +222,7 @@ def test_gymnasium_robots_match_mujoco():
                 ch = load_mjcf_chain(str(f), base, tip)
             Q = _configs(ch, 30)
             L = length_scale(ch.model)
-            T_mj = mujoco_fk(str(f), ch.base_link, ch.tip_link, Q)
+            T_mj = mujoco_fk(_own(f), ch.base_link, ch.tip_link, Q)
             assert _rel(poe.fk(ch.model, Q), T_mj, L) <= TOL, f.name
             assert _rel(dh_mod.fk(poe_to_dh(ch.model), Q), T_mj, L) <= TOL, f.name
             if not ch.tip_link.startswith("body#"):
@@ -221,7 +242,7 @@ def test_export_round_trip(tmp_path, name, convention):
     p.write_text(text)
     Q = _configs(tw)
     L = length_scale(tw.model)
-    assert _rel(mujoco_fk(str(p), dh.base_link, dh.tip_link, Q), dh_mod.fk(dh, Q), L) <= TOL
+    assert _rel(mujoco_fk(_own(p), dh.base_link, dh.tip_link, Q), dh_mod.fk(dh, Q), L) <= TOL
     back = load_mjcf_chain(str(p))
     assert (back.base_link, back.tip_link) == (dh.base_link, dh.tip_link)
     np.testing.assert_allclose(back.lower, tw.lower, atol=0)
@@ -253,9 +274,10 @@ def test_hostile_and_malformed(tmp_path):
 
     arm = '<worldbody><body name="a"><joint name="j"/><body name="b" pos="1 0 0"/></body></worldbody>'
     err(arm, "DOCTYPE", head='<!DOCTYPE m [<!ENTITY x "1">]>')
-    err('<worldbody><body name="a" pos="nan 0 0"><joint/></body></worldbody>', "NaN|not numbers")
-    err('<worldbody><body name="a" quat="1 0 0 0" euler="0 0 0"><joint/></body></worldbody>', "several orientations")
-    err('<worldbody><body name="a" quat="0 0 0 0"><joint/></body></worldbody>', "zero or degenerate")
+    err('<worldbody><body name="a" pos="nan 0 0"><joint/></body></worldbody>', "<body> 'a': NaN or inf in pos")
+    err('<worldbody><body name="a" quat="1 0 0 0" euler="0 0 0"><joint/></body></worldbody>',
+        "MuJoCo cannot read this model: multiple orientation specifiers")
+    err('<worldbody><body name="a" quat="0 0 0 0"><joint/></body></worldbody>', "zero quaternion")
     err('<worldbody><body name="a"><freejoint/><body name="b"><joint name="j"/></body></body></worldbody>',
         "body 'a'.*free joint", base="world", tip="b")
     err('<worldbody><body name="a"><joint type="ball"/><body name="b"><joint/></body></body></worldbody>',
@@ -263,12 +285,12 @@ def test_hostile_and_malformed(tmp_path):
     err('<worldbody><body name="a"><joint/><body name="b"><joint/></body><body name="c"><joint/></body>'
         "</body></worldbody>", "ending at b, c")
     err(arm, "not a body", tip="nope")
-    err('<worldbody><body name="a"><joint class="x"/></body></worldbody>', "class 'x' is not defined")
-    err('<compiler coordinate="global"/>' + arm, "coordinate")
-    err('<worldbody><body name="a"><joint type="spring"/></body></worldbody>', "unknown joint type")
+    err('<worldbody><body name="a"><joint class="x"/></body></worldbody>', "unknown default class name 'x'")
+    err('<compiler coordinate="global"/>' + arm, "global coordinates")
+    err('<worldbody><body name="a"><joint type="spring"/></body></worldbody>', "invalid keyword: 'spring'")
     (tmp_path / "loop.xml").write_text('<mujoco><include file="loop.xml"/></mujoco>')
     err('<include file="loop.xml"/>', "loop")
-    err('<include file="../outside.xml"/>', "leaves the model's folder")
+    err('<include file="../outside.xml"/>', "outside the model's folder .*pass --root DIR")
     err('<include file="missing.xml"/>', "no such file")
     (tmp_path / "ent.xml").write_text('<!DOCTYPE m [<!ENTITY x "1">]><mujoco/>')
     err('<include file="ent.xml"/>' + arm, "DOCTYPE")
@@ -289,7 +311,7 @@ def test_include_resolves_like_mujoco(tmp_path):
     p = _write(tmp_path, '<include file="sub/a.xml"/>')
     ch = load_mjcf_chain(p)
     Q = np.array([[0.0], [0.7]])
-    T = mujoco_fk(p, "world", "tip", Q)
+    T = mujoco_fk(_own(p), "world", "tip", Q)
     assert T[0, 0, 3] == 3.0
     assert _rel(poe.fk(ch.model, Q), T, 3.0) <= TOL
 

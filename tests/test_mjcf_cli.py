@@ -115,8 +115,9 @@ def test_verify_fails_when_the_table_is_not_mujocos_robot(tmp_path, capsys, monk
     p.write_text(bad)
     rc, rep, err = _verify(capsys, p)  # the honest reader sees the perturbation as MuJoCo does
     assert rc == 0, err
-    honest = reader.load_chain(str(MJ / "ur5e.xml"))
-    monkeypatch.setattr(reader, "load_chain", lambda path, base=None, tip=None: replace(honest, path=path))
+    honest = reader.load_chain(str(MJ / "ur5e.xml"))  # its chain, with the text MuJoCo is given the perturbed one
+    monkeypatch.setattr(reader, "load_chain", lambda path, base=None, tip=None, **kw: replace(honest, path=path,
+                                                                                          mjcf_text=bad))
     rc, rep, err = _verify(capsys, p)
     assert rc == 1 and rep["ok"] is False
     assert rep["dh"]["max_position_relative"] > 1e-5 and rep["poe"]["max_position_relative"] > 1e-5
@@ -278,7 +279,7 @@ def test_corpus_verify_refused(capsys, monkeypatch, name):
 @pytest.mark.parametrize("name", [n for n in CORPUS if "entity" in n or "dtd" in n or "include" in n])
 def test_corpus_refused_for_the_right_reason(convert_runs, name):
     err = convert_runs[name][3]
-    assert re.search(r"DOCTYPE|leaves the model's folder|loop|no such file|without a file", err), err
+    assert re.search(r"DOCTYPE|outside the model's folder .*--root|loop|no such file|without a file", err), err
     assert SECRET not in err
 
 

@@ -35,7 +35,7 @@ _FACE = {
 }
 _WHERE = {name: mod for mod, names in _FACE.items() for name in names}
 
-__all__ = sorted([*_WHERE, "__version__", "convert", "export", "load", "verify"])
+__all__ = sorted([*_WHERE, "__version__", "convert", "export", "load", "loads", "verify"])
 __version__ = "0.1.0"
 
 
@@ -61,12 +61,16 @@ def _input_error(message):
 
 
 def load(path, base: str | None = None, tip: str | None = None, types: str | None = None,
-         unit: str | None = None, *, packages: dict | None = None, trust_xacro: bool = False) -> Source:
+         unit: str | None = None, *, packages: dict | None = None, trust_xacro: bool = False, roots=(),
+         args: dict | None = None, input_format: str | None = None) -> Source:
     """Any model file (URDF, xacro, MJCF, POE matrix/JSON/YAML, D-H JSON/CSV/YAML) -> Source.
 
     ``src.model`` is the base-form POEModel, ``src.dh`` the D-H table as read (table input),
     ``src.limits`` the joint limits (URDF); base/tip select a URDF chain, types and unit describe a
-    POE matrix file.  trust_xacro lets xacro run its Python (only for files you trust).
+    POE matrix file.  trust_xacro lets xacro run its Python (only for files you trust); roots are
+    folders besides the model's own its includes may come from; args are xacro arguments
+    ({name: value}); input_format (urdf, xacro, mjcf, json, yaml, csv, txt) overrides the extension.
+    The model's text itself goes to :func:`loads`.
     """
     import os
 
@@ -76,7 +80,21 @@ def load(path, base: str | None = None, tip: str | None = None, types: str | Non
         raise _input_error(f"load: expected a file path (str or os.PathLike), got {type(path).__name__}")
 
     return _load_file(os.fspath(path), types=types, unit=unit, base=base, tip=tip, packages=packages,
-                      trust_xacro=trust_xacro)
+                      trust_xacro=trust_xacro, roots=roots, args=args, input_format=input_format)
+
+
+def loads(text: str, format: str | None = None, *, base: str | None = None, tip: str | None = None,
+          types: str | None = None, unit: str | None = None, packages: dict | None = None,
+          trust_xacro: bool = False, roots=(), args: dict | None = None) -> Source:
+    """A model's text -> Source, as :func:`load` reads a file; format as load's input_format (default: from the
+    content: <robot> URDF or xacro, <mujoco> MJCF, JSON, YAML, a D-H CSV, else a POE matrix).
+
+    Relative includes (xacro, MJCF) are looked for from the current folder.
+    """
+    from poe2dh.formats.registry import loads as _loads
+
+    return _loads(text, format, types=types, unit=unit, base=base, tip=tip, packages=packages,
+                  trust_xacro=trust_xacro, roots=roots, args=args)
 
 
 def convert(model, target: float | None = None, warn: bool = True) -> Conversion:

@@ -2,80 +2,27 @@
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 
 from poe2dh.core import lie
 from poe2dh.errors import InputError
-from poe2dh.formats.mjcf.reader import WORLD, InputNote, _parse, read_mjcf
+from poe2dh.formats.mjcf.reader import WORLD, MJCFChain, mujoco_model
 
 __all__ = ['mujoco_fk', 'pinocchio_fk']
 
 
-def _mesh_free(text: str) -> str:
-    """The model without mesh, height-field, skin and texture files, geoms of those types made small spheres.
-
-    Kinematics never depends on them (nor on masses, bounded below here);
-    MuJoCo refuses to compile when the files are missing or a moving body is massless.
-    """
-    from lxml import etree
-
-    root = _parse(text, "model")
-    for tag in ("mesh", "hfield", "skin", "texture"):
-        for el in list(root.iter(tag)):
-            if el.getparent() is not None and el.getparent().tag in ("asset", "deformable", "mujoco"):
-                el.getparent().remove(el)
-    for el in root.iter("material"):
-        el.attrib.pop("texture", None)
-    for el in root.iter("compiler"):
-        for k in ("meshdir", "texturedir", "assetdir"):
-            el.attrib.pop(k, None)
-    # A kinematics-only model may have massless moving bodies, which MuJoCo refuses to simulate.
-    comp = etree.Element("compiler", boundmass="1e-6", boundinertia="1e-9")
-    root.insert(0, comp)
-    for el in list(root.iter("geom")) + list(root.iter("site")):
-        if el.get("type") in ("mesh", "hfield", "sdf") or el.get("mesh") or el.get("hfield"):
-            for k in ("mesh", "hfield", "fitscale", "fromto"):
-                el.attrib.pop(k, None)
-            el.set("type", "sphere")
-            el.set("size", "0.01")
-    return etree.tostring(root, encoding="unicode")
-
-
-def _mujoco_model(path: str):
-    import mujoco
-
-    # MuJoCo's default warning handler appends to MUJOCO_LOG.TXT in the working directory: take its
-    # warnings (e.g. deprecated attributes) as our one-line notes instead, and leave no file behind.
-    notes, previous = [], mujoco.get_mju_user_warning()
-    mujoco.set_mju_user_warning(notes.append)
-    try:
-        try:
-            return mujoco.MjModel.from_xml_path(path)
-        except ValueError as first:
-            try:
-                _, text = read_mjcf(path)
-                return mujoco.MjModel.from_xml_string(_mesh_free(text))
-            except (ValueError, InputError):
-                msg = str(first).splitlines()[0] if str(first) else type(first).__name__
-                raise InputError(f"{path}: MuJoCo cannot compile this model: {msg}") from None
-    finally:
-        mujoco.set_mju_user_warning(previous)
-        for note in dict.fromkeys(notes):
-            warnings.warn(f"{path}: MuJoCo: {note}", InputNote, stacklevel=3)
-
-
-def mujoco_fk(path: str, base: str, tip: str, Q) -> np.ndarray:
+def mujoco_fk(path, base: str, tip: str, Q) -> np.ndarray:
     """MuJoCo's FK: Q (N, n) = qpos of the hinge/slide joints base -> tip -> (N, 4, 4) tip pose in the base body.
 
-    Uses mj_kinematics (xpos, xmat); every other joint stays at qpos0.  The
-    joints are found from MuJoCo's own body tree (body_parentid, jnt_bodyid),
-    not from our reader.
+    ``path``: an MJCF file (read through the reader's guards), an MJCFChain (MuJoCo compiles what its
+    reader was given, meshes left out) or a compiled MjModel.  Uses mj_kinematics (xpos, xmat); every other joint stays at
+    qpos0.  The joints are found from MuJoCo's own body tree (body_parentid, jnt_bodyid), not from our
+    reader's chain.
     """
     import mujoco
 
-    m = _mujoco_model(path)
+    m = mujoco_model(path)
+    path = path.path if isinstance(path, MJCFChain) else path if isinstance(path, str) else "model"
     d = mujoco.MjData(m)
     ids = []
     for name in (base, tip):

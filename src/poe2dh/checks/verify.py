@@ -5,9 +5,9 @@ Oracles, in order of independence:
 * ``pinocchio-urdf``: Pinocchio parses the URDF itself (buildModelFromUrdf /
   buildModelFromXML), so our loader's reading of the file is checked too; the
   tip link's placement relative to the base link is compared.
-* ``mujoco``: for MJCF input, MuJoCo compiles the file itself (a mesh-free
-  copy when mesh files are missing) and its mj_kinematics gives the tip
-  body's pose in the base body; Pinocchio's own MJCF parse is checked
+* ``mujoco``: for MJCF input, MuJoCo compiles the model (what the reader
+  read, meshes left out) and its mj_kinematics gives the tip body's pose in
+  the base body; Pinocchio's own MJCF parse of the file is checked
   against MuJoCo beside it (a cross-check line: where Pinocchio cannot read
   or misreads a file, MuJoCo stays the reference and verify does not fail).
 * ``pinocchio-from-poe``: for inputs Pinocchio cannot parse (POE and D-H files,
@@ -309,11 +309,11 @@ def _near_parallel(conv) -> list[str]:
 
 def _oracle_mjcf(chain, Q: np.ndarray, reach: float, tol: float):
     """MuJoCo's FK of the chain -> (T_ref, [cross-check line]): Pinocchio's MJCF parse measured against it."""
-    try:
-        from poe2dh.checks.mujoco import mujoco_fk, pinocchio_fk
-    except ImportError:
-        raise InputError(f"{chain.path}: verifying an MJCF model needs MuJoCo (pip install mujoco)") from None
-    T_ref = mujoco_fk(chain.path, chain.base_link, chain.tip_link, Q)
+    from poe2dh.checks.mujoco import mujoco_fk, pinocchio_fk
+
+    T_ref = mujoco_fk(chain, chain.base_link, chain.tip_link, Q)
+    if chain.path.startswith("<"):  # Pinocchio reads MJCF from a file only
+        return T_ref, ["Pinocchio's parse cannot be compared: the model was not read from a file"]
     try:
         e = fk_errors(pinocchio_fk(chain.path, chain.base_link, chain.tip_link, chain.model.names, Q), T_ref, reach)
     except (InputError, VerificationError) as err:

@@ -41,9 +41,9 @@ def _on_signal(signum, frame):
 
     Exiting here (not by raising KeyboardInterrupt) means no library's except clause can swallow
     the interrupt and no traceback is printed, whenever it arrives (during the imports too)."""
-    io = sys.modules.get("poe2dh.formats._io")
-    if io is not None:
-        io.remove_temporaries()
+    remove = getattr(sys.modules.get("poe2dh.formats._io"), "remove_temporaries", None)  # None: still importing
+    if remove is not None:
+        remove()
     word, code = _SIGNALS.get(signum, ("stopped", 128 + signum))
     try:
         os.write(2, f"{PROG}: {word}\n".encode())
@@ -69,8 +69,11 @@ def main(argv=None) -> int:
 
 def _main(argv) -> int:
     from poe2dh.cli.commands import COMMANDS
+    from poe2dh.cli.parser import xacro_args
 
+    argv, xargs = xacro_args(sys.argv[1:] if argv is None else [str(a) for a in argv])
     args = build_parser().parse_args(argv)
+    args.xacro_args = xargs
 
     def show_warning(message, category, filename, lineno, file=None, line=None):
         # Only our own warnings reach the user; a library's RuntimeWarning on a

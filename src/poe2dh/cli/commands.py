@@ -16,9 +16,15 @@ def _load(args):
 
     src = load(args.input, types=args.types, unit=args.unit, base=getattr(args, "base", None),
                tip=getattr(args, "tip", None), packages=_packages(getattr(args, "package", None)),
-               trust_xacro=_trust(args, args.input))
+               trust_xacro=_trust(args, args.input), **_sources(args))
     batch.note(joints=src.model.n, types="".join(src.model.types))
     return src
+
+
+def _sources(args) -> dict:
+    """load's keywords for where a model's files come from and how it reads: --root, xacro arguments, --input-format."""
+    return dict(roots=tuple(getattr(args, "root", None) or ()), args=getattr(args, "xacro_args", None) or None,
+                input_format=getattr(args, "input_format", None))
 
 
 def cmd_convert(args) -> int:
@@ -103,7 +109,7 @@ def cmd_dh2poe(args) -> int:
     from poe2dh.formats.poe_matrix import matrix_text
     from poe2dh.formats.poe_json import poe_json_text
 
-    src = load(args.input)
+    src = load(args.input, args=getattr(args, "xacro_args", None) or None)
     if not src.kind.startswith("dh-"):
         raise InputError(f"{args.input}: expected a D-H table (JSON, CSV or YAML), got a {src.kind} model; "
                          "use 'poe2dh show' for any model's POE forms")
@@ -145,7 +151,8 @@ def cmd_compare(args) -> int:
 
     packages = _packages(args.package)
     # A chain file (URDF, xacro, MJCF) holds a tree the chain is chosen from; a table or POE file is one chain.
-    tree = [os.path.splitext(p)[1].lower() in (".urdf", ".xacro", ".xml") for p in (args.a, args.b)]
+    tree = [os.path.splitext(p)[1].lower() in (".urdf", ".xacro", ".xml") or p == "-"
+            or args.input_format in ("urdf", "xacro", "mjcf") for p in (args.a, args.b)]
     if (args.base or args.tip) and not any(tree):
         raise InputError("--base/--tip apply to URDF and MJCF input only, and neither A nor B is one")
     if (args.base_b or args.tip_b) and not tree[1]:
@@ -153,8 +160,8 @@ def cmd_compare(args) -> int:
     chain_a = dict(base=args.base, tip=args.tip, packages=packages) if tree[0] else {}
     chain_b = dict(base=args.base_b or args.base, tip=args.tip_b or args.tip, packages=packages) if tree[1] else {}
     trust = _trust(args, args.a, args.b)
-    sa = load(args.a, unit=args.unit_a, trust_xacro=trust, **chain_a)
-    sb = load(args.b, unit=args.unit_b, trust_xacro=trust, **chain_b)
+    sa = load(args.a, unit=args.unit_a, trust_xacro=trust, **chain_a, **_sources(args))
+    sb = load(args.b, unit=args.unit_b, trust_xacro=trust, **chain_b, **_sources(args))
     res = compare_sources(sa, sb, free_base=args.free_base, free_tool=args.free_tool, samples=args.samples,
                           seed=args.seed, tolerance=args.tolerance)
     if args.format == "json":

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 
 PROG = "poe2dh"
@@ -53,13 +54,15 @@ def _packages(items):
 def _add_input(p, urdf=True, many=False):
     if many:
         p.add_argument("input", nargs="+",
-                       help="URDF/xacro, MJCF (.xml), POE matrix (.txt/.csv), POE JSON or D-H JSON table; several files or "
-                            "folders run as a batch (one line per failure, a summary table, the worst exit status)")
+                       help="URDF/xacro, MJCF (.xml), POE matrix (.txt/.csv), POE JSON or D-H JSON table (- reads "
+                            "standard input; NAME:=VALUE anywhere is a xacro argument); several files or folders run "
+                            "as a batch (one line per failure, a summary table, the worst exit status)")
         p.add_argument("--glob", metavar="PATTERN", default=None,
                        help="which files of a folder input are read (default: *.urdf)")
         _add_quiet(p)
     else:
-        p.add_argument("input", help="URDF/xacro, MJCF (.xml), POE matrix (.txt/.csv), POE JSON or D-H JSON table")
+        p.add_argument("input", help="URDF/xacro, MJCF (.xml), POE matrix (.txt/.csv), POE JSON or D-H JSON table "
+                                     "(- reads standard input; NAME:=VALUE anywhere is a xacro argument)")
     p.add_argument("--types", help="joint types of a POE matrix, e.g. RRPRRH (default: inferred from the twists)")
     p.add_argument("--unit", help="length unit label of a POE matrix file, e.g. mm (URDF: m)")
     if urdf:
@@ -68,9 +71,40 @@ def _add_input(p, urdf=True, many=False):
                                          "else world)")
         p.add_argument("--tip", help="URDF: tip link, MJCF: tip body (default: end of the longest chain of "
                                      "movable joints)")
-        p.add_argument("--package", action="append", metavar="NAME=DIR",
-                       help="xacro/URDF: resolve package://NAME to DIR (repeatable)")
-        _add_trust(p)
+        _add_model_sources(p)
+    p.add_argument("--input-format", choices=INPUT_FORMATS, default=None,
+                   help="read the input as this kind whatever its name (default: by its extension; for - by its content)")
+
+
+#: --input-format choices (poe2dh.formats.registry.INPUT_FORMATS; listed here so the parser imports nothing).
+INPUT_FORMATS = ["urdf", "xacro", "mjcf", "json", "yaml", "csv", "txt"]
+
+
+#: An xacro argument on the command line, as xacro itself takes it: NAME:=VALUE.
+_XACRO_ARG = re.compile(r"[A-Za-z_][\w.-]*:=")
+
+
+def xacro_args(argv: list[str]) -> tuple[list[str], dict]:
+    """(argv without its xacro arguments, {name: value} of every NAME:=VALUE token), as xacro splits them."""
+    rest, args = [], {}
+    for a in argv:
+        if _XACRO_ARG.match(a):
+            k, v = a.split(":=", 1)
+            args[k] = v
+        else:
+            rest.append(a)
+    return rest, args
+
+
+def _add_model_sources(p):
+    """--package, --root and --trust-xacro: where a model's includes and packages may come from."""
+    p.add_argument("--package", action="append", metavar="NAME=DIR",
+                   help="xacro: resolve $(find NAME) and package://NAME to DIR, and allow its files (repeatable; "
+                        "default: the model's own package, then ROS_PACKAGE_PATH and AMENT_PREFIX_PATH)")
+    p.add_argument("--root", action="append", metavar="DIR",
+                   help="allow includes (MJCF, xacro) and packages inside DIR besides the model's own folder "
+                        "(repeatable)")
+    _add_trust(p)
 
 
 def _add_quiet(p):
@@ -184,8 +218,8 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--tip", help="URDF/MJCF: tip link (body), for both inputs (default: end of the longest chain of movable joints)")
     m.add_argument("--base-b", help="URDF/MJCF: base of B's chain where it differs from --base")
     m.add_argument("--tip-b", help="URDF/MJCF: tip of B's chain where it differs from --tip")
-    m.add_argument("--package", action="append", metavar="NAME=DIR",
-                   help="xacro/URDF: resolve package://NAME to DIR (repeatable)")
+    m.add_argument("--input-format", choices=INPUT_FORMATS, default=None,
+                   help="read A (and B) as this kind whatever their names (default: by extension; for - by content)")
     m.add_argument("--unit-a", help="length unit of A when its file does not say (e.g. mm)")
     m.add_argument("--unit-b", help="length unit of B when its file does not say")
     m.add_argument("--samples", type=integer, default=1000, help="random configurations compared (default 1000)")
@@ -193,7 +227,7 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--tolerance", type=decimal, default=None,
                    help="max position difference relative to A's reach, and rotation in rad (default 1e-9)")
     m.add_argument("--format", choices=["text", "json"], default="text", help=REPORT_HELP)
-    _add_trust(m)
+    _add_model_sources(m)
 
     s = sub.add_parser("show", help="the three POE forms and the D-H table, side by side per joint")
     _add_input(s)

@@ -371,8 +371,10 @@ def _excerpt(s: str, limit: int = 80) -> str:
 
 
 @contextmanager
-def guard(path: str, packages: dict | None = None, trusted: bool = False, label: str | None = None):
+def guard(path: str, packages: dict | None = None, trusted: bool = False, label: str | None = None, roots=()):
     """While xacrodoc expands path: safe evaluation and confined file access (unless trusted).
+
+    Files may come from path's folder, its package, the packages' folders and the roots (--root).
 
     A refusal surfaces as InputError naming label (default path; and the included file it happened
     in), whatever xacro wraps it in on the way out.
@@ -383,7 +385,9 @@ def guard(path: str, packages: dict | None = None, trusted: bool = False, label:
     from poe2dh.formats._io import _refuse_entities, read_text
 
     folder = os.path.realpath(os.path.dirname(os.path.abspath(path)))
+    extra = roots
     roots = [folder] + [os.path.realpath(d) for d in (packages or {}).values()]
+    roots += [os.path.realpath(d) for d in extra]
     pkg = _package_root(folder)
     if pkg:
         roots.append(pkg)
@@ -399,8 +403,8 @@ def guard(path: str, packages: dict | None = None, trusted: bool = False, label:
 
     def confined(filename, what):
         if not trusted and not _inside(filename, roots):
-            refuse(f"{what} {_excerpt(filename)} is outside the model's folder and the --package folders "
-                   "(pass --package NAME=DIR for it, or --trust-xacro)")
+            refuse(f"{what} {_excerpt(filename)} is outside the model's folder and the --package and --root "
+                   "folders (pass --root DIR or --package NAME=DIR for it, or --trust-xacro)")
 
     orig = {"safe_eval": xacro.safe_eval, "get_include_files": xacro.get_include_files,
             "eval_extension": xacro.eval_extension, "_eval": sa._eval, "handle_macro_call": xacro.handle_macro_call}

@@ -1,16 +1,24 @@
 <?xml version="1.0"?>
-<robot name="two_link">
+<robot name="three_link">
   <link name="base_link"/>
   <link name="link1"/>
   <link name="link2"/>
-  <joint name="joint1" type="floating">
+  <link name="link3"/>
+  <joint name="joint1" type="revolute">
     <parent link="base_link"/>
     <child link="link1"/>
     <origin xyz="0 0 0.1" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-3.14" upper="3.14" effort="10" velocity="1"/>
   </joint>
-  <joint name="joint2" type="revolute">
+  <joint name="joint2" type="floating">
     <parent link="link1"/>
     <child link="link2"/>
+    <origin xyz="0.3 0 0" rpy="0 0 0"/>
+  </joint>
+  <joint name="joint3" type="revolute">
+    <parent link="link2"/>
+    <child link="link3"/>
     <origin xyz="0.3 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-3.14" upper="3.14" effort="10" velocity="1"/>

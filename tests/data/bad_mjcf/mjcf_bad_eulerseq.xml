@@ -1,1 +1,1 @@
-<mujoco><compiler eulerseq="xyw"/><worldbody><body name="a"><joint name="j"/><geom size="0.1"/><body name="b" pos="1 0 0"/></body></worldbody></mujoco>
+<mujoco><compiler eulerseq="xyw"/><worldbody><body name="a" euler="0 0 30"><joint name="j"/><geom size="0.1"/><body name="b" pos="1 0 0"/></body></worldbody></mujoco>

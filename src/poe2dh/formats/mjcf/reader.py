@@ -1,40 +1,34 @@
-"""MuJoCo MJCF -> local POE -> base POE: the chain from a base body to a tip body; and D-H -> MJCF.
+"""MuJoCo MJCF -> local POE -> base POE: MuJoCo's own parser and compiler read the file; the chain base -> tip.
 
-An MJCF body tree is a local POE form too: H_i is the body's pos/orientation
-(bodies without joints folded in), eta_i comes from the joint's pos and axis
-in its body.  The reader is our own XML pass (MuJoCo is not needed to read a
-file); its conventions are MuJoCo's:
+MuJoCo (``mujoco.MjSpec``, the ``mjcf`` extra) parses and compiles the model, so includes, defaults,
+classes, frames, ``<attach>``, ``<replicate>``, several worldbodies and the compiler's options (angle
+unit, Euler sequence, autolimits) mean what MuJoCo says.  Meshes, height fields, textures and skins
+are left out of the compile (mesh and height-field geoms become small spheres, masses are bounded
+below, static bodies are never fused): kinematics does not depend on them.  The chain is read from
+the compiled model at qpos0: each body's pos/quat in its parent, each joint's pos and axis in its
+body, and joint variable q = qpos, so the model at q = 0 is the compiled pose moved by -qpos0 (the
+joint's ``ref``) on each joint; several joints in one body act in order, each about its own axis in
+the body frame as moved by the joints before it.  A joint's limits are its range when MuJoCo says it
+is limited (radians for hinges, whatever ``<compiler angle>``).
 
-* orientation: ``quat`` (w x y z, normalised), ``axisangle``, ``euler``
-  (sequence from ``<compiler eulerseq>``, default ``xyz``; a lowercase
-  letter turns about the rotated axis, uppercase about the fixed one),
-  ``xyaxes`` (y made orthogonal to x, z = x cross y), ``zaxis`` (the minimal
-  rotation taking +z to it); at most one per element;
-* angles (euler, axisangle, hinge range and ref) in ``<compiler angle>``,
-  whose default is **degree**;
-* ``<default>`` classes (nested, each inheriting its parent's), ``class``
-  and ``childclass``; ``<frame>`` elements compose into their bodies;
-* ``<include file>`` resolved relative to the top-level file's folder (as
-  MuJoCo does, also for nested includes), never outside it;
-* several joints in one body act in the order written, each about its own
-  pos/axis in the body frame as moved by the joints before it;
-* joint variable q = MuJoCo's qpos: the pose written in the XML is
-  qpos = ref (MuJoCo's qpos0), so the model at q = 0 is the XML pose moved by
-  -ref on each joint;
-* range is the joint limit when the joint is limited (``limited="true"``,
-  or ``"auto"`` with a range given while ``autolimits`` is on, its default).
+Before MuJoCo sees anything, a guard pass reads the model and every file MuJoCo would open while
+parsing (includes, and the models ``<attach>`` uses), each through the roots check (the model's
+folder and the --root folders, after symlinks), the size bound and the entity guard; MuJoCo is then
+handed those texts, never a path.  The model's size after includes, attach and replicate is bounded
+before MuJoCo expands it.
 
-Default base: the worldbody's only child body when it has no joint (a fixed
-robot base) or a free joint (a floating base); otherwise ``world`` (the
-worldbody).  Default tip: the end of the unique longest chain of hinge/slide
-joints below the base (chains stop at ball and free joints), followed
-through a unique run of joint-less child bodies.
+Default base: the worldbody's only child body when it has no joint (a fixed robot base) or a free
+joint (a floating base); otherwise ``world`` (the worldbody), and when the default chain then goes
+through a free joint (a mobile robot among other bodies), the body of that joint, with a note.
+Default tip: the end of the unique longest chain of hinge/slide joints below the base (chains stop
+at ball joints), followed through a unique run of joint-less child bodies.
 """
 
 from __future__ import annotations
 
 import math
 import os
+import re
 import warnings
 from dataclasses import dataclass
 
@@ -43,36 +37,50 @@ import numpy as np
 from poe2dh.core import lie
 from poe2dh.core.joints import PRISMATIC, REVOLUTE
 from poe2dh.core.poe import LocalPOE, POEModel, from_local, length_scale
-from poe2dh.errors import InputError
+from poe2dh.errors import InputError, InputNote
 from poe2dh.formats._chain import Chain
 from poe2dh.formats._io import _refuse_entities
-from poe2dh.formats.urdf.reader import InputNote, _excerpt, _floats
 
-__all__ = ['MJCFChain', 'load_chain', 'load_mjcf', 'read_mjcf', 'is_mjcf']
+__all__ = ['MJCFChain', 'compile_model', 'load_chain', 'load_mjcf', 'is_mjcf', 'mujoco_model']
 
 
 WORLD = "world"
 
 
-#: Nested <include> depth and total number of included files a model may use.
+#: Nested include depth and total number of files (includes and attached models) a model may pull in.
 MAX_INCLUDE_DEPTH = 16
 
 
 MAX_INCLUDES = 256
 
 
-MOVABLE = {"hinge": REVOLUTE, "slide": PRISMATIC}
+#: Elements the model may have once includes, attach and replicate are expanded (a robot has hundreds;
+#: MuJoCo compiles 20 000 in about a second and runs out of memory near 150 000 bodies).
+MAX_ELEMENTS = 20_000
 
 
-JOINT_TYPES = ("hinge", "slide", "ball", "free")
+#: Elements <replicate> may make: MuJoCo's replication time grows with the square of the count
+#: (measured: 2000 copies 0.75 s, 10 000 copies 25 s).
+MAX_REPLICATED = 2_000
+
+
+HINGE, SLIDE, BALL, FREE = "hinge", "slide", "ball", "free"
+
+
+MOVABLE = {HINGE: REVOLUTE, SLIDE: PRISMATIC}
+
+
+_INSTALL = 'pip install "poe2dh[mjcf]"'
 
 
 @dataclass(frozen=True, eq=False)
 class MJCFChain(Chain):
-    """A serial chain read from an MJCF file (q = qpos), and the model's text for MuJoCo."""
+    """A serial chain read from an MJCF file (q = qpos), and what MuJoCo was given to read it."""
 
-    mjcf_text: str  # the model with every <include> inlined
-    limited: tuple = ()  # per joint: True when the file gives it a range (else lower/upper are the samplers')
+    mjcf_text: str  # the model text MuJoCo parsed (file references renamed to keys of files)
+    limited: tuple = ()  # per joint: True when MuJoCo limits it (else lower/upper are the samplers')
+    files: tuple = ()  # ((key, bytes), ...): the included and attached files, as the guards read them
+    table: tuple | None = None  # <custom><numeric name="poe2dh_dh_table"> data, as MuJoCo read it
 
 
 def is_mjcf(text: str) -> bool:
@@ -86,289 +94,275 @@ def is_mjcf(text: str) -> bool:
     return head.startswith("<mujoco") and (len(head) == 7 or not (head[7].isalnum() or head[7] in "_-:."))
 
 
+def _excerpt(s: str, limit: int = 120) -> str:
+    return repr(s if len(s) <= limit else s[:limit] + "...")
+
+
 def _parse(text: str, where: str):
     from lxml import etree
 
-    parser = etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False, huge_tree=False,
-                             remove_comments=True, remove_pis=True)
+    parser = etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False, huge_tree=False)
     try:
         return etree.fromstring(text.encode("utf-8"), parser)
     except etree.XMLSyntaxError as e:
-        raise InputError(f"{where}: not well-formed XML: {_excerpt(str(e), 120)}") from None
+        raise InputError(f"{where}: not well-formed XML: {_excerpt(str(e))}") from None
 
 
-def read_mjcf(path: str):
-    """(root element with every <include> inlined, its text): size, entity and include guards applied."""
+# -- the guard pass: every file MuJoCo would open while parsing, read by us ---------------------------------
+
+
+def _gather(path: str, text: str, roots=()) -> tuple[str, dict, dict, str]:
+    """(model text for MuJoCo, {key: bytes}, {key: the file as the model names it}, model name).
+
+    Includes resolve against the top-level model's folder (nested ones too), an attached model's file
+    against its including model's folder and its own includes against its own folder, as MuJoCo
+    resolves them.  Each file MuJoCo would open is read here through the guards and renamed in the
+    text to a key MuJoCo finds among the files it is given, so MuJoCo opens no file of its own.
+    """
     from lxml import etree
 
-    from poe2dh.formats._io import MAX_BYTES, read_text
+    from poe2dh.formats._io import MAX_BYTES
+    from poe2dh.formats._roots import folder_of, read_included, roots_of
 
-    text = read_text(path)
-    _refuse_entities(text, path)
-    root = _parse(text, path)
-    if root.tag != "mujoco":
-        raise InputError(f"{path}: root element is <{root.tag}>, expected <mujoco>")
-    folder = os.path.dirname(os.path.abspath(path))
-    budget = {"files": 0, "bytes": len(text)}
+    allowed = roots_of(path, roots)
+    files, names, trees, keys = {}, {}, {}, {}
+    budget = {"bytes": len(text)}
 
-    def expand(el, stack):
-        for inc in list(el.iter("include")):
-            where = stack[-1]
-            name = inc.get("file")
+    def visit(text, where, folder, stack):
+        root = _parse(text, where)
+        changed = False
+        for el in root.iter():
+            _finite(el, where)
+            if el.tag == "flexcomp" and el.get("file") is not None:
+                raise InputError(f"{where}: <flexcomp file={el.get('file')!r}>: a deformable read from a mesh file "
+                                 "is not read (it is no part of a serial chain); remove it to convert the model")
+            what = "include" if el.tag == "include" else "model" if (
+                el.tag == "model" and el.getparent() is not None and el.getparent().tag == "asset") else None
+            if what is None:
+                continue
+            name = el.get("file")
             if not name:
-                raise InputError(f"{where}: <include> without a file attribute")
-            # MuJoCo resolves every include, nested ones too, against the top-level file's folder.
+                raise InputError(f"{where}: <{what}> without a file attribute")
             full = os.path.normpath(os.path.join(folder, name))
-            if os.path.isabs(name) or os.path.commonpath([folder, full]) != folder:
-                raise InputError(f"{where}: <include file={name!r}> leaves the model's folder {folder}")
-            if full in stack:
-                raise InputError(f"{where}: <include file={name!r}> includes itself (loop)")
+            real = os.path.realpath(full)
+            if real in stack:
+                raise InputError(f"{where}: <{what} file={name!r}> includes itself (loop)")
             if len(stack) > MAX_INCLUDE_DEPTH:
                 raise InputError(f"{where}: includes nested deeper than {MAX_INCLUDE_DEPTH}")
-            budget["files"] += 1
-            if budget["files"] > MAX_INCLUDES:
-                raise InputError(f"{path}: more than {MAX_INCLUDES} included files")
-            sub = read_text(full)
-            budget["bytes"] += len(sub)
-            if budget["bytes"] > MAX_BYTES:
-                raise InputError(f"{path}: the model and its includes are over the {MAX_BYTES} byte limit")
-            _refuse_entities(sub, full)
-            sroot = _parse(sub, full)
-            expand(sroot, stack + [full])
-            parent = inc.getparent()
-            if parent is None:
-                raise InputError(f"{where}: <include> cannot be the root element")
-            pos = parent.index(inc)
-            parent.remove(inc)
-            for k, child in enumerate(list(sroot)):
-                parent.insert(pos + k, child)
+            # An include's own includes resolve against the top-level folder; a model's against its own.
+            sub_folder = folder if what == "include" else os.path.dirname(real)
+            key = keys.get((real, sub_folder))
+            if key is None:
+                if len(keys) >= MAX_INCLUDES:
+                    raise InputError(f"{path}: more than {MAX_INCLUDES} included files")
+                sub = read_included(full, allowed, where, f"<{what} file={name!r}>")
+                budget["bytes"] += len(sub)
+                if budget["bytes"] > MAX_BYTES:
+                    raise InputError(f"{path}: the model and its includes are over the {MAX_BYTES} byte limit")
+                _refuse_entities(sub, full)
+                key = keys[(real, sub_folder)] = f"poe2dh{len(keys)}_{os.path.basename(real)}"
+                sub_text, trees[key] = visit(sub, full, sub_folder, stack + [real])
+                files[key], names[key] = sub_text.encode("utf-8"), name
+            el.set("file", key)
+            changed = True
+        return (etree.tostring(root, encoding="unicode") if changed else text), root
 
     try:
-        expand(root, [os.path.abspath(path)])
+        text, root = visit(text, path, folder_of(path), [os.path.realpath(path)])
     except InputError as e:  # an included file's error names the model it was included into, too
         if str(e).startswith(path):
             raise
         raise InputError(f"{path}: {e}") from None
-    return root, etree.tostring(root, encoding="unicode")
+    if root.tag != "mujoco":
+        raise InputError(f"{path}: root element is <{root.tag}>, expected <mujoco>")
+    _bound_size(path, root, trees)
+    return text, files, names, root.get("model") or ""
 
 
-def _quat_matrix(q) -> np.ndarray:
-    w, x, y, z = q
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+#: Attributes that place bodies, frames and joints: a NaN or inf in one is refused before MuJoCo (which takes
+#: 'nan', and then fails on something else, or compiles a model no pose of which is a number).
+_KINEMATIC = ("pos", "quat", "axisangle", "euler", "xyaxes", "zaxis", "axis", "range", "ref", "offset")
+
+_NONFINITE = re.compile(r"(?<![\w.])[+-]?(nan|inf)", re.I)
 
 
-def _elementary(axis, c, s) -> np.ndarray:
-    """Rotation about a coordinate axis (+-e_k) with exact zeros, from (cos, sin) of the angle."""
-    k = int(np.argmax(np.abs(axis)))
-    s = s * float(np.sign(axis[k]))
-    R = np.eye(3)
-    i, j = (k + 1) % 3, (k + 2) % 3
-    R[i, i] = R[j, j] = c
-    R[j, i], R[i, j] = s, -s
-    return R
+def _finite(el, where: str) -> None:
+    for key in _KINEMATIC:
+        v = el.get(key)
+        if v is not None and _NONFINITE.search(v):
+            named = f" {el.get('name')!r}" if el.get("name") else ""
+            raise InputError(f"{where}: <{el.tag}>{named}: NaN or inf in {key}: {_excerpt(v, 60)}")
 
 
-def _orientation(el, compiler, where: str) -> np.ndarray:
-    """3x3 rotation of an element's orientation attribute (identity if none); MuJoCo's conventions."""
-    given = [k for k in ("quat", "axisangle", "euler", "xyaxes", "zaxis") if el.get(k) is not None]
-    if len(given) > 1:
-        raise InputError(f"{where}: several orientations given ({', '.join(given)}); MJCF allows one")
-    if not given:
-        return np.eye(3)
-    key = given[0]
-    unit = compiler["angle_unit"]
-    if key == "quat":
-        q = _floats(el.get(key), 4, f"{where}: quat")
-        nq = float(np.linalg.norm(q))
-        if not 1e-9 < nq < 1e9:
-            raise InputError(f"{where}: quat {_excerpt(el.get(key))} is zero or degenerate")
-        return _quat_matrix(q / nq)
-    if key == "axisangle":
-        v = _floats(el.get(key), 4, f"{where}: axisangle")
-        axis = _unit(v[:3], f"{where}: axisangle axis", el.get(key))
-        return _rotation_about(axis, v[3] * unit)
-    if key == "euler":
-        a = _floats(el.get(key), 3, f"{where}: euler") * unit
-        R = np.eye(3)
-        for letter, angle in zip(compiler["eulerseq"], a):
-            Rk = _rotation_about(np.eye(3)["xyz".index(letter.lower())], angle)
-            # Lowercase: about the rotated (body) axis, post-multiplied; uppercase: the fixed axis.
-            R = R @ Rk if letter.islower() else Rk @ R
-        return R
-    if key == "xyaxes":
-        v = _floats(el.get(key), 6, f"{where}: xyaxes")
-        x = _unit(v[:3], f"{where}: xyaxes x", el.get(key))
-        y = v[3:] - (v[3:] @ x) * x
-        y = _unit(y, f"{where}: xyaxes y (parallel to x)", el.get(key))
-        return np.column_stack([x, y, np.cross(x, y)])
-    z = _unit(_floats(el.get(key), 3, f"{where}: zaxis"), f"{where}: zaxis", el.get(key))
-    # The minimal rotation taking +z to z: about z0 x z by the angle between them.
-    c = float(z[2])
-    axis = np.array([-z[1], z[0], 0.0])
-    s = float(np.linalg.norm(axis))
-    if s < 1e-15:
-        return np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
-    return _rotation_about(axis / s, math.atan2(s, c))
+def _count(text: str | None) -> int:
+    """A count attribute for the size bound: its integer, the product of several; 1 where MuJoCo will object."""
+    n = 1
+    for tok in (text or "1").split():
+        if tok.isascii() and tok.lstrip("+").isdigit():
+            n *= min(int(tok), 10**12)
+    return n
 
 
-def _rotation_about(axis: np.ndarray, angle: float) -> np.ndarray:
-    """Rodrigues rotation about a unit axis; exact zeros for coordinate axes at right angles."""
-    c, s = math.cos(angle), math.sin(angle)
-    if abs(angle) == math.pi / 2:
-        c = 0.0
-    elif abs(angle) == math.pi:
-        s = 0.0
-    if np.count_nonzero(axis) == 1:
-        return _elementary(axis, c, s)
-    K = lie.hat3(axis)
-    return np.eye(3) + s * K + (1 - c) * (K @ K)
+def _bound_size(path: str, root, trees: dict) -> None:
+    """Refuse a model that would expand (includes, attach, replicate, composite counts) beyond the bounds."""
+    models = {}
+    for tree in (root, *trees.values()):
+        for el in tree.iter("model"):
+            if el.get("file") in trees:
+                models[el.get("name") or os.path.splitext(os.path.basename(el.get("file")))[0]] = el.get("file")
+    memo = {}
+
+    def size(el) -> tuple[int, int]:
+        """(elements el expands to, elements made by <replicate> in it)."""
+        if not isinstance(el.tag, str):
+            return 0, 0
+        kids = [size(c) for c in el]
+        inner, rep = sum(k[0] for k in kids), sum(k[1] for k in kids)
+        if el.tag == "include":
+            return tree(el.get("file"))
+        if el.tag == "attach":
+            s, r = tree(models.get(el.get("model")))
+            return 1 + s, r
+        if el.tag == "replicate":
+            n = _count(el.get("count"))
+            return n * inner, n * (inner + rep)
+        if el.tag in ("composite", "flexcomp"):
+            return 1 + _count(el.get("count")) * (1 + inner), rep
+        return 1 + inner, rep
+
+    def tree(key) -> tuple[int, int]:
+        if key not in trees:
+            return 0, 0
+        if key not in memo:
+            memo[key] = (0, 0)  # a model attached inside itself: MuJoCo refuses it; count it once
+            memo[key] = size(trees[key])
+        return memo[key]
+
+    total, replicated = size(root)
+    if replicated > MAX_REPLICATED:
+        raise InputError(f"{path}: <replicate> would make {replicated} elements (at most {MAX_REPLICATED}: MuJoCo's "
+                         "replication time grows with the square of the count)")
+    if total > MAX_ELEMENTS:
+        raise InputError(f"{path}: the model expands to {total} elements with its includes, attached models and "
+                         f"replicas (at most {MAX_ELEMENTS})")
 
 
-def _unit(v, where, raw) -> np.ndarray:
-    n = float(np.linalg.norm(v))
-    if not 1e-9 < n < 1e9:
-        raise InputError(f"{where}: {_excerpt(raw)} is zero or degenerate (norm {n:.3g})")
-    return v / n
+# -- MuJoCo's parse and compile ----------------------------------------------------------------------------
 
 
-def _pose(el, compiler, where) -> np.ndarray:
-    T = np.eye(4)
-    T[:3, :3] = _orientation(el, compiler, where)
-    p = _floats(el.get("pos"), 3, f"{where}: pos")
-    if p is not None:
-        T[:3, 3] = p
-    return T
+def _mujoco(where: str):
+    try:
+        import mujoco
+    except ImportError:
+        raise InputError(f"{where}: MJCF input needs MuJoCo: {_INSTALL}") from None
+    return mujoco
 
 
-def _compiler(root, where) -> dict:
-    attrs = {}
-    for el in root.iter("compiler"):
-        attrs.update(el.attrib)
-    angle = attrs.get("angle", "degree")
-    if angle not in ("degree", "radian"):
-        raise InputError(f"{where}: <compiler angle={angle!r}>: expected degree or radian")
-    seq = attrs.get("eulerseq", "xyz")
-    if len(seq) != 3 or any(c not in "xyzXYZ" for c in seq):
-        raise InputError(f"{where}: <compiler eulerseq={seq!r}>: expected three letters of xyzXYZ")
-    if attrs.get("coordinate", "local") != "local":
-        raise InputError(f"{where}: <compiler coordinate={attrs['coordinate']!r}> is not supported "
-                         "(MuJoCo itself reads only local coordinates)")
-    auto = attrs.get("autolimits", "true")
-    if auto not in ("true", "false"):
-        raise InputError(f"{where}: <compiler autolimits={auto!r}>: expected true or false")
-    return dict(angle_unit=math.pi / 180 if angle == "degree" else 1.0, eulerseq=seq, autolimits=auto == "true")
+def _mj_message(e: Exception, names: dict) -> str:
+    """MuJoCo's (multi-line) error as one line, our file keys shown as the model names them."""
+    msg = "; ".join(line.strip() for line in str(e).splitlines() if line.strip()) or type(e).__name__
+    for key, name in names.items():
+        msg = msg.replace(key, name)
+    return msg.replace("XML Error: ", "").replace("Error: ", "")
 
 
-def _defaults(root, where) -> dict:
-    """{class: {tag: attrs}}: each <default> class has its parent's attributes, overridden by its own."""
-    classes = {}
+def _kinematics_only(mujoco, spec) -> None:
+    """Leave what kinematics never reads out of the compile: mesh, height-field, texture and skin files (their
+    geoms made small spheres), masses below MuJoCo's minimum; static bodies stay bodies of their own."""
+    c = spec.compiler
+    c.boundmass, c.boundinertia = max(c.boundmass, 1e-6), max(c.boundinertia, 1e-9)
+    c.fusestatic = False  # a fused body would vanish from the tree (and --tip could not name it)
+    c.alignfree = False  # the frame of a free body would follow its inertia, which the spheres changed
+    shaped = (mujoco.mjtGeom.mjGEOM_MESH, mujoco.mjtGeom.mjGEOM_HFIELD, mujoco.mjtGeom.mjGEOM_SDF)
+    for g in spec.geoms:
+        if g.type in shaped or g.meshname or g.hfieldname:
+            g.type, g.meshname, g.hfieldname = mujoco.mjtGeom.mjGEOM_SPHERE, "", ""
+            g.size = [0.01, 0.0, 0.0]
+    for mat in spec.materials:
+        mat.textures = [""] * len(mat.textures)
+    for group in (spec.meshes, spec.hfields, spec.textures, spec.skins):
+        for el in list(group):
+            spec.delete(el)
 
-    def visit(el, inherited, top):
-        name = el.get("class") or ("main" if top else None)
-        if name is None:
-            raise InputError(f"{where}: a nested <default> has no class name")
-        if name in classes:
-            raise InputError(f"{where}: <default class={name!r}> is defined twice")
-        own = {tag: dict(attrs) for tag, attrs in inherited.items()}
-        for child in el:
-            if child.tag != "default" and isinstance(child.tag, str):
-                own.setdefault(child.tag, {}).update(child.attrib)
-        classes[name] = own
-        for child in el:
-            if child.tag == "default":
-                visit(child, own, False)
 
-    for el in root.findall("default"):
-        visit(el, {}, True)
-    classes.setdefault("main", {})
-    return classes
+def compile_model(where: str, text: str, files: dict, names: dict | None = None):
+    """MuJoCo's MjModel of the model text, its includes and attached models given as files (no file opened).
+
+    MuJoCo's warnings become notes; its errors an InputError naming where.
+    """
+    mujoco = _mujoco(where)
+    notes, previous = [], mujoco.get_mju_user_warning()
+    # MuJoCo's default warning handler appends to MUJOCO_LOG.TXT in the working directory: take its
+    # warnings (e.g. deprecated attributes) as our one-line notes instead, and leave no file behind.
+    mujoco.set_mju_user_warning(notes.append)
+    try:
+        try:
+            spec = mujoco.MjSpec.from_string(text, include=files)
+        except Exception as e:  # MuJoCo raises ValueError, sometimes other types
+            raise InputError(f"{where}: MuJoCo cannot read this model: {_mj_message(e, names or {})}") from None
+        _kinematics_only(mujoco, spec)
+        try:
+            return spec.compile()
+        except Exception as e:
+            raise InputError(f"{where}: MuJoCo cannot compile this model: {_mj_message(e, names or {})}") from None
+    finally:
+        mujoco.set_mju_user_warning(previous)
+        for note in dict.fromkeys(notes):
+            warnings.warn(f"{where}: MuJoCo: {' '.join(note.split())}", InputNote, stacklevel=3)
+
+
+def mujoco_model(source, roots=()):
+    """MuJoCo's compiled model of an MJCF chain (what its reader was given) or file path (read through the guards);
+    a compiled MjModel is returned as it is."""
+    if isinstance(source, MJCFChain):
+        return compile_model(source.path, source.mjcf_text, dict(source.files))
+    if not isinstance(source, (str, os.PathLike)):
+        return source
+    from poe2dh.formats._io import read_text
+
+    text = read_text(source)
+    _refuse_entities(text, source)
+    main, files, names, _ = _gather(source, text, roots)
+    return compile_model(source, main, files, names)
+
+
+# -- the chain ---------------------------------------------------------------------------------------------
 
 
 @dataclass
 class _Body:
     name: str
     parent: int
-    pose: np.ndarray  # in the parent body's frame
+    pose: np.ndarray  # in the parent body's frame, at qpos0
     joints: list  # dicts, in MuJoCo's order
 
 
-def _bodies(root, compiler, classes, where) -> list:
-    world = root.find("worldbody")
-    bodies = [_Body(WORLD, -1, np.eye(4), [])]
-    if world is None:
-        return bodies
-    names = {WORLD}
-
-    def joint_info(el, cls, bname, k):
-        c = el.get("class") or cls
-        if c not in classes:
-            raise InputError(f"{where}: body {bname!r}: joint class {c!r} is not defined")
-        if el.tag == "freejoint":
-            return dict(name=el.get("name") or f"{bname}:joint{k}", type="free")
-        attrs = dict(classes[c].get("joint", {}))
-        attrs.update(el.attrib)
-        jname = el.get("name") or f"{bname}:joint{k}"
-        jw = f"{where}: joint {jname!r} (body {bname!r})"
-        jtype = attrs.get("type", "hinge")
-        if jtype not in JOINT_TYPES:
-            raise InputError(f"{jw}: unknown joint type {jtype!r}")
-        info = dict(name=jname, type=jtype, named=el.get("name") is not None)
-        if jtype in MOVABLE:
-            pos = _floats(attrs.get("pos", "0 0 0"), 3, f"{jw}: pos")
-            raw = attrs.get("axis", "0 0 1")
-            axis = _floats(raw, 3, f"{jw}: axis")
-            na = float(np.linalg.norm(axis))
-            if not 1e-9 < na < 1e9:
-                raise InputError(f"{jw}: axis {_excerpt(raw)} is zero or degenerate (norm {na:.3g})")
-            if abs(na - 1.0) > 1e-12:
-                warnings.warn(f"{jw}: axis {axis.tolist()} is not a unit vector; normalised", InputNote,
-                              stacklevel=4)
-            unit = compiler["angle_unit"] if jtype == "hinge" else 1.0
-            ref = float(_floats(attrs.get("ref", "0"), 1, f"{jw}: ref")[0]) * unit
-            limited = attrs.get("limited", "auto")
-            if limited not in ("true", "false", "auto"):
-                raise InputError(f"{jw}: limited={limited!r}: expected true, false or auto")
-            rng = None
-            if "range" in attrs:
-                rng = _floats(attrs["range"], 2, f"{jw}: range") * unit
-            if limited == "auto":
-                limited = "true" if (compiler["autolimits"] and rng is not None) else "false"
-            if limited == "true" and (rng is None or not rng[0] < rng[1]):
-                raise InputError(f"{jw}: limited, but its range is missing or empty")
-            info.update(pos=pos, axis=axis / na, ref=ref, range=rng if limited == "true" else None)
-        return info
-
-    def visit(el, parent, frame, cls):
-        """Walk the children of a body (or frame, whose pose `frame` composes into its children)."""
-        for child in el:
-            if child.tag == "frame":
-                fc = child.get("childclass") or cls
-                visit(child, parent, frame @ _pose(child, compiler, f"{where}: <frame> in body "
-                                                                     f"{bodies[parent].name!r}"), fc)
-            elif child.tag == "body":
-                name = child.get("name") or f"body#{len(bodies)}"  # MuJoCo's body id
-                if name in names:
-                    raise InputError(f"{where}: duplicate body name {name!r}")
-                names.add(name)
-                bw = f"{where}: body {name!r}"
-                if child.get("childclass") and child.get("childclass") not in classes:
-                    raise InputError(f"{bw}: childclass {child.get('childclass')!r} is not defined")
-                bcls = child.get("childclass") or cls
-                body = _Body(name, parent, frame @ _pose(child, compiler, bw), [])
-                bodies.append(body)
-                idx = len(bodies) - 1
-                for k, jel in enumerate(j for j in child if j.tag in ("joint", "freejoint")):
-                    body.joints.append(joint_info(jel, bcls, name, k))
-                for f in child.iter("frame"):
-                    if f.find("joint") is not None:
-                        raise InputError(f"{bw}: a <joint> inside a <frame> is not supported")
-                visit(child, idx, np.eye(4), bcls)
-            elif child.tag in ("joint", "freejoint") and parent == 0:
-                raise InputError(f"{where}: a joint directly in <worldbody> (MJCF puts joints in bodies)")
-
-    visit(world, 0, np.eye(4), "main")
+def _bodies(m, mujoco, where: str) -> list:
+    """The compiled body tree: names (unnamed bodies 'body#ID'), parents, poses, joints (unnamed: 'BODY:jointK')."""
+    kind = {int(mujoco.mjtJoint.mjJNT_HINGE): HINGE, int(mujoco.mjtJoint.mjJNT_SLIDE): SLIDE,
+            int(mujoco.mjtJoint.mjJNT_BALL): BALL, int(mujoco.mjtJoint.mjJNT_FREE): FREE}
+    bodies = []
+    for b in range(m.nbody):
+        name = WORLD if b == 0 else (mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) or f"body#{b}")
+        T = np.eye(4)
+        R = np.empty(9)
+        mujoco.mju_quat2Mat(R, m.body_quat[b])
+        T[:3, :3], T[:3, 3] = R.reshape(3, 3), m.body_pos[b]
+        if not np.all(np.isfinite(T)):
+            raise InputError(f"{where}: body {name!r}: NaN or inf in its pos or orientation")
+        joints = []
+        for k, j in enumerate(range(m.body_jntadr[b], m.body_jntadr[b] + m.body_jntnum[b])):
+            jname = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j) or f"{name}:joint{k}"
+            info = dict(name=jname, type=kind[int(m.jnt_type[j])])
+            if info["type"] in MOVABLE:
+                pos, axis, ref = m.jnt_pos[j].copy(), m.jnt_axis[j].copy(), float(m.qpos0[m.jnt_qposadr[j]])
+                rng = m.jnt_range[j].copy() if m.jnt_limited[j] else None
+                if not all(np.all(np.isfinite(v)) for v in (pos, axis, ref, 0.0 if rng is None else rng)):
+                    raise InputError(f"{where}: joint {jname!r} (body {name!r}): NaN or inf in its pos, axis, ref "
+                                     "or range")
+                info.update(pos=pos, axis=axis, ref=ref, range=rng)
+            joints.append(info)
+        bodies.append(_Body(name, int(m.body_parentid[b]) if b else -1, T, joints))
     return bodies
 
 
@@ -376,29 +370,34 @@ def _default_base(bodies) -> int:
     top = [i for i, b in enumerate(bodies) if b.parent == 0]
     if len(top) == 1:
         js = bodies[top[0]].joints
-        if not js or any(j["type"] == "free" for j in js):
+        if not js or any(j["type"] == FREE for j in js):
             return top[0]
     return 0
 
 
 def _default_tip(base, bodies, children, where) -> int:
-    """End of the unique longest hinge/slide chain below base, then a unique run of joint-less bodies."""
+    """End of the unique longest hinge/slide chain below base, then a unique run of joint-less bodies.
+
+    A ball joint ends every chain through it; a free joint (a floating top-level body) is passed through
+    uncounted, the chain then starting at its body (see load_chain).
+    """
     best, ends = 0, []
     stack = [(base, 0)]
     while stack:
         b, count = stack.pop()
         for c in children.get(b, []):
-            js = bodies[c].joints
+            js = [j for j in bodies[c].joints if j["type"] != FREE]
             if any(j["type"] not in MOVABLE for j in js):
-                continue  # a ball or free joint ends every chain through it
-            n = count + len(js)
+                continue
+            n = count if len(js) < len(bodies[c].joints) else count + len(js)
             if js and n > best:
                 best, ends = n, [c]
             elif js and n == best:
                 ends.append(c)
             stack.append((c, n))
     if best == 0:
-        raise InputError(f"{where}: no hinge or slide joint below body {bodies[base].name!r}")
+        raise InputError(f"{where}: no hinge or slide joint below body {bodies[base].name!r} (pass --base BODY "
+                         "to start elsewhere)")
     if len(ends) > 1:
         raise InputError(f"{where}: several chains of {best} hinge/slide joints below {bodies[base].name!r}, "
                          f"ending at {', '.join(sorted(bodies[e].name for e in ends))}; pass --tip BODY")
@@ -408,16 +407,23 @@ def _default_tip(base, bodies, children, where) -> int:
     return end
 
 
-def _screw(eta: np.ndarray, x: float) -> np.ndarray:
-    return lie.exp(eta * x)
+def load_chain(path: str, base: str | None = None, tip: str | None = None, *, roots=(),
+               text: str | None = None) -> MJCFChain:
+    """Read the serial chain base -> tip (body names; 'world' is the worldbody) of an MJCF file, by MuJoCo.
 
+    ``text``: the file's content when already read (path is then its label); ``roots``: folders besides
+    the model's own that includes and attached models may come from.
+    """
+    from poe2dh.formats._io import read_text
+    from poe2dh.formats.mjcf.writer import TABLE_NUMERIC
 
-def load_chain(path: str, base: str | None = None, tip: str | None = None) -> MJCFChain:
-    """Read the serial chain base -> tip (body names; 'world' is the worldbody) of an MJCF file."""
-    root, text = read_mjcf(path)
-    compiler = _compiler(root, path)
-    classes = _defaults(root, path)
-    bodies = _bodies(root, compiler, classes, path)
+    if text is None:
+        text = read_text(path)
+    _refuse_entities(text, path)
+    main, files, names, robot = _gather(path, text, roots)
+    m = compile_model(path, main, files, names)
+    mujoco = _mujoco(path)
+    bodies = _bodies(m, mujoco, path)
     index = {b.name: i for i, b in enumerate(bodies)}
     children = {}
     for i, b in enumerate(bodies[1:], 1):
@@ -438,11 +444,16 @@ def load_chain(path: str, base: str | None = None, tip: str | None = None) -> MJ
     b = it
     while b != ib:
         if b <= 0:
-            raise InputError(f"{path}: tip body {tip!r} is not below base body {bodies[ib].name!r}")
+            raise InputError(f"{path}: tip body {bodies[it].name!r} is not below base body {bodies[ib].name!r}")
         chain.append(b)
         b = bodies[b].parent
     chain.reverse()
-    H, eta, types, names, lower, upper, cont = [], [], [], [], [], [], []
+    free = [k for k, b in enumerate(chain) if any(j["type"] == FREE for j in bodies[b].joints)]
+    if free and base is None and len(bodies[chain[free[-1]]].joints) == 1:
+        ib, chain = chain[free[-1]], chain[free[-1] + 1:]
+        warnings.warn(f"{path}: body {bodies[ib].name!r} moves on a free joint (a floating base): the chain starts "
+                      "at it; pass --base BODY to start elsewhere", InputNote, stacklevel=2)
+    H, eta, types, jnames, lower, upper, cont = [], [], [], [], [], [], []
     acc = np.eye(4)
     for b in chain:
         body = bodies[b]
@@ -450,35 +461,37 @@ def load_chain(path: str, base: str | None = None, tip: str | None = None) -> MJ
         for j in body.joints:
             if j["type"] not in MOVABLE:
                 raise InputError(f"{path}: body {body.name!r} on the chain {bodies[ib].name} -> "
-                                 f"{bodies[it].name} has a {j['type']} joint ({j['name']!r}); only hinge "
-                                 "and slide joints convert")
+                                 f"{bodies[it].name} has a {j['type']} joint ({j['name']!r}); only hinge and slide "
+                                 f"joints convert: pass --base {body.name} to start the chain at it, or --tip to end "
+                                 "it before")
             a, p = j["axis"], j["pos"]
-            tw = np.concatenate([a, np.cross(p, a)]) if j["type"] == "hinge" else np.concatenate([np.zeros(3), a])
-            # The XML pose is qpos = ref: the joint's frame at q = 0 is that pose moved by -ref.
-            H.append(acc @ _screw(tw, -j["ref"]) if j["ref"] else acc)
+            tw = np.concatenate([a, np.cross(p, a)]) if j["type"] == HINGE else np.concatenate([np.zeros(3), a])
+            # The compiled pose is qpos = qpos0 (the joint's ref): the joint's frame at q = 0 is it moved by -ref.
+            H.append(acc @ lie.exp(tw * -j["ref"]) if j["ref"] else acc)
             eta.append(tw)
             types.append(MOVABLE[j["type"]])
-            names.append(j["name"])
+            jnames.append(j["name"])
             lower.append(None if j["range"] is None else float(j["range"][0]))
             upper.append(None if j["range"] is None else float(j["range"][1]))
-            cont.append(j["range"] is None and j["type"] == "hinge")
+            cont.append(j["range"] is None and j["type"] == HINGE)
             acc = np.eye(4)
     if not eta:
         raise InputError(f"{path}: no hinge or slide joint on the chain {bodies[ib].name} -> {bodies[it].name}")
-    dup = {x for x in names if names.count(x) > 1}
+    dup = {x for x in jnames if jnames.count(x) > 1}
     if dup:
         raise InputError(f"{path}: duplicate joint name {sorted(dup)[0]!r} on the chain")
     H.append(acc)
-    local = LocalPOE(np.array(H), np.array(eta), tuple(types), tuple(names))
-    robot = root.get("model") or ""
-    model = from_local(local, robot=robot, base_link=bodies[ib].name, tip_link=bodies[it].name,
-                       length_unit="m")
+    local = LocalPOE(np.array(H), np.array(eta), tuple(types), tuple(jnames))
+    model = from_local(local, robot=robot, base_link=bodies[ib].name, tip_link=bodies[it].name, length_unit="m")
     L = length_scale(model)
     # Unlimited joints: a full turn for hinges, the model's length scale for slides (the samplers' ranges).
     lo = [(-math.pi if t == REVOLUTE else -L) if x is None else x for x, t in zip(lower, types)]
     up = [(math.pi if t == REVOLUTE else L) if x is None else x for x, t in zip(upper, types)]
+    nid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_NUMERIC, TABLE_NUMERIC)
+    table = None if nid < 0 else tuple(float(x) for x in m.numeric_data[m.numeric_adr[nid]:
+                                                                       m.numeric_adr[nid] + m.numeric_size[nid]])
     return MJCFChain(path, robot, bodies[ib].name, bodies[it].name, local, model, np.array(lo), np.array(up),
-                     tuple(cont), text, tuple(x is not None for x in lower))
+                     tuple(cont), main, tuple(x is not None for x in lower), tuple(files.items()), table)
 
 
 def load_mjcf(path: str, base: str | None = None, tip: str | None = None) -> POEModel:

@@ -10,12 +10,26 @@ import numpy as np
 
 from poe2dh.core.joints import HELICAL, PRISMATIC, ROUNDING
 from poe2dh.errors import InputError
-from poe2dh.formats.mjcf.reader import WORLD, _elementary
 
 __all__ = ['TABLE_NUMERIC', 'kept_table', 'mjcf_text']
 
 #: Name of the <custom><numeric> that carries the written D-H table (metres, radians) at full precision.
 TABLE_NUMERIC = "poe2dh_dh_table"
+
+
+#: MuJoCo's name of the worldbody, a base the writer hangs the chain from directly.
+WORLD = "world"
+
+
+def _elementary(axis, c, s) -> np.ndarray:
+    """Rotation about a coordinate axis (+-e_k) with exact zeros, from (cos, sin) of the angle."""
+    k = int(np.argmax(np.abs(axis)))
+    s = s * float(np.sign(axis[k]))
+    R = np.eye(3)
+    i, j = (k + 1) % 3, (k + 2) % 3
+    R[i, i] = R[j, j] = c
+    R[j, i], R[i, j] = s, -s
+    return R
 
 
 def _elementary_quat(axis: str, angle: float) -> np.ndarray:
@@ -183,18 +197,12 @@ def kept_table(chain):
     """
     from poe2dh.core import dh as dh_mod, poe
     from poe2dh.core.dh import DHModel
-    from poe2dh.errors import ModelError
-    from poe2dh.formats.mjcf.reader import InputNote, _parse
+    from poe2dh.errors import InputNote, ModelError
 
-    root = _parse(chain.mjcf_text, chain.path)
-    els = [e for e in root.iter("numeric") if e.get("name") == TABLE_NUMERIC and e.getparent().tag == "custom"]
-    if len(els) != 1:
+    if chain.table is None:
         return None
     model = chain.model
-    try:
-        data = [float(x) for x in (els[0].get("data") or "").split()]
-    except ValueError:
-        data = []
+    data = list(chain.table)
     if len(data) != 7 + 4 * model.n or data[0] != model.n or not all(math.isfinite(x) for x in data):
         return None
     a = np.array(data[1:])

@@ -71,16 +71,8 @@ def _rotation_between(u: np.ndarray, w: np.ndarray) -> np.ndarray:
 
 
 def _path(chain):
-    """(joint names base -> tip, {name: info}) of the chain, from the URDF text's own structure pass."""
-    from poe2dh.formats.urdf.reader import _structure
-
-    _, _, joints, parent_of, _, _, _ = _structure(chain.urdf_text, chain.path)
-    names, link = [], chain.tip_link
-    while link != chain.base_link:
-        jn = parent_of[link]
-        names.append(jn)
-        link = joints[jn]["parent"]
-    return names[::-1], joints
+    """(joint names base -> tip, {name: {"origin", "axis"}}) of the chain, as its reader read them."""
+    return [f[0] for f in chain.frames], {name: {"origin": origin, "axis": axis} for name, origin, axis in chain.frames}
 
 
 def chain_origins(chain, actual: POEModel) -> tuple[dict, dict]:

@@ -1,10 +1,17 @@
-"""URDF input: the chain from a base link to a tip link as a local POE model (Drake's screw joints included)."""
+"""URDF input: yourdfpy reads the file; the chain from a base link to a tip link becomes a local POE model.
+
+Before yourdfpy sees the text, a pre-pass makes well-formed what other URDF readers tolerate (repair),
+an XML pass checks the structure (names, parents, cycles, number syntax) and selects the chain, and
+off-chain joints urdfdom cannot read are made fixed (so Pinocchio, the oracle, parses the same text).
+yourdfpy then reads every joint origin (xyz, rpy), axis and limit; Drake's screw joints
+(``<drake:joint type="screw">``) are handed to it as plain joints, their pitch read from
+``<drake:screw_thread_pitch>``.  yourdfpy is imported only here, when a URDF or xacro is read.
+"""
 
 from __future__ import annotations
 
 import io
 import math
-import os
 import re
 import warnings
 from collections import Counter
@@ -34,9 +41,14 @@ KNOWN = set(MOVABLE) | {"fixed", "floating", "planar"}
 
 @dataclass(frozen=True, eq=False)
 class URDFChain(Chain):
-    """A serial chain read from a URDF (URDF units and sign), and the text Pinocchio is given for it."""
+    """A serial chain read from a URDF (URDF units and sign), and the text Pinocchio is given for it.
+
+    ``frames``: per joint on the chain base -> tip (fixed ones too), (name, origin 4x4 in the parent link,
+    axis (3,) as written or None for a fixed joint), as yourdfpy read them.
+    """
 
     urdf_text: str
+    frames: tuple = ()
 
 
 def _excerpt(s: str, limit: int = 60) -> str:
@@ -55,23 +67,6 @@ def _floats(s: str | None, n: int, where: str) -> np.ndarray | None:
     if not all(math.isfinite(v) for v in vals):
         raise InputError(f"{where}: NaN or inf in {_excerpt(s)}")
     return np.array(vals)
-
-
-def _origin(xyz, rpy) -> np.ndarray:
-    """URDF <origin>: translation xyz, rotation Rz(yaw) Ry(pitch) Rx(roll) (fixed-axis roll-pitch-yaw)."""
-    T = np.eye(4)
-    if rpy is not None:
-        r, p, y = (float(x) for x in rpy)
-        sr, sp, sy, cr, cp, cy = math.sin(r), math.sin(p), math.sin(y), math.cos(r), math.cos(p), math.cos(y)
-        # Products grouped as the usual static-xyz Euler formula, so the matrix is the one other URDF
-        # readers build from these angles to the last bit (they agree on every bundled and third-party file).
-        cc, cs, sc, ss = cr * cy, cr * sy, sr * cy, sr * sy
-        T[:3, :3] = [[cp * cy, sp * sc - cs, sp * cc + ss],
-                     [cp * sy, sp * ss + cc, sp * cs - sc],
-                     [-sp, cp * sr, cp * cr]]
-    if xyz is not None:
-        T[:3, 3] = xyz
-    return T
 
 
 def rpy_of(R: np.ndarray) -> tuple[float, float, float]:
@@ -136,7 +131,11 @@ URDFDOM = {"revolute", "continuous", "prismatic", "fixed", "floating", "planar"}
 
 
 def _structure(text: str, where: str):
-    """Raw XML pass: {joint: info} and link names, with every structural error named."""
+    """The guard pass over the XML: {joint: info} and link names, every structural error and malformed number named.
+
+    It reads the tree (which link hangs from which, by which joint type) to select the chain; the
+    joints' origins, axes and limits are left to yourdfpy.
+    """
     from lxml import etree
 
     # The same parser yourdfpy uses, strict: if this pass accepts the file,
@@ -175,36 +174,28 @@ def _structure(text: str, where: str):
         for role, ln in (("parent", parent.get("link")), ("child", child.get("link"))):
             if ln not in links:
                 raise InputError(f"{jw}: {role} link {ln!r} is not defined")
+        # The number guard: yourdfpy reads these with Python's float(), which also takes '1_000', 'nan' or
+        # a full-width digit; urdfdom (Pinocchio, ROS) does not, so neither do we.
         origin = el.find("origin")
-        xyz = rpy = a = None
         if origin is not None:
-            xyz = _floats(origin.get("xyz"), 3, f"{jw}: origin xyz")
-            rpy = _floats(origin.get("rpy"), 3, f"{jw}: origin rpy")
+            _floats(origin.get("xyz"), 3, f"{jw}: origin xyz")
+            _floats(origin.get("rpy"), 3, f"{jw}: origin rpy")
         axis = el.find("axis")
         if axis is not None:
-            a = _floats(axis.get("xyz"), 3, f"{jw}: axis xyz")
-            if a is not None and jtype in MOVABLE:
-                na = float(np.linalg.norm(a))
-                # Normalising a subnormal or overflowing axis is not a direction.
-                if not (1e-9 < na < 1e9):
-                    raise InputError(f"{jw}: axis {_excerpt(axis.get('xyz'))} is zero or degenerate (norm {na:.3g})")
+            _floats(axis.get("xyz"), 3, f"{jw}: axis xyz")
         pitch = None
-        if jtype == "screw":
+        if jtype == "screw":  # Drake's extension, which yourdfpy does not read
             el_p = el.find(f"{{{DRAKE_NS}}}screw_thread_pitch")
             if el_p is None:
                 raise InputError(f"{jw}: screw joint needs <drake:screw_thread_pitch value=...> "
                                  f"(namespace {DRAKE_NS})")
             pitch = float(_floats(el_p.get("value"), 1, f"{jw}: drake:screw_thread_pitch")[0])
         lim = el.find("limit")
-        lower = upper = None
         if lim is not None:
-            lo = lim.get("lower")
-            up = lim.get("upper")
-            lower = float(_floats(lo, 1, f"{jw}: limit lower")[0]) if lo is not None else None
-            upper = float(_floats(up, 1, f"{jw}: limit upper")[0]) if up is not None else None
+            for key in ("lower", "upper"):
+                _floats(lim.get(key), 1, f"{jw}: limit {key}")
         joints[name] = dict(type=jtype, parent=parent.get("link"), child=child.get("link"), element=el,
-                            mimic=el.find("mimic") is not None, pitch=pitch, lower=lower, upper=upper,
-                            origin=_origin(xyz, rpy), axis=a)
+                            mimic=el.find("mimic") is not None, pitch=pitch)
     parent_of = {}
     for name, j in joints.items():
         if j["child"] in parent_of:
@@ -285,22 +276,24 @@ def _default_tip(base, joints, children, where):
 
 
 def load_chain(path: str, base: str | None = None, tip: str | None = None,
-               packages: dict | None = None, trust_xacro: bool = False, strict: bool = False) -> URDFChain:
-    """Read the serial chain base -> tip of a URDF (or xacro) file.
+               packages: dict | None = None, trust_xacro: bool = False, *, roots=(), args: dict | None = None,
+               text: str | None = None, xacro: bool | None = None) -> URDFChain:
+    """Read the serial chain base -> tip of a URDF (or xacro) file; yourdfpy reads its joints.
 
-    The chain comes from this module's own XML pass.  ``strict`` also has
-    yourdfpy read the whole file, refusing what it
-    cannot parse (e.g. malformed numbers in inertial, geometry or dynamics
-    elements, which do not change the kinematics) and any joint origin or
-    axis it reads differently.
+    ``text``: the file's content when already read (standard input, :func:`poe2dh.loads`; path is then
+    its label); ``xacro``: expand it as xacro (default: a .xacro name); ``args``: xacro arguments
+    (name -> value, as ``name:=value`` on xacro's command line); ``roots``: folders besides the model's
+    own that xacro includes may come from.  With no ``base``, a chain below a planar or floating
+    root joint (a mobile base) starts at that joint's child, with a note.
     """
-    text = repair(read_urdf_text(path, packages, trust_xacro), path)
-    robot_name, links, joints, parent_of, children, roots, root = _structure(text, path)
+    text = repair(read_urdf_text(path, packages, trust_xacro, roots=roots, args=args, text=text, xacro=xacro), path)
+    robot_name, links, joints, parent_of, children, roots_, root = _structure(text, path)
+    chosen = base is not None
     if base is None:
-        if len(roots) > 1:
-            shown = ', '.join(roots[:8]) + (f', ... ({len(roots)} in all)' if len(roots) > 8 else '')
+        if len(roots_) > 1:
+            shown = ', '.join(roots_[:8]) + (f', ... ({len(roots_)} in all)' if len(roots_) > 8 else '')
             raise InputError(f"{path}: several root links ({shown}); pass --base LINK")
-        base = roots[0]
+        base = roots_[0]
     elif base not in links:
         raise InputError(f"{path}: --base {base!r} is not a link of this URDF")
     if tip is None:
@@ -316,6 +309,15 @@ def load_chain(path: str, base: str | None = None, tip: str | None = None,
         path_joints.append(jn)
         link = joints[jn]["parent"]
     path_joints.reverse()
+    mobile = [k for k, jn in enumerate(path_joints) if joints[jn]["type"] in ("floating", "planar")]
+    if mobile and not chosen and not any(joints[jn]["type"] in MOVABLE for jn in path_joints[:mobile[-1]]):
+        # A mobile base: the robot moves on a planar or floating joint no chain of ours holds; the chain
+        # starts at the link above the first joint after it that one can.
+        jn = path_joints[mobile[-1]]
+        base = joints[jn]["child"]
+        path_joints = path_joints[mobile[-1] + 1:]
+        warnings.warn(f"{path}: joint {jn!r} is {joints[jn]['type']} (a mobile base): the chain starts at its "
+                      f"child {base!r}; pass --base LINK to start elsewhere", InputNote, stacklevel=2)
     for jn in path_joints:
         j = joints[jn]
         if j["type"] not in KNOWN:
@@ -323,8 +325,9 @@ def load_chain(path: str, base: str | None = None, tip: str | None = None,
                              f"{j['type']!r} (poe2dh converts revolute, continuous, prismatic, fixed and Drake's "
                              f"screw): pass --tip {j['parent']} to end the chain before it")
         if j["type"] in ("floating", "planar"):
-            raise InputError(f"{path}: joint {jn!r} on the chain {base} -> {tip} is {j['type']}; "
-                             "only revolute, continuous, prismatic, screw and fixed joints convert")
+            raise InputError(f"{path}: joint {jn!r} on the chain {base} -> {tip} is {j['type']}; only revolute, "
+                             f"continuous, prismatic, screw and fixed joints convert: pass --base {j['child']} "
+                             f"to start the chain after it, or --tip {j['parent']} to end it before")
         if j["mimic"] and j["type"] in MOVABLE:
             raise InputError(f"{path}: joint {jn!r} on the chain {base} -> {tip} is a mimic joint; poe2dh gives "
                              f"every joint its own variable and does not support mimic joints: pass --tip "
@@ -334,17 +337,18 @@ def load_chain(path: str, base: str | None = None, tip: str | None = None,
         raise InputError(f"{path}: no movable joint on the chain {base} -> {tip}")
 
     text = _fix_off_chain(text, root, joints, set(path_joints))
-    if strict:
-        _strict_check(text, path, joints, path_joints)
-    H, eta, types, lower, upper, cont = [], [], [], [], [], []
+    read = _yourdfpy(root, path)
+    H, eta, types, lower, upper, cont, frames = [], [], [], [], [], [], []
     acc = np.eye(4)
     for jn in path_joints:
-        info = joints[jn]
-        origin, axis = info["origin"], info["axis"]
+        info, yj = joints[jn], read[jn]
+        origin = np.eye(4) if yj.origin is None else np.asarray(yj.origin, dtype=float)
         acc = acc @ origin
         if info["type"] not in MOVABLE:
+            frames.append((jn, origin, None))
             continue
-        axis = np.array([1.0, 0.0, 0.0]) if axis is None else np.asarray(axis, dtype=float)
+        axis = _axis(info["element"], yj, f"{path}: joint {jn!r}")
+        frames.append((jn, origin, axis))
         na = float(np.linalg.norm(axis))
         if abs(na - 1.0) > 1e-12:
             warnings.warn(f"{path}: joint {jn!r}: axis {axis.tolist()} is not a unit vector; normalised",
@@ -361,8 +365,11 @@ def load_chain(path: str, base: str | None = None, tip: str | None = None,
         H.append(acc)
         eta.append(twist)
         types.append(jtype)
-        unlimited = info["type"] == "continuous" or info["lower"] is None or info["upper"] is None
-        lo, up = (-math.pi, math.pi) if unlimited or info["lower"] >= info["upper"] else (info["lower"], info["upper"])
+        lo = up = None
+        if yj.limit is not None:
+            lo, up = yj.limit.lower, yj.limit.upper
+        unlimited = info["type"] == "continuous" or lo is None or up is None
+        lo, up = (-math.pi, math.pi) if unlimited or lo >= up else (float(lo), float(up))
         lower.append(lo)
         upper.append(up)
         cont.append(info["type"] == "continuous")
@@ -371,7 +378,26 @@ def load_chain(path: str, base: str | None = None, tip: str | None = None,
     local = LocalPOE(np.array(H), np.array(eta), tuple(types), tuple(movable))
     model = from_local(local, robot=robot_name, base_link=base, tip_link=tip, length_unit="m")
     return URDFChain(path, robot_name, base, tip, local, model, np.array(lower), np.array(upper),
-                     tuple(cont), text)
+                     tuple(cont), text, tuple(frames))
+
+
+def _axis(el, yj, where: str) -> np.ndarray:
+    """A movable joint's axis as yourdfpy read it, after urdfdom's rule for an <axis> without xyz.
+
+    No <axis> element is the x axis, to urdfdom and yourdfpy alike.  An <axis> without xyz is a zero
+    axis to urdfdom (so Pinocchio's joint does not turn about any line) but (1, 0, 0) to yourdfpy:
+    refused, since no reading of it is the robot both agree on.
+    """
+    ax = el.find("axis")
+    if ax is not None and ax.get("xyz") is None:
+        raise InputError(f"{where}: <axis> has no xyz attribute (urdfdom, and so Pinocchio and ROS, read a zero "
+                         "axis there, yourdfpy the x axis); write the axis, e.g. <axis xyz=\"1 0 0\"/>")
+    axis = np.asarray(yj.axis, dtype=float)
+    na = float(np.linalg.norm(axis))
+    # Normalising a subnormal or overflowing axis is not a direction.
+    if not (1e-9 < na < 1e9):
+        raise InputError(f"{where}: axis {_excerpt(ax.get('xyz'))} is zero or degenerate (norm {na:.3g})")
+    return axis
 
 
 def _fix_off_chain(text: str, root, joints: dict, on_chain: set) -> str:
@@ -401,33 +427,25 @@ def _fix_off_chain(text: str, root, joints: dict, on_chain: set) -> str:
     return etree.tostring(root, encoding="unicode")
 
 
-def _yourdfpy(text: str, path: str):
-    import logging
+def _yourdfpy(root, path: str) -> dict:
+    """{joint name: yourdfpy's Joint} of the (checked) tree, meshes never loaded; Drake's joints handed in as plain ones."""
+    from copy import deepcopy
 
     import yourdfpy
+    from lxml import etree
 
-    logging.getLogger("yourdfpy").setLevel(logging.ERROR)
+    doc = deepcopy(root)
+    for el in doc.iter(f"{{{DRAKE_NS}}}joint"):
+        el.tag = "joint"
+    if doc.get("name") is None:  # yourdfpy needs one; urdfdom's name check is not ours to make
+        doc.set("name", "")
     try:
-        return yourdfpy.URDF.load(io.BytesIO(text.encode("utf-8")), build_scene_graph=False,
-                                  build_collision_scene_graph=False, load_meshes=False,
-                                  load_collision_meshes=False,
-                                  mesh_dir=os.path.dirname(os.path.abspath(path)))
-    except Exception as e:  # yourdfpy raises assorted types on malformed files
+        urdf = yourdfpy.URDF.load(io.BytesIO(etree.tostring(doc)), build_scene_graph=False,
+                                  build_collision_scene_graph=False, load_meshes=False, load_collision_meshes=False)
+    except Exception as e:  # yourdfpy raises assorted types on what it cannot read (a mass of "heavy")
         msg = str(e).splitlines()[0] if str(e) else type(e).__name__
         raise InputError(f"{path}: yourdfpy could not read the URDF: {msg}") from None
-
-
-def _strict_check(text: str, path: str, joints: dict, path_joints) -> None:
-    """yourdfpy reads the file, and reads each chain joint's origin and axis as our pass did (bit for bit)."""
-    yj = {j.name: j for j in _yourdfpy(text, path).robot.joints}
-    for jn in path_joints:
-        if jn not in yj:  # a drake:joint, which yourdfpy does not see
-            continue
-        j, info = yj[jn], joints[jn]
-        origin = np.eye(4) if j.origin is None else np.asarray(j.origin, dtype=float)
-        axis = np.array([1.0, 0.0, 0.0]) if info["axis"] is None else info["axis"]
-        if not (np.array_equal(origin, info["origin"]) and np.array_equal(np.asarray(j.axis, dtype=float), axis)):
-            raise InputError(f"{path}: joint {jn!r}: yourdfpy reads its origin or axis differently")
+    return urdf.joint_map
 
 
 def load_urdf(path: str, base: str | None = None, tip: str | None = None,
