@@ -72,12 +72,20 @@ def _add_input(p, urdf=True, many=False):
         p.add_argument("--tip", help="URDF: tip link, MJCF: tip body (default: end of the longest chain of "
                                      "movable joints)")
         _add_model_sources(p)
-    p.add_argument("--input-format", choices=INPUT_FORMATS, default=None,
-                   help="read the input as this kind whatever its name (default: by its extension; for - by its content)")
+    _add_input_format(p, "the input")
 
 
-#: --input-format choices (poe2dh.formats.registry.INPUT_FORMATS; listed here so the parser imports nothing).
+#: --input-format values (poe2dh.formats.registry.INPUT_FORMATS, which checks them; listed here so the parser
+#: imports nothing).
 INPUT_FORMATS = ["urdf", "xacro", "mjcf", "json", "yaml", "csv", "txt"]
+
+
+def _add_input_format(p, what: str):
+    # A free value, not argparse choices: the registry names the kinds when refusing one, and the option's
+    # value depends on the input (every kind with every input would be a product of meaningless cases).
+    p.add_argument("--input-format", metavar="KIND", default=None,
+                   help=f"read {what} as KIND whatever the name: {', '.join(INPUT_FORMATS)} (txt: a POE matrix; "
+                        "default: by the extension; for - by the content)")
 
 
 #: An xacro argument on the command line, as xacro itself takes it: NAME:=VALUE.
@@ -218,8 +226,7 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--tip", help="URDF/MJCF: tip link (body), for both inputs (default: end of the longest chain of movable joints)")
     m.add_argument("--base-b", help="URDF/MJCF: base of B's chain where it differs from --base")
     m.add_argument("--tip-b", help="URDF/MJCF: tip of B's chain where it differs from --tip")
-    m.add_argument("--input-format", choices=INPUT_FORMATS, default=None,
-                   help="read A (and B) as this kind whatever their names (default: by extension; for - by content)")
+    _add_input_format(m, "A and B")
     m.add_argument("--unit-a", help="length unit of A when its file does not say (e.g. mm)")
     m.add_argument("--unit-b", help="length unit of B when its file does not say")
     m.add_argument("--samples", type=integer, default=1000, help="random configurations compared (default 1000)")

@@ -15,8 +15,8 @@ from poe2dh.formats import _io
 from poe2dh.formats._io import parse_json
 from poe2dh.formats._table import TABLE_CONVENTIONS
 
-__all__ = ["EXTENSIONS", "FORMATS", "Format", "INPUT_FORMATS", "REGISTRY", "Source", "chain_limits", "convert_source",
-           "export", "hayati_source", "load", "loads", "read_table"]
+__all__ = ["EXTENSIONS", "FORMATS", "Format", "REGISTRY", "Source", "chain_limits", "convert_source", "export",
+           "hayati_source", "load", "loads", "read_table"]
 
 
 @dataclass(frozen=True)
@@ -151,48 +151,47 @@ class Source:
         return f"<Source {self.kind} {self.path!r}: {self.model!r}>"
 
 
-#: How a model's text is read, by --input-format (default: from the file's extension, or the text's content).
-INPUT_FORMATS = {"urdf": ".urdf", "xacro": ".xacro", "mjcf": ".xml", "json": ".json", "yaml": ".yaml", "csv": ".csv",
-                 "txt": ".txt"}
-
-
 def load(path: str, types: str | None = None, unit: str | None = None, base: str | None = None,
          tip: str | None = None, packages: dict | None = None, trust_xacro: bool = False, *, roots=(),
          args: dict | None = None, input_format: str | None = None) -> Source:
     """Read a model file -> Source with a base-form POEModel ("-": standard input).
 
     trust_xacro lets xacro run its Python; roots: folders besides the model's own that its includes and
-    packages may come from; args: xacro arguments; input_format: one of INPUT_FORMATS, overriding the
-    extension (for "-", default: sniffed from the content).
+    packages may come from; args: xacro arguments; input_format: one of _input.INPUT_FORMATS, overriding the
+    extension (for "-", default: sniffed from the content).  See :mod:`poe2dh.formats._input`.
     """
     if not isinstance(path, (str, os.PathLike)):
         raise InputError(f"load: expected a file path, got {type(path).__name__}")
     path = os.fspath(path)
     if not isinstance(path, str):
         raise InputError("load: expected a file path as text")
-    if _looks_like_text(path):
-        raise InputError(f"load: expected a file path, got model text ({_io_excerpt(path)}); "
+    from poe2dh.formats import _input
+
+    if _input.looks_like_text(path):
+        raise InputError(f"load: expected a file path, got model text ({_input.excerpt(path)}); "
                          "read text with poe2dh.loads(text)")
     text = None
     if path == "-":
-        text = _read_stdin()
-    label = _roots_stdin() if path == "-" else path
+        text = _input.read_stdin()
+    label = _input.STDIN if path == "-" else path
     return _named(label, lambda: _load(label, types, unit, base, tip, packages, trust_xacro, roots, args,
-                                       _kind(label, input_format, text), text))
+                                       _input.kind(label, input_format, text), text))
 
 
 def loads(text: str, format: str | None = None, *, types: str | None = None, unit: str | None = None,
           base: str | None = None, tip: str | None = None, packages: dict | None = None, trust_xacro: bool = False,
           roots=(), args: dict | None = None, name: str = "<string>") -> Source:
-    """Read a model from its text -> Source; format one of INPUT_FORMATS (default: sniffed from the content).
+    """Read a model from its text -> Source; format one of _input.INPUT_FORMATS (default: sniffed from the content).
 
     Relative includes and packages are looked for from the current folder; name labels the text in messages.
     """
+    from poe2dh.formats import _input
+
     if not isinstance(text, str):
         raise InputError(f"loads: expected the model's text as str, got {type(text).__name__}")
     text = _io.decode_text(text.encode("utf-8", "surrogatepass"), name)
     return _named(name, lambda: _load(name, types, unit, base, tip, packages, trust_xacro, roots, args,
-                                      _kind(name, format, text), text))
+                                      _input.kind(name, format, text), text))
 
 
 def _named(label: str, read) -> Source:
@@ -202,70 +201,6 @@ def _named(label: str, read) -> Source:
         if str(e).startswith(label):
             raise
         raise type(e)(f"{label}: {e}") from None
-
-
-def _looks_like_text(path: str) -> bool:
-    """A model's text passed where a file name belongs (no file name holds a newline or starts with '<' or '{')."""
-    head = path.lstrip("\ufeff \t\r\n")
-    return ("\n" in path or head[:1] in ("<", "{")) and not os.path.exists(path)
-
-
-def _io_excerpt(text: str) -> str:
-    head = " ".join(text.split())
-    return f"it starts {head[:40]!r}" if len(head) > 40 else repr(head)
-
-
-def _roots_stdin() -> str:
-    from poe2dh.formats._roots import STDIN
-
-    return STDIN
-
-
-def _read_stdin() -> str:
-    import sys
-
-    stream = getattr(sys.stdin, "buffer", None)
-    if stream is None:
-        raise InputError("-: standard input is closed")
-    try:
-        data = stream.read(_io.MAX_BYTES + 1)
-    except OSError as e:
-        raise InputError(f"-: cannot read standard input: {e.strerror or e}") from None
-    return _io.decode_text(data, _roots_stdin())
-
-
-def _kind(label: str, input_format: str | None, text: str | None) -> str:
-    """The extension the input is read by: --input-format's, the file's own, or (text input) the content's."""
-    if input_format is not None:
-        if input_format not in INPUT_FORMATS:
-            raise InputError(f"unknown input format {input_format!r} (expected one of {', '.join(INPUT_FORMATS)})")
-        return INPUT_FORMATS[input_format]
-    if text is None:
-        return os.path.splitext(label)[1].lower()
-    return _sniff(text, label)
-
-
-def _sniff(text: str, label: str) -> str:
-    """The extension text would carry: XML by its root element, JSON, YAML (a schema line), a D-H CSV, else a POE matrix."""
-    import re
-
-    from poe2dh.formats.mjcf.reader import is_mjcf
-
-    head = text.lstrip("\ufeff \t\r\n")
-    if head.startswith("<"):
-        if is_mjcf(head):
-            return ".xml"
-        if re.search(r"<robot\b", head):
-            from poe2dh.formats.xacro import declares_xacro
-
-            return ".xacro" if declares_xacro(head) else ".urdf"
-        raise InputError(f"{label}: XML, but neither a URDF (<robot>) nor an MJCF (<mujoco>) model; "
-                         "pass --input-format")
-    if head.startswith("{"):
-        return ".json"
-    if re.search(r"^schema\s*:", text, re.M):
-        return ".yaml"
-    return ".csv" if _is_dh_csv(text) else ".txt"
 
 
 def _load(path, types, unit, base, tip, packages, trust_xacro, roots, args, ext, text) -> Source:
@@ -289,7 +224,9 @@ def _load(path, types, unit, base, tip, packages, trust_xacro, roots, args, ext,
                            args=args, text=text, xacro=xacro)
         return Source(_checked(chain.model, path), "xacro" if xacro else "urdf", path, chain)
     if args:
-        _args_ignored(path, args)
+        from poe2dh.formats.xacro import args_ignored
+
+        args_ignored(path, args)
     if ext == ".xml":
         return _load_mjcf(path, types, base, tip, roots, text)
     if base or tip:
@@ -329,16 +266,6 @@ def _load(path, types, unit, base, tip, packages, trust_xacro, roots, args, ext,
     model = model_from_matrix(parse_matrix(text, path), types, path, unit=unit or matrix_unit(text), robot=robot,
                               form=matrix_form(text, path))
     return Source(_checked(model, path), "matrix", path)
-
-
-def _args_ignored(path: str, args: dict) -> None:
-    """A note: xacro arguments given for an input that is not xacro (compare's other model, a batch's URDFs)."""
-    import warnings
-
-    from poe2dh.errors import InputNote
-
-    shown = " ".join(f"{k}:={v}" for k, v in args.items())
-    warnings.warn(f"{path}: xacro arguments ({shown}) ignored: not a xacro model", InputNote, stacklevel=4)
 
 
 def _load_mjcf(path: str, types, base, tip, roots=(), text=None) -> Source:

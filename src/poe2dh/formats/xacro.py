@@ -18,7 +18,7 @@ import warnings
 from poe2dh.errors import InputError, InputNote
 from poe2dh.formats._io import _refuse_entities
 
-__all__ = ['declares_xacro', 'find_package', 'read_urdf_text']
+__all__ = ['args_ignored', 'declares_xacro', 'find_package', 'read_urdf_text']
 
 
 _INCLUDE = re.compile(r"<xacro:include\b[^>]*\bfilename\s*=\s*[\"']([^\"']+)[\"']")
@@ -43,6 +43,12 @@ def declares_xacro(text: str) -> bool:
     declaration alone, and are plain URDF."""
     m = _XACRO_NS.search(text)
     return m is not None and _XACRO_USE.search(_COMMENT.sub("", text[m.start():])) is not None
+
+
+def args_ignored(path: str, args: dict) -> None:
+    """A note: xacro arguments given for an input that is not xacro (compare's other model, a batch's URDFs)."""
+    shown = " ".join(f"{k}:={v}" for k, v in args.items())
+    warnings.warn(f"{path}: xacro arguments ({shown}) ignored: not a xacro model", InputNote, stacklevel=4)
 
 
 def _relay_xacro_messages(path: str, printed: str) -> None:
@@ -148,9 +154,7 @@ def read_urdf_text(path: str, packages: dict | None = None, trust_xacro: bool = 
         xacro = path.lower().endswith(".xacro")
     if not xacro:
         if args:
-            from poe2dh.formats.registry import _args_ignored
-
-            _args_ignored(path, args)
+            args_ignored(path, args)
         return text
     try:
         from xacrodoc import XacroDoc
