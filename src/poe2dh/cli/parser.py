@@ -158,9 +158,17 @@ def _version() -> str:
         return __version__
 
 
+class _Version(argparse.Action):
+    """--version, looked up only when asked for (importlib.metadata costs tens of ms of every start-up)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        sys.stdout.write(f"{PROG} {_version()}\n")
+        parser.exit()
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog=PROG, description="Exact POE <-> general D-H conversion, verified against Pinocchio.")
-    p.add_argument("--version", action="version", version=f"{PROG} {_version()}",
+    p.add_argument("--version", action=_Version, nargs=0,
                    help="print the installed version and exit")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser,
                            help="what to do (poe2dh COMMAND --help for its options)")
