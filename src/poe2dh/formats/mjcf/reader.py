@@ -282,7 +282,8 @@ def _kinematics_only(mujoco, spec) -> None:
         mat.textures = [""] * len(mat.textures)
     for group in (spec.meshes, spec.hfields, spec.textures, spec.skins):
         for el in list(group):
-            spec.delete(el)
+            # MuJoCo 3.3 deletes an element by its own method, later versions through the spec
+            spec.delete(el) if hasattr(spec, "delete") else el.delete()
 
 
 def compile_model(where: str, text: str, files: dict, names: dict | None = None):
