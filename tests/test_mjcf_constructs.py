@@ -198,3 +198,18 @@ def test_without_mujoco_mjcf_is_one_line_naming_the_extra(tmp_path, monkeypatch)
         assert run.returncode == 2 and run.stdout == "", run.stderr
         assert run.stderr.splitlines() == [f"poe2dh: error: {ROOT / 'tests' / 'data' / 'mjcf' / 'ur5e.xml'}: MJCF input "
                                            'needs MuJoCo: pip install "poe2dh[mjcf]"'], run.stderr
+
+
+def test_a_floating_robot_among_other_bodies_starts_at_its_free_body(tmp_path):
+    """Several top-level bodies (a table, a floating robot): the default chain starts at the body of the free
+    joint, with a note naming --base; an explicit base below the world through that joint is refused naming --base."""
+    p = _model(tmp_path, '<worldbody><body name="table"><geom size="0.2"/></body><body name="robot" pos="1 0 0">'
+               '<freejoint name="float"/><geom size="0.1"/><body name="l1" pos="0 0 0.2"><joint name="j1"/>'
+               '<geom size="0.05"/><body name="l2" pos="0.3 0 0"><joint name="j2" axis="0 1 0"/><geom size="0.05"/>'
+               '</body></body></body></worldbody>')
+    run = cli_run("verify", p, "--samples", "20", "--format", "json")
+    rep = json.loads(run.stdout)
+    assert run.returncode == 0 and (rep["base_link"], rep["tip_link"]) == ("robot", "l2"), run.stderr
+    assert "body 'robot' moves on a free joint (a floating base)" in run.stderr and "--base" in run.stderr
+    run = cli_run("convert", p, "--base", "world", "--tip", "l2")
+    assert run.returncode == 2 and "free joint ('float')" in run.stderr and "--base robot" in run.stderr, run.stderr
