@@ -286,6 +286,7 @@ def test_hostile_and_malformed(tmp_path):
         "</body></worldbody>", "ending at b, c")
     err(arm, "not a body", tip="nope")
     err('<worldbody><body name="a"><joint class="x"/></body></worldbody>', "unknown default class name 'x'")
+    err('<default class="foo"><joint axis="1 0 0"/></default>' + arm, "top-level default class")  # MuJoCo refuses it
     err('<compiler coordinate="global"/>' + arm, "global coordinates")
     err('<worldbody><body name="a"><joint type="spring"/></body></worldbody>', "invalid keyword: 'spring'")
     (tmp_path / "loop.xml").write_text('<mujoco><include file="loop.xml"/></mujoco>')
