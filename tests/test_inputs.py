@@ -236,6 +236,10 @@ def test_axis_without_xyz_is_urdfdoms_zero_axis_refused(tmp_path):
     f.write_text(_one_joint("<axis/>"))
     T = _pinocchio_tip(f.read_text(), 0.7)
     assert not np.allclose(T[:3, 3], [0.6, 0.0, 0.5], atol=1e-3)  # x-axis rotation leaves the tip where it is
+    import yourdfpy
+
+    yj = yourdfpy.URDF.load(str(f), build_scene_graph=False, load_meshes=False).joint_map["j"]
+    assert np.array_equal(yj.axis, [1.0, 0.0, 0.0])  # yourdfpy's reading differs: the two parsers disagree
     run = cli_run("convert", f)
     assert run.returncode == 2 and "<axis> has no xyz attribute" in run.stderr and "zero" in run.stderr, run.stderr
     # No <axis> at all is the x axis to urdfdom too: our table is Pinocchio's robot.
