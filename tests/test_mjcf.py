@@ -38,8 +38,15 @@ TOL = 1e-12
 
 
 def _own(path):
-    """MuJoCo's own compile of the file by path (it opens the file and its includes itself): the independent oracle."""
-    return mujoco.MjModel.from_xml_path(str(path))
+    """MuJoCo's own compile of the file by path (it opens the file and its includes itself): the independent oracle.
+
+    Its warnings (half_cheetah's deprecated settotalmass) are dropped, not appended to a MUJOCO_LOG.TXT here."""
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(lambda msg: None)
+    try:
+        return mujoco.MjModel.from_xml_path(str(path))
+    finally:
+        mujoco.set_mju_user_warning(previous)
 
 
 def _configs(chain, N=100, seed=7):
