@@ -88,12 +88,15 @@ def main(argv=None) -> int:
 
 def _main(argv) -> int:
     from poe2dh.cli.commands import COMMANDS
+    from poe2dh.cli.parser import xacro_args
 
+    argv, xargs = xacro_args(sys.argv[1:] if argv is None else [str(a) for a in argv])
     parser = build_parser()
-    if not (sys.argv[1:] if argv is None else argv):  # no command: what each one does, to choose from
+    if not argv:  # no command: what each one does, to choose from
         sys.stderr.write(parser.format_help())
         return 2
     args = parser.parse_args(argv)
+    args.xacro_args = xargs
 
     def show_warning(message, category, filename, lineno, file=None, line=None):
         # Only our own warnings reach the user; a library's RuntimeWarning on a

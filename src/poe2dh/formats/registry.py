@@ -17,7 +17,7 @@ from poe2dh.formats._io import parse_json
 from poe2dh.formats._table import TABLE_CONVENTIONS
 
 __all__ = ["EXTENSIONS", "FORMATS", "Format", "REGISTRY", "Source", "chain_limits", "convert_source", "export",
-           "hayati_source", "load", "read_table"]
+           "hayati_source", "load", "loads", "read_table"]
 
 
 @dataclass(frozen=True)
@@ -153,43 +153,101 @@ class Source:
 
 
 def load(path: str, types: str | None = None, unit: str | None = None, base: str | None = None,
-         tip: str | None = None, packages: dict | None = None, trust_xacro: bool = False) -> Source:
-    """Read a model file -> Source with a base-form POEModel (trust_xacro: let xacro run its Python)."""
+         tip: str | None = None, packages: dict | None = None, trust_xacro: bool = False, *, roots=(),
+         args: dict | None = None, input_format: str | None = None) -> Source:
+    """Read a model file -> Source with a base-form POEModel ("-": standard input).
+
+    trust_xacro lets xacro run its Python; roots: folders besides the model's own that its includes and
+    packages may come from; args: xacro arguments; input_format: one of _input.INPUT_FORMATS, overriding the
+    extension (for "-", default: sniffed from the content).  See :mod:`poe2dh.formats._input`.
+    """
     if not isinstance(path, (str, os.PathLike)):
         raise InputError(f"load: expected a file path, got {type(path).__name__}")
     path = os.fspath(path)
     if not isinstance(path, str):
         raise InputError("load: expected a file path as text")
+    _check_options(types, unit, base, tip, packages, trust_xacro, "load")
+    from poe2dh.formats import _input
+
+    if _input.looks_like_text(path):
+        raise InputError(f"load: expected a file path, got model text ({_input.excerpt(path)}); "
+                         "read text with poe2dh.loads(text)")
+    text = None
+    if path == "-":
+        text = _input.read_stdin()
+    label = _input.STDIN if path == "-" else path
+    return _named(label, lambda: _load(label, types, unit, base, tip, packages, trust_xacro, roots, args,
+                                       _input.kind(label, input_format, text), text))
+
+
+def loads(text: str, format: str | None = None, *, types: str | None = None, unit: str | None = None,
+          base: str | None = None, tip: str | None = None, packages: dict | None = None, trust_xacro: bool = False,
+          roots=(), args: dict | None = None, name: str = "<string>") -> Source:
+    """Read a model from its text -> Source; format one of _input.INPUT_FORMATS (default: sniffed from the content).
+
+    Relative includes and packages are looked for from the current folder; name labels the text in messages.
+    """
+    from poe2dh.formats import _input
+
+    if not isinstance(text, str):
+        raise InputError(f"loads: expected the model's text as str, got {type(text).__name__}")
+    _check_options(types, unit, base, tip, packages, trust_xacro, "loads")
+    text = _io.decode_text(text.encode("utf-8", "surrogatepass"), name)
+    return _named(name, lambda: _load(name, types, unit, base, tip, packages, trust_xacro, roots, args,
+                                      _input.kind(name, format, text), text))
+
+
+def _check_options(types, unit, base, tip, packages, trust_xacro, where: str) -> None:
+    """load's and loads's options of the wrong type -> InputError naming the option (not numpy's error later)."""
     for name, value in (("types", types), ("unit", unit), ("base", base), ("tip", tip)):
         if value is not None and not isinstance(value, str):
-            raise InputError(f"load: {name} must be a string or None, got {type(value).__name__}")
+            raise InputError(f"{where}: {name} must be a string or None, got {type(value).__name__}")
     if packages is not None and not (isinstance(packages, dict) and all(
             isinstance(k, str) and isinstance(v, (str, os.PathLike)) for k, v in packages.items())):
-        raise InputError("load: packages must be a dict of package names to folders")
+        raise InputError(f"{where}: packages must be a dict of package names to folders")
     if not isinstance(trust_xacro, bool):
-        raise InputError(f"load: trust_xacro must be True or False, got {type(trust_xacro).__name__}")
+        raise InputError(f"{where}: trust_xacro must be True or False, got {type(trust_xacro).__name__}")
+
+
+def _named(label: str, read) -> Source:
     try:
-        return _load(path, types, unit, base, tip, packages, trust_xacro)
+        return read()
     except InputError as e:  # a model's own check (ModelError) does not know the file: name it
-        if str(e).startswith(path):
+        if str(e).startswith(label):
             raise
-        raise type(e)(f"{path}: {e}") from None
+        raise type(e)(f"{label}: {e}") from None
 
 
-def _load(path, types, unit, base, tip, packages, trust_xacro) -> Source:
-    ext = os.path.splitext(path)[1].lower()
+def _load(path, types, unit, base, tip, packages, trust_xacro, roots, args, ext, text) -> Source:
     if ext in (".urdf", ".xacro"):
         if types:
             raise InputError("--types applies to POE matrix files only; a URDF declares its joint types")
         from poe2dh.formats.urdf.reader import load_chain
+        from poe2dh.formats.xacro import declares_xacro
 
-        chain = load_chain(path, base=base, tip=tip, packages=packages, trust_xacro=trust_xacro)
-        return Source(_checked(chain.model, path), "xacro" if ext == ".xacro" else "urdf", path, chain)
+        if text is None:
+            text = _io.read_text(path)
+        xacro = ext == ".xacro"
+        if not xacro and declares_xacro(text):
+            import warnings
+
+            from poe2dh.errors import InputNote
+
+            warnings.warn(f"{path}: its <robot> declares the xacro namespace: read as xacro", InputNote, stacklevel=4)
+            xacro = True
+        chain = load_chain(path, base=base, tip=tip, packages=packages, trust_xacro=trust_xacro, roots=roots,
+                           args=args, text=text, xacro=xacro)
+        return Source(_checked(chain.model, path), "xacro" if xacro else "urdf", path, chain)
+    if args:
+        from poe2dh.formats.xacro import args_ignored
+
+        args_ignored(path, args)
     if ext == ".xml":
-        return _load_mjcf(path, types, base, tip)
+        return _load_mjcf(path, types, base, tip, roots, text)
     if base or tip:
         raise InputError("--base/--tip apply to URDF and MJCF input only")
-    text = _io.read_text(path)  # looked up on the module, so a test can substitute the one door
+    if text is None:
+        text = _io.read_text(path)  # looked up on the module, so a test can substitute the one door
     if ext in (".yaml", ".yml") or (ext == ".csv" and _is_dh_csv(text)):
         return _load_table(text, path, ext, types, unit)
     if ext == ".json" or text.lstrip().startswith("{"):
@@ -224,7 +282,7 @@ def _load(path, types, unit, base, tip, packages, trust_xacro) -> Source:
     from poe2dh.formats.poe_json import matrix_form
     from poe2dh.formats.poe_matrix import matrix_unit, model_from_matrix, parse_matrix
 
-    robot = os.path.splitext(os.path.basename(path))[0]
+    robot = "" if path.startswith("<") else os.path.splitext(os.path.basename(path))[0]
     unit = check_unit(unit, "--unit") if unit else matrix_unit(text, path)
     model = model_from_matrix(parse_matrix(text, path), types, path, unit=unit, robot=robot,
                               form=matrix_form(text, path))
@@ -254,7 +312,7 @@ def export_kind(text: str) -> str | None:
     return next((kind for kind, sign in _EXPORT_SIGNS if sign.search(head)), None)
 
 
-def _load_mjcf(path: str, types, base, tip) -> Source:
+def _load_mjcf(path: str, types, base, tip, roots=(), text=None) -> Source:
     """A .xml file: MuJoCo MJCF (root <mujoco>) -> Source kind 'mjcf'; any other XML is refused, saying what it is."""
     import re
 
@@ -262,7 +320,8 @@ def _load_mjcf(path: str, types, base, tip) -> Source:
     from poe2dh.formats.mjcf.reader import is_mjcf, load_chain
     from poe2dh.formats.mjcf.writer import kept_table
 
-    text = _io.read_text(path)
+    if text is None:
+        text = _io.read_text(path)
     _refuse_entities(text, path)
     if not is_mjcf(text):
         head = re.sub(r"^(\s*(<\?.*?\?>|<!--.*?-->))*\s*", "", text, flags=re.S)
@@ -275,7 +334,7 @@ def _load_mjcf(path: str, types, base, tip) -> Source:
                          "MJCF as .xml, URDF as .urdf and xacro as .xacro")
     if types:
         raise InputError("--types applies to POE matrix files only; an MJCF declares its joint types")
-    chain = load_chain(path, base=base, tip=tip)
+    chain = load_chain(path, base=base, tip=tip, roots=roots, text=text)
     src = Source(_checked(chain.model, path), "mjcf", path, chain)
     kept = kept_table(chain)  # the exact table a poe2dh-written MJCF carries; its joint ranges are the chain's
     return src if kept is None else replace(src, dh=_with_chain_limits(kept, src))
