@@ -184,9 +184,9 @@ def link_visuals(chain, body_frames: np.ndarray, packages: dict | None = None,
 
     Each visual: {'body': k, 'colour', 'name', 'vertices' (m, 3) in body k's frame, 'faces' (f, 3)}.
     """
-    from poe2dh.formats.urdf.reader import _yourdfpy
+    from poe2dh.formats.urdf.reader import yourdfpy_urdf
 
-    robot = _yourdfpy(chain.urdf_text, chain.path).robot
+    robot = yourdfpy_urdf(chain.urdf_text, chain.path).robot
     materials = {m.name: m.color.rgba for m in robot.materials if m.color is not None}
     pose, parent_joint = _poses_at_zero(robot)
     if chain.base_link not in pose:

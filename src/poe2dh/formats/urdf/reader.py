@@ -26,7 +26,7 @@ from poe2dh.formats._chain import Chain
 from poe2dh.formats._io import is_number
 from poe2dh.formats.xacro import read_urdf_text
 
-__all__ = ['URDFChain', 'load_chain', 'load_urdf', 'InputNote', 'DRAKE_NS']
+__all__ = ['URDFChain', 'load_chain', 'load_urdf', 'yourdfpy_urdf', 'InputNote', 'DRAKE_NS']
 
 
 #: Drake's URDF extension namespace (screw joints: type="screw", <drake:screw_thread_pitch value="m/rev"/>).
@@ -429,12 +429,20 @@ def _fix_off_chain(text: str, root, joints: dict, on_chain: set) -> str:
 
 def _yourdfpy(root, path: str) -> dict:
     """{joint name: yourdfpy's Joint} of the (checked) tree, meshes never loaded; Drake's joints handed in as plain ones."""
+    return yourdfpy_urdf(root, path).joint_map
+
+
+def yourdfpy_urdf(root, path: str):
+    """yourdfpy's URDF of a checked tree (an lxml element or the URDF's text), meshes never loaded.
+
+    Drake's joints are handed in as plain ones; an unnamed robot gets the empty name yourdfpy needs.
+    """
     from copy import deepcopy
 
     import yourdfpy
     from lxml import etree
 
-    doc = deepcopy(root)
+    doc = etree.fromstring(root.encode("utf-8")) if isinstance(root, str) else deepcopy(root)
     for el in doc.iter(f"{{{DRAKE_NS}}}joint"):
         el.tag = "joint"
     if doc.get("name") is None:  # yourdfpy needs one; urdfdom's name check is not ours to make
@@ -445,7 +453,7 @@ def _yourdfpy(root, path: str) -> dict:
     except Exception as e:  # yourdfpy raises assorted types on what it cannot read (a mass of "heavy")
         msg = str(e).splitlines()[0] if str(e) else type(e).__name__
         raise InputError(f"{path}: yourdfpy could not read the URDF: {msg}") from None
-    return urdf.joint_map
+    return urdf
 
 
 def load_urdf(path: str, base: str | None = None, tip: str | None = None,
