@@ -197,7 +197,7 @@ def test_without_mujoco_mjcf_is_one_line_naming_the_extra(tmp_path, monkeypatch)
         run = cli_run(cmd, ROOT / "tests" / "data" / "mjcf" / "ur5e.xml")
         assert run.returncode == 2 and run.stdout == "", run.stderr
         assert run.stderr.splitlines() == [f"poe2dh: error: {ROOT / 'tests' / 'data' / 'mjcf' / 'ur5e.xml'}: MJCF input "
-                                           'needs MuJoCo: pip install "poe2dh[mjcf]"'], run.stderr
+                                           "needs mujoco, which is not installed: pip install 'poe2dh[mjcf]'"], run.stderr
 
 
 def test_a_floating_robot_among_other_bodies_starts_at_its_free_body(tmp_path):

@@ -70,9 +70,6 @@ HINGE, SLIDE, BALL, FREE = "hinge", "slide", "ball", "free"
 MOVABLE = {HINGE: REVOLUTE, SLIDE: PRISMATIC}
 
 
-_INSTALL = 'pip install "poe2dh[mjcf]"'
-
-
 @dataclass(frozen=True, eq=False)
 class MJCFChain(Chain):
     """A serial chain read from an MJCF file (q = qpos), and what MuJoCo was given to read it."""
@@ -254,7 +251,9 @@ def _mujoco(where: str):
     try:
         import mujoco
     except ImportError:
-        raise InputError(f"{where}: MJCF input needs MuJoCo: {_INSTALL}") from None
+        from poe2dh.errors import missing_dependency
+
+        raise missing_dependency("mujoco", f"{where}: MJCF input") from None
     return mujoco
 
 
