@@ -328,7 +328,8 @@ def test_calibrate_refuses_an_export_name_before_fitting(out, tmp_path, capsys, 
         raise AssertionError("the fit ran before the output name was refused")
 
     monkeypatch.setattr("poe2dh.calibration.fit.calibrate", no_fit)
-    assert cli.main(["calibrate", str(ROBOTS / "ur5e.urdf"), "--measurements", meas, "-o", str(tmp_path / out)]) == 2
+    monkeypatch.chdir(tmp_path)  # short names: the one line (at most 400 characters) keeps its advice in any folder
+    assert cli.main(["calibrate", str(ROBOTS / "ur5e.urdf"), "--measurements", "m.csv", "-o", out]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "calibrate -o writes the actual table as .json, .csv or .yaml" in err
     assert "--urdf-output" in err and not (tmp_path / out).exists()
