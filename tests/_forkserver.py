@@ -62,7 +62,7 @@ def main() -> None:
     import poe2dh.cli.batch  # noqa: F401
     import poe2dh.cli.commands  # noqa: F401
     import poe2dh.formats.mjcf.reader  # noqa: F401
-    import poe2dh.formats.registry  # noqa: F401
+    import poe2dh.io.registry  # noqa: F401
     import poe2dh.formats.urdf.reader  # noqa: F401
     import pinocchio  # noqa: F401
     import scipy.optimize  # noqa: F401

@@ -23,7 +23,7 @@ import pytest
 import poe2dh
 from poe2dh import cli
 from poe2dh.conversion import poe_to_hayati
-from poe2dh.core import _render
+from poe2dh.core import render as _render
 from poe2dh.core.dh import DHModel, fk as dh_fk
 from poe2dh.core.hayati import rows as hayati_rows
 from poe2dh.errors import InputError

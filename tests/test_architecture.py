@@ -17,14 +17,17 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "poe2dh"
 ALLOWED = {
     "errors": set(),
     "core": set(),
+    "textio": {"core"},
+    "sandbox": {"textio"},
     "conversion": {"core"},
-    "formats": {"core", "conversion"},
-    "checks": {"core", "conversion", "formats"},
-    "calibration": {"core", "conversion", "formats", "checks"},
-    "views": {"core", "conversion", "formats"},
-    "cli": {"core", "conversion", "formats", "checks", "calibration", "views"},
+    "formats": {"core", "conversion", "textio", "sandbox"},
+    "io": {"core", "conversion", "textio", "formats"},
+    "checks": {"core", "conversion", "textio", "formats", "io"},
+    "calibration": {"core", "conversion", "textio", "formats", "io", "checks"},
+    "views": {"core", "conversion", "textio", "formats", "io"},
+    "cli": {"core", "conversion", "textio", "formats", "io", "checks", "calibration", "views"},
     "__main__": {"cli"},
-    "__init__": {"core", "conversion", "formats", "checks", "calibration", "views"},
+    "__init__": {"core", "conversion", "textio", "formats", "io", "checks", "calibration", "views"},
 }
 #: About 500 lines: past that a module holds more than one idea.
 MAX_LINES = 520

@@ -466,7 +466,7 @@ def test_measurements_from_stdin_are_checked_and_named(monkeypatch, tmp_path):
         assert rc == 2 and err.startswith("poe2dh: error: <stdin>") and needle in err, err
         assert not (tmp_path / "x.json").exists()
     # The file bound holds for a stream too, without reading all of it.
-    from poe2dh.formats._io import MAX_BYTES
+    from poe2dh.textio.files import MAX_BYTES
 
     monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(b"1" * (MAX_BYTES + 10))))
     rc, out, err = run(["calibrate", urdf, "--measurements", "-", "-o", tmp_path / "x.json"])

@@ -24,8 +24,8 @@ from poe2dh.conversion.standard import convert
 from poe2dh.core import hayati
 from poe2dh.core.poe import fk as poe_fk, length_scale
 from poe2dh.errors import InputError
-from poe2dh.formats import registry
-from poe2dh.formats.registry import hayati_source, load
+from poe2dh.io import registry
+from poe2dh.io.registry import hayati_source, load
 from test_exporters import (
     PINOCCHIO_READABLE,
     _rtb_python,
@@ -68,7 +68,7 @@ def _sources(near_parallel):
 
 
 def _read_text(text: str, name: str):
-    with mock.patch("poe2dh.formats._io.read_text", lambda p: text):
+    with mock.patch("poe2dh.textio.files.read_text", lambda p: text):
         return load(name)
 
 

@@ -27,8 +27,8 @@ from poe2dh.conversion.hayati import hayati_to_poe, poe_to_hayati
 from poe2dh.core import hayati as hy
 from poe2dh.core import poe
 from poe2dh.errors import InputNote
-from poe2dh.formats import registry
-from poe2dh.formats.registry import hayati_source, load
+from poe2dh.io import registry
+from poe2dh.io.registry import hayati_source, load
 from test_conversion_properties import angle_diff
 from test_hayati import rot, trans
 
@@ -109,7 +109,7 @@ def parse(path: Path) -> dict:
 
 def _read(text: str, name: str):
     """load() of a file named `name` with this text; (source, the InputNote messages it warned)."""
-    with mock.patch("poe2dh.formats._io.read_text", lambda p: text), warnings.catch_warnings(record=True) as w:
+    with mock.patch("poe2dh.textio.files.read_text", lambda p: text), warnings.catch_warnings(record=True) as w:
         warnings.simplefilter("always")
         src = load(name)
     return src, [str(x.message) for x in w if issubclass(x.category, InputNote)]

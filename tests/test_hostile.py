@@ -48,7 +48,7 @@ from hypothesis import strategies as st
 
 import poe2dh
 from poe2dh import cli
-from poe2dh.formats import _io as inputs
+from poe2dh.textio import files as inputs
 from poe2dh.core import dh as dh_mod
 from poe2dh.core import poe as poe_mod
 from poe2dh.errors import Poe2dhError

@@ -29,12 +29,12 @@ import numpy as np
 import pytest
 
 import poe2dh
-from poe2dh.formats import registry as exporters
-from poe2dh.formats import registry as inputs
+from poe2dh.io import registry as exporters
+from poe2dh.io import registry as inputs
 from poe2dh.errors import InputError
 from poe2dh.formats.urdf.reader import load_chain
 from poe2dh.formats.xacro import read_urdf_text
-from poe2dh.formats.xacro_safe import Refused, evaluate
+from poe2dh.sandbox.evaluator import Refused, evaluate
 
 from test_hostile import (ROBOTS, SECRET, control_chars, forked_cli, one_line_error_problems,
                           readme_listing, report, run_cli, run_parallel)
@@ -345,7 +345,7 @@ def _matlab_value(lit: str) -> str:
 
 
 def test_matlab_strings_hold_the_names_exactly():
-    from poe2dh.formats._escape import matlab_str
+    from poe2dh.textio.escape import matlab_str
 
     for n in HOSTILE:
         assert _matlab_value(matlab_str(n)) == n
@@ -431,7 +431,7 @@ def test_latex_compiles(tmp_path):
 def test_show_and_reports_escape_names(tmp_path):
     """show / verify on a POE JSON whose names hold ESC, CR and RTL: stdout has no raw control character and
     its lines are the benign run's."""
-    from poe2dh.formats._io import dumps
+    from poe2dh.textio.files import dumps
     from poe2dh.formats.poe_json import poe_to_json_dict
 
     model = inputs.load(str(SCARA)).model

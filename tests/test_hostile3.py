@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 import poe2dh
-from poe2dh.formats import _io
+from poe2dh.textio import files as _io
 from poe2dh.formats.dh_yaml import load_yaml
 
 from test_hostile import ROBOTS, one_line_error_problems, report, run_cli

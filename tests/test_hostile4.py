@@ -36,7 +36,7 @@ import numpy as np
 import pytest
 
 import poe2dh
-from poe2dh.formats import registry
+from poe2dh.io import registry
 
 from test_hostile import ROBOTS, forked_cli, one_line_error_problems, readme_listing, report, run_parallel
 
@@ -272,11 +272,11 @@ def test_sigkill_while_writing_leaves_nothing(tmp_path):
 
 
 def test_the_handler_works_while_the_io_module_is_half_imported():
-    """The SIGINT-at-0.3 s traceback: the handler called remove_temporaries on a poe2dh.formats._io that was in
+    """The SIGINT-at-0.3 s traceback: the handler called remove_temporaries on a poe2dh.textio.files that was in
     sys.modules but not yet initialised.  Here that moment is made on purpose, and a broken cleanup too."""
-    for module in ("types.ModuleType('poe2dh.formats._io')",
+    for module in ("types.ModuleType('poe2dh.textio.files')",
                    "types.SimpleNamespace(remove_temporaries=lambda: 1 / 0)"):
-        code = (f"import signal, sys, types; sys.modules['poe2dh.formats._io'] = {module}; "
+        code = (f"import signal, sys, types; sys.modules['poe2dh.textio.files'] = {module}; "
                 "from poe2dh.cli import _on_signal; _on_signal(signal.SIGINT, None)")
         p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=_env(), timeout=60)
         assert p.returncode == 130 and p.stderr == "poe2dh: interrupted\n", (p.returncode, p.stderr)
@@ -352,7 +352,7 @@ def _writers():
     from poe2dh.conversion.hayati import hayati_from_dh
     from poe2dh.conversion.standard import dh_to_poe
     from poe2dh.formats.poe_json import poe_json_text
-    from poe2dh.formats._escape import visible
+    from poe2dh.textio.escape import visible
     from poe2dh.formats.poe_matrix import matrix_text
     from poe2dh.views.text import poe_text
 

@@ -25,7 +25,7 @@ import pytest
 from poe2dh import cli
 from poe2dh.core import dh as dh_mod
 from poe2dh.core.poe import length_scale
-from poe2dh.formats.registry import convert_source, load, read_table
+from poe2dh.io.registry import convert_source, load, read_table
 
 from test_hostile import (SECRET, _limit_memory, forked_cli, one_line_error_problems, readme_listing, report, run_cli,
                           run_main, run_parallel)
@@ -284,7 +284,7 @@ def test_corpus_refused_for_the_right_reason(convert_runs, name):
 
 
 def test_size_limit_on_the_model_and_its_includes(tmp_path):
-    from poe2dh.formats._io import MAX_BYTES
+    from poe2dh.textio.files import MAX_BYTES
 
     arm = '<worldbody><body name="a"><joint name="j"/><body name="b" pos="1 0 0"/></body></worldbody>'
     big = tmp_path / "big.xml"
@@ -304,7 +304,7 @@ def test_size_limit_on_the_model_and_its_includes(tmp_path):
 
 def test_export_with_a_world_base(tmp_path):
     """A base link named 'world' is MuJoCo's worldbody (a reserved name): the chain hangs from it, and reads back."""
-    from poe2dh.formats.registry import export
+    from poe2dh.io.registry import export
 
     dh = replace(convert_source(load(str(TWINS["panda"])), warn=False).dh, base_link="world")
     text = export(dh, "mjcf")

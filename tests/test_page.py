@@ -19,7 +19,7 @@ from poe2dh.core import hayati as hymod
 from poe2dh.core import poe
 from poe2dh.core.poe import length_scale
 from poe2dh.formats.dh_json import from_dict
-from poe2dh.formats.registry import convert_source, hayati_source, load
+from poe2dh.io.registry import convert_source, hayati_source, load
 
 pytest.importorskip("plotly")
 

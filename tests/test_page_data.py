@@ -17,7 +17,7 @@ from conftest import ROBOTS, cli_run
 from poe2dh.core import dh as dhmod
 from poe2dh.core import hayati as hymod
 from poe2dh.core.poe import length_scale
-from poe2dh.formats.registry import convert_source, hayati_source, load
+from poe2dh.io.registry import convert_source, hayati_source, load
 from poe2dh.views.ops import chain_ops, frames, hayati_step_ops, walk
 
 pytest.importorskip("plotly")

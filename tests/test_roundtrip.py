@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 
 from poe2dh import cli
-from poe2dh.formats import registry as exporters
+from poe2dh.io import registry as exporters
 from poe2dh.conversion.standard import convert
 from poe2dh.core.dh import DHModel, fk as dh_fk
 from poe2dh.errors import InputError
-from poe2dh.formats.registry import convert_source, load
+from poe2dh.io.registry import convert_source, load
 from poe2dh.core.poe import fk as poe_fk
 from poe2dh.formats.poe_matrix import matrix_text
 from poe2dh.formats.poe_json import poe_json_text

@@ -29,7 +29,7 @@ from poe2dh.errors import InputError, ModelError
 from poe2dh.formats.dh_csv import dh_from_csv
 from poe2dh.formats.dh_json import from_dict
 from poe2dh.formats.dh_yaml import load_yaml
-from poe2dh.formats.registry import convert_source, export, load
+from poe2dh.io.registry import convert_source, export, load
 from poe2dh.formats.urdf.reader import load_chain
 
 UR5E, STANFORD, SCARA = (str(ROBOTS / f) for f in ("ur5e.urdf", "stanford_arm.urdf", "scara.urdf"))

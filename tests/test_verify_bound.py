@@ -15,7 +15,7 @@ import pytest
 
 from poe2dh.conversion.standard import convert, rotation_bound
 from poe2dh.errors import ConditioningWarning
-from poe2dh.formats.registry import Source, load
+from poe2dh.io.registry import Source, load
 from poe2dh.checks.verify import verify_source
 
 DATA = Path(__file__).parent / "data"

@@ -32,14 +32,14 @@ import pinocchio as pin
 import pytest
 
 from conftest import erd_robots_dir
-from poe2dh.formats import registry as exporters
+from poe2dh.io import registry as exporters
 from poe2dh.formats.urdf.writer import urdf_limits
 from poe2dh.conversion.standard import error_bound, limiting_steps
 from poe2dh.core.dh import fk as dh_fk
 from poe2dh.errors import Poe2dhError
-from poe2dh.formats.registry import convert_source, load
+from poe2dh.io.registry import convert_source, load
 from poe2dh.core.poe import fk as poe_fk, length_scale
-from poe2dh.formats._io import dumps
+from poe2dh.textio.files import dumps
 from poe2dh.formats.poe_matrix import matrix_text
 from poe2dh.formats.poe_json import poe_json_text, poe_to_json_dict
 from poe2dh.checks.verify import _quiet_stderr
@@ -47,7 +47,7 @@ from poe2dh.calibration.identifiability import numerical_rank
 from poe2dh.calibration.jacobians import hayati_jacobian, poe_chart, poe_jacobian, scaled
 from poe2dh.conversion.hayati import poe_to_hayati
 from poe2dh.core import hayati
-from poe2dh.formats.registry import hayati_source
+from poe2dh.io.registry import hayati_source
 from test_exporters import matlab_tree_fk, pin_placements
 
 TOL = 1e-12
@@ -176,8 +176,8 @@ def _ranks(model, Q) -> tuple[int, int]:
 
 
 def _load_text(text: str, name: str):
-    """poe2dh.formats.registry.load on text (the CLI's own path from file name to model), without touching the disk."""
-    with mock.patch("poe2dh.formats._io.read_text", lambda p: text):
+    """poe2dh.io.registry.load on text (the CLI's own path from file name to model), without touching the disk."""
+    with mock.patch("poe2dh.textio.files.read_text", lambda p: text):
         return load(name)
 
 
@@ -290,7 +290,7 @@ def run_chain(erd: Path, rel: str, tip: str, names) -> dict:
             text = matrix_text(table.model, form)
         else:
             text = poe_json_text(table.model, form)
-        with mock.patch("poe2dh.formats._io.read_text", lambda p: text):
+        with mock.patch("poe2dh.textio.files.read_text", lambda p: text):
             back = load("p.txt" if kind == "matrix" else "p.json", types="".join(dh.types) if kind == "matrix" else None)
         assert back.model.length_unit == "m"
         same(poe_fk(back.model, Q), f"POE {kind} ({form}) read back")

@@ -26,7 +26,7 @@ import pytest
 from poe2dh.conversion.standard import error_bound
 from poe2dh.core.dh import fk as dh_fk
 from poe2dh.core.poe import fk as poe_fk, length_scale
-from poe2dh.formats.registry import convert_source, load
+from poe2dh.io.registry import convert_source, load
 
 mujoco = pytest.importorskip("mujoco", reason="mujoco is a test dependency (pip install -e '.[test]')")
 

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:  # the annotations' names, for type checkers only: at run time they load on first use
     from poe2dh.conversion import Conversion
     from poe2dh.core.dh import DHModel
-    from poe2dh.formats import Source
+    from poe2dh.io import Source
 
 # The names below are imported on first use: the command line installs its signal handlers before
 # numpy and the rest load (an interrupt during start-up is then one line, not a traceback).
@@ -31,7 +31,7 @@ _FACE = {
     "poe2dh.core.hayati": ("HayatiModel",),
     "poe2dh.core.poe": ("LocalPOE", "POEModel", "ToolPOE", "from_local", "from_tool", "to_local", "to_tool"),
     "poe2dh.errors": ("ConditioningWarning", "InputError", "ModelError", "Poe2dhError", "VerificationError"),
-    "poe2dh.formats": ("Source",),
+    "poe2dh.io": ("Source",),
 }
 _WHERE = {name: mod for mod, names in _FACE.items() for name in names}
 
@@ -45,6 +45,7 @@ def __getattr__(name):
         raise AttributeError(f"module 'poe2dh' has no attribute {name!r}")
     import importlib
 
+    _shown()
     value = getattr(importlib.import_module(mod), name)
     globals()[name] = value
     return value
@@ -52,6 +53,11 @@ def __getattr__(name):
 
 def __dir__():
     return sorted(set(globals()) | set(_WHERE))
+
+
+def _shown():
+    """Fill the core's renderer table (print(model) shows the table), once a notebook uses the package face."""
+    import poe2dh.views.display  # noqa: F401
 
 
 def _input_error(message):
@@ -74,7 +80,8 @@ def load(path, base: str | None = None, tip: str | None = None, types: str | Non
     """
     import os
 
-    from poe2dh.formats import load as _load_file
+    _shown()
+    from poe2dh.io import load as _load_file
 
     if not isinstance(path, (str, os.PathLike)):
         raise _input_error(f"load: expected a file path (str or os.PathLike), got {type(path).__name__}")
@@ -91,7 +98,8 @@ def loads(text: str, format: str | None = None, *, base: str | None = None, tip:
 
     Relative includes (xacro, MJCF) are looked for from the current folder.
     """
-    from poe2dh.formats.registry import loads as _loads
+    _shown()
+    from poe2dh.io.registry import loads as _loads
 
     return _loads(text, format, types=types, unit=unit, base=base, tip=tip, packages=packages,
                   trust_xacro=trust_xacro, roots=roots, args=args)
@@ -104,11 +112,12 @@ def convert(model, target: float | None = None, warn: bool = True) -> Conversion
     target is :func:`poe2dh.conversion.convert`'s warning threshold (relative to the length scale);
     warn=False silences the near-parallel ConditioningWarning (``conv.warnings()`` keeps them).
     """
+    _shown()
     from poe2dh.conversion import convert as _convert_model
     from poe2dh.core.dh import DHModel, ModifiedDHModel
     from poe2dh.core.poe import POEModel
-    from poe2dh.formats import Source
-    from poe2dh.formats.registry import convert_source
+    from poe2dh.io import Source
+    from poe2dh.io.registry import convert_source
 
     if isinstance(model, Source):
         return convert_source(model, warn=warn, target=target)
@@ -122,8 +131,8 @@ def convert(model, target: float | None = None, warn: bool = True) -> Conversion
 
 def _table(table) -> tuple[DHModel, dict | None]:
     """The standard D-H table of whatever export() was given, and the joint limits of its URDF or MJCF chain."""
-    from poe2dh.formats import Source
-    from poe2dh.formats.registry import chain_limits, standard_table
+    from poe2dh.io import Source
+    from poe2dh.io.registry import chain_limits, standard_table
 
     # the table has the positions; effort and velocity come from the file
     limits = chain_limits(table.chain) if isinstance(table, Source) and table.chain is not None else None
@@ -146,13 +155,14 @@ def export(table, format: str = "text", *, convention: str = "standard", angles:
     """A D-H table (or a Conversion, POE model or Source, converted first) -> text of the format.
 
     The options are ``poe2dh convert``'s, under the same names: format text, json, csv, yaml, markdown,
-    latex, matlab, rtb, urdf, mjcf (``poe2dh.formats.FORMATS``); convention standard, modified or
+    latex, matlab, rtb, urdf, mjcf (``poe2dh.io.FORMATS``); convention standard, modified or
     hayati; angles rad or deg (``angle_unit`` is the same option's older name); precision in
     significant digits (default 6 for text, markdown and latex, full precision otherwise);
     length_unit converts the lengths (e.g. "mm").  A Source from a URDF or MJCF gives the URDF and
     MJCF writers its joint limits unless limits is given.
     """
-    from poe2dh.formats import export as _export_table
+    _shown()
+    from poe2dh.io import export as _export_table
 
     if angles is not None and angle_unit is not _NOT_GIVEN and angles != angle_unit:
         raise _input_error(f"export: angles={angles!r} and angle_unit={angle_unit!r} are one option; give one")
@@ -179,7 +189,7 @@ def verify(path, samples: int = 1000, seed: int = 0, tolerance: float | None = N
     """
     from poe2dh.checks.verify import check_sampling, verify_source  # imports Pinocchio: only when verifying
 
-    from poe2dh.formats import Source
+    from poe2dh.io import Source
 
     check_sampling(samples, seed)
     unknown = sorted(set(load_options) - {"base", "tip", "types", "unit", "packages", "trust_xacro"})

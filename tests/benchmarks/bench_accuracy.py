@@ -32,7 +32,7 @@ from poe2dh import convert  # noqa: E402
 from poe2dh.checks.verify import _oracle_from_poe, fk_errors  # noqa: E402
 from poe2dh.core.dh import fk as dh_fk  # noqa: E402
 from poe2dh.core.poe import length_scale  # noqa: E402
-from poe2dh.formats.registry import convert_source, load  # noqa: E402
+from poe2dh.io.registry import convert_source, load  # noqa: E402
 
 
 def main() -> int:

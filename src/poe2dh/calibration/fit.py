@@ -21,7 +21,7 @@ from poe2dh.core.hayati import HayatiModel
 from poe2dh.core.joints import HELICAL, REVOLUTE
 from poe2dh.core.poe import POEModel, fk, length_scale, normalised
 from poe2dh.errors import InputError, Poe2dhError
-from poe2dh.formats._escape import visible
+from poe2dh.textio.escape import visible
 
 __all__ = ['Residuals', 'residual_stats', 'Calibration', 'calibrate', 'FRAGILE_AMPLIFICATION']
 

@@ -46,7 +46,7 @@ from poe2dh.calibration.jacobians import (chart_point, dh_jacobian, hayati_jacob
 from poe2dh.core.dh import DHModel
 from poe2dh.core.joints import EPS, HELICAL, PRISMATIC, REVOLUTE
 from poe2dh.core.poe import POEModel, length_scale, sample_configurations
-from poe2dh.formats._escape import visible
+from poe2dh.textio.escape import visible
 
 __all__ = ['numerical_rank', 'null_combinations', 'formula_counts', 'sample_configurations', 'generic_neighbour',
            'parallel_steps', 'axis_pair_costs', 'RankResult', 'IdentifiabilityReport', 'identifiability']

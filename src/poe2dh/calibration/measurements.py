@@ -14,8 +14,8 @@ from poe2dh.core.joints import MAX_MAGNITUDE, PRISMATIC
 from poe2dh.core.poe import POEModel, fk, length_scale
 from poe2dh.core.units import check_unit
 from poe2dh.errors import InputError
-from poe2dh.formats._escape import visible
-from poe2dh.formats._io import is_number
+from poe2dh.textio.escape import visible
+from poe2dh.textio.files import is_number
 
 __all__ = ['Measurements', 'in_unit', 'in_radians', 'ANGLE_UNITS', 'quaternion_to_matrix', 'matrix_to_quaternion', 'measurements_csv', 'parse_measurements', 'read_measurements', 'perturb', 'simulate']
 
@@ -268,7 +268,7 @@ STDIN_NAME = "<stdin>"
 
 def read_measurements(path: str, n: int) -> Measurements:
     """The measurements CSV at path for an n-joint model; ``-`` reads standard input (same size bound and checks)."""
-    from poe2dh.formats._io import read_text
+    from poe2dh.textio.files import read_text
 
     if path == "-":
         return parse_measurements(_read_stdin(), STDIN_NAME, n)
@@ -278,7 +278,7 @@ def read_measurements(path: str, n: int) -> Measurements:
 def _read_stdin() -> str:
     import sys
 
-    from poe2dh.formats._io import MAX_BYTES, decode_text
+    from poe2dh.textio.files import MAX_BYTES, decode_text
 
     stream = sys.stdin
     if stream is None:

@@ -21,7 +21,7 @@ from poe2dh.core.joints import PRISMATIC
 from poe2dh.core.poe import POEModel, length_scale, normalised
 from poe2dh.core.units import METRES_PER, scale_poe
 from poe2dh.errors import InputError
-from poe2dh.formats._escape import visible
+from poe2dh.textio.escape import visible
 from poe2dh.formats.urdf.reader import rpy_of
 
 __all__ = ['Comparison', 'compare_models', 'compare_sources', 'DEFAULT_TOLERANCE']

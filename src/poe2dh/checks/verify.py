@@ -34,7 +34,7 @@ from poe2dh.core.joints import HELICAL, PRISMATIC
 from poe2dh.core.poe import POEModel, length_scale, normalised, sample_configurations
 from poe2dh.errors import InputError, VerificationError
 from poe2dh.checks._pinocchio import _link_frame, _quiet_stderr
-from poe2dh.formats._escape import visible
+from poe2dh.textio.escape import visible
 from poe2dh.formats.mjcf.reader import MJCFChain
 
 
@@ -354,7 +354,7 @@ def verify_source(src, conv, samples: int = 1000, seed: int = 0, tolerance: floa
     """
     from poe2dh.conversion.standard import error_bound, limiting_steps, rotation_bound
     from poe2dh.core import hayati as hayati_mod
-    from poe2dh.formats.registry import hayati_source
+    from poe2dh.io.registry import hayati_source
 
     check_sampling(samples, seed)
     if tolerance is not None and (isinstance(tolerance, bool) or not isinstance(tolerance, (int, float))):

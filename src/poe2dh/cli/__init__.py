@@ -47,11 +47,11 @@ def _on_signal(signum, frame):
 
     Exiting here (not by raising KeyboardInterrupt) means no library's except clause can swallow
     the interrupt and no traceback is printed, whenever it arrives: during the imports too, when
-    poe2dh.formats._io may be in sys.modules half initialised (no remove_temporaries yet: then it
+    poe2dh.textio.files may be in sys.modules half initialised (no remove_temporaries yet: then it
     has made no temporary file either)."""
     try:
         try:
-            remove = getattr(sys.modules.get("poe2dh.formats._io"), "remove_temporaries", None)
+            remove = getattr(sys.modules.get("poe2dh.textio.files"), "remove_temporaries", None)
             if remove is not None:
                 remove()
         except BaseException:  # noqa: BLE001 (nothing may stop the exit below)
@@ -127,7 +127,7 @@ def _main(argv) -> int:
         sys.stderr.write(f"{PROG}: error: {missing}\n")
         return 2
     except BrokenPipeError:  # the reader of stdout went away (| head): not an error of ours
-        from poe2dh.formats._io import silence_stdout
+        from poe2dh.textio.files import silence_stdout
 
         silence_stdout()  # so the interpreter's final flush does not fail again
         return 0

@@ -135,7 +135,7 @@ def expand(items: list[str], pattern: str) -> tuple[list[str], list[str]]:
 def output_extension(args) -> str:
     """The extension of one output of this command in an -o folder."""
     if args.command == "convert":
-        from poe2dh.formats.registry import EXTENSIONS
+        from poe2dh.io.registry import EXTENSIONS
 
         return EXTENSIONS.get(args.format, "." + args.format)
     return REPORT_EXTENSIONS.get(getattr(args, "format", "text"), ".txt")
@@ -180,7 +180,7 @@ def dispatch(cmd, args) -> int:
 def _prepare_folder(args, files: list[str]) -> dict[str, str]:
     """Check every output of the batch before any input is read; create the -o folder."""
     from poe2dh.errors import InputError
-    from poe2dh.formats._io import check_output
+    from poe2dh.textio.files import check_output
 
     folder = args.output
     targets = output_names(files, folder, output_extension(args))
@@ -198,7 +198,7 @@ def _prepare_folder(args, files: list[str]) -> dict[str, str]:
 
 def _run_one(cmd, args, path: str, output: str | None, row: Row) -> int:
     from poe2dh.cli import _internal, _one_line
-    from poe2dh.formats._escape import visible
+    from poe2dh.textio.escape import visible
     from poe2dh.errors import Poe2dhError
 
     global _current
@@ -254,7 +254,7 @@ def _json_line(cmd, args, path: str, row: Row) -> int:
     import io
     import json
 
-    from poe2dh.formats._io import _stdout
+    from poe2dh.textio.files import _stdout
 
     captured = io.StringIO()
     with contextlib.redirect_stdout(captured):
@@ -273,7 +273,7 @@ def run_batch(cmd, args, files: list[str], empty: list[str]) -> int:
     To stdout, text outputs follow a header line each (``==> INPUT <==``); JSON ones are JSON Lines, one
     record per input (:func:`_json_line`), so the stream parses line by line."""
     from poe2dh.errors import InputError
-    from poe2dh.formats._escape import terminal
+    from poe2dh.textio.escape import terminal
 
     to_files = getattr(args, "output", None) not in (None, "-")
     json_lines = not to_files and getattr(args, "format", None) == "json"

@@ -8,12 +8,12 @@ import warnings
 
 from poe2dh.cli import batch
 from poe2dh.cli.parser import PROG, _packages, _trust
-from poe2dh.formats._escape import visible
-from poe2dh.formats._io import _stdout, check_distinct, check_output, write_output
+from poe2dh.textio.escape import visible
+from poe2dh.textio.files import _stdout, check_distinct, check_output, write_output
 
 
 def _load(args):
-    from poe2dh.formats.registry import load
+    from poe2dh.io.registry import load
 
     src = load(args.input, types=args.types, unit=args.unit, base=getattr(args, "base", None),
                tip=getattr(args, "tip", None), packages=_packages(getattr(args, "package", None)),
@@ -29,7 +29,7 @@ def _sources(args) -> dict:
 
 
 def cmd_convert(args) -> int:
-    from poe2dh.formats.registry import REGISTRY, chain_limits, convert_source, export
+    from poe2dh.io.registry import REGISTRY, chain_limits, convert_source, export
 
     src = orig = _load(args)
     if args.max_pitch is not None:  # a pitch bound only means something for the nearest R/P model
@@ -45,7 +45,7 @@ def cmd_convert(args) -> int:
     conv = convert_source(src, warn=not hayati)
     table = None
     if hayati:
-        from poe2dh.formats.registry import hayati_source
+        from poe2dh.io.registry import hayati_source
 
         table = hayati_source(src)
     if args.verify:
@@ -62,7 +62,7 @@ def cmd_convert(args) -> int:
     if args.like:
         from poe2dh.core.poe import length_scale
         from poe2dh.conversion.signs import like
-        from poe2dh.formats.registry import read_table
+        from poe2dh.io.registry import read_table
 
         dh = like(dh, read_table(args.like), length_scale(src.model), where=f"--like {args.like}", seed=args.seed)
     if args.length_unit:
@@ -108,7 +108,7 @@ def _nearest(src, args):
 
 def cmd_dh2poe(args) -> int:
     from poe2dh.errors import InputError
-    from poe2dh.formats.registry import load
+    from poe2dh.io.registry import load
     from poe2dh.formats.poe_matrix import matrix_text
     from poe2dh.formats.poe_json import poe_json_text
 
@@ -148,7 +148,7 @@ def cmd_verify(args) -> int:
 
 def cmd_compare(args) -> int:
     from poe2dh.checks.compare import compare_sources
-    from poe2dh.formats.registry import load
+    from poe2dh.io.registry import load
 
     from poe2dh.errors import InputError
 
@@ -192,7 +192,7 @@ def cmd_plot(args) -> int:
     report = None
     if args.verify:
         from poe2dh.checks.verify import verify_source
-        from poe2dh.formats.registry import convert_source
+        from poe2dh.io.registry import convert_source
 
         with batch.progress(args, 1000, "verify", "sample") as bar:
             report = verify_source(src, convert_source(src), progress=bar.update)
@@ -214,7 +214,7 @@ def cmd_plot(args) -> int:
     if q is not None and args.angles == "deg":
         q = _radians(q, src.model.types)
     if args.convention == "hayati":
-        from poe2dh.formats.registry import hayati_source
+        from poe2dh.io.registry import hayati_source
 
         table = hayati_source(src)
     else:
@@ -282,7 +282,7 @@ def cmd_simulate(args) -> int:
                                                     f"--noise {args.noise:g} --seed {args.seed}"))]
     if args.truth:
         from poe2dh.conversion.standard import poe_to_dh
-        from poe2dh.formats.registry import export
+        from poe2dh.io.registry import export
 
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
@@ -306,7 +306,7 @@ def cmd_simulate(args) -> int:
 def _table_output_format(path: str) -> str:
     """json, csv or yaml from -o's extension (json for stdout or another name); an export's extension is refused."""
     from poe2dh.errors import InputError
-    from poe2dh.formats.registry import EXTENSIONS
+    from poe2dh.io.registry import EXTENSIONS
 
     from poe2dh.cli.outputs import TABLES  # the machine table formats: they read back whatever the joint scales
 
@@ -376,8 +376,8 @@ def cmd_calibrate(args) -> int:
         # the residuals per pose in the nominal model's unit, as the fit saw them
         page = report_page(res, in_unit(meas, src.model.length_unit, src.model.types)[0], args.convention,
                            args.angles, limits=src.joint_limits())
-    from poe2dh.formats._table import with_limits
-    from poe2dh.formats.registry import export
+    from poe2dh.formats.table import with_limits
+    from poe2dh.io.registry import export
 
     limits = src.joint_limits()  # calibration moves the axes, not the joint readings: the nominal's limits hold
     table = res.hayati if args.convention == "hayati" else res.dh
@@ -393,7 +393,7 @@ def cmd_calibrate(args) -> int:
         write_output(args.urdf_output, urdf_text, inputs=inputs, force=args.force)
     if page is not None:
         write_output(args.report, page, inputs=inputs, force=args.force)
-    from poe2dh.formats._escape import terminal
+    from poe2dh.textio.escape import terminal
 
     report = sys.stderr if "-" in (args.output, args.poe_output) else sys.stdout
     report.write(terminal(res.to_json() if args.format == "json" else res.to_text(args.angles)))

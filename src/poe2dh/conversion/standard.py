@@ -24,8 +24,8 @@ import warnings
 
 import numpy as np
 
-from poe2dh.core._render import Shown
-from poe2dh.core._scalar import cos_sin, cross3, dot3, norm3
+from poe2dh.core.render import Shown
+from poe2dh.core.floats import cos_sin, cross3, dot3, norm3
 from poe2dh.core.dh import DHModel
 from poe2dh.core.joints import EPS, HELICAL, PRISMATIC
 from poe2dh.core.poe import POEModel, _normalised_rows, length_scale

@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from poe2dh.core import _soa
-from poe2dh.core._render import Shown
+from poe2dh.core.render import Shown
 from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE, SCALE_SNAP, TYPES, as_floats, as_tuple, check_text_fields, exact_scale
 from poe2dh.core.poe import check_q
 from poe2dh.core.units import check_unit

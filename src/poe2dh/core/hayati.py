@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from poe2dh.core import _soa
-from poe2dh.core._render import Shown
+from poe2dh.core.render import Shown
 from poe2dh.core.dh import _validate, cos_sin, dh_matrix, jk
 from poe2dh.core.poe import check_q
 from poe2dh.errors import InputNote, ModelError

@@ -18,8 +18,8 @@ import math
 import numpy as np
 
 from poe2dh.core import _soa, lie
-from poe2dh.core._render import Shown
-from poe2dh.core._scalar import cross3, dot3, norm3
+from poe2dh.core.render import Shown
+from poe2dh.core.floats import cross3, dot3, norm3
 from poe2dh.core.joints import (PRISMATIC, ROUNDING, TYPES, as_floats, as_tuple, check_text_fields, normalise_row,
                                 only_real_numbers)
 from poe2dh.core.units import check_unit

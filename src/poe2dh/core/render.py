@@ -3,7 +3,7 @@
 A model's ``__str__`` is its aligned text table and ``_repr_markdown_`` the Markdown table writer's
 output, but those writers live in :mod:`poe2dh.formats`, above the core, and the core may not import
 them (not even inside a function: that would still be a dependency on a higher layer).  So the core
-keeps only this table of renderers, keyed by (class name, kind), and :mod:`poe2dh.formats.display`
+keeps only this table of renderers, keyed by (class name, kind), and :mod:`poe2dh.views.display`
 registers its writers in it.  ``import poe2dh.core.dh`` runs the package face ``poe2dh/__init__.py``
 first, which imports the formats layer, so the table is filled whenever a model exists; a model
 printed without a renderer (an embedding that imports no formats) falls back to its short repr.

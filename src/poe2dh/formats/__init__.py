@@ -1,21 +1,15 @@
-"""Files in and out: one module per format, its reader and writer side by side, one registry over them.
+"""The file formats: one module per format, its reader and writer side by side.
 
-:func:`load` reads any model file (URDF, xacro, MJCF, POE matrix or JSON, D-H JSON/CSV/YAML; :func:`loads` its text) into a
-:class:`Source`; :func:`export` writes a D-H table in any format of :data:`REGISTRY`.  Every read and
-write goes through :mod:`poe2dh.formats._io` (size bound, strict JSON and XML, atomic writes).
+* :mod:`~poe2dh.formats.urdf` (reader, D-H writer, calibrated URDF), :mod:`~poe2dh.formats.xacro` (read
+  through the sandbox), :mod:`~poe2dh.formats.mjcf`;
+* POE models: :mod:`~poe2dh.formats.poe_matrix`, :mod:`~poe2dh.formats.poe_json`;
+* D-H tables, read back exactly: :mod:`~poe2dh.formats.dh_json`, :mod:`~poe2dh.formats.dh_csv`,
+  :mod:`~poe2dh.formats.dh_yaml`;
+* tables for people and scripts for other tools, written only: :mod:`~poe2dh.formats.text`,
+  :mod:`~poe2dh.formats.markdown`, :mod:`~poe2dh.formats.latex`, :mod:`~poe2dh.formats.matlab`,
+  :mod:`~poe2dh.formats.rtb`;
+* shared by them: :mod:`~poe2dh.formats.table` (a table as rows, fields and units),
+  :mod:`~poe2dh.formats.chain` (what a robot file's reader fills).
+
+Which module reads a given file and which writes a ``--format`` name is :mod:`poe2dh.io`'s business.
 """
-
-from poe2dh.formats import display  # noqa: F401  (fills the core's renderer table: print(model))
-from poe2dh.formats.registry import (
-    FORMATS,
-    REGISTRY,
-    Format,
-    Source,
-    convert_source,
-    export,
-    load,
-    loads,
-    read_table,
-)
-
-__all__ = ["FORMATS", "Format", "REGISTRY", "Source", "convert_source", "export", "load", "loads", "read_table"]

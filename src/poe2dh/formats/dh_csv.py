@@ -12,10 +12,10 @@ import numpy as np
 from poe2dh.core.dh import DHModel
 from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE, TYPE_FROM_NAME
 from poe2dh.errors import InputError
-from poe2dh.formats import _escape as escape
+from poe2dh.textio import escape
 from poe2dh.core.units import check_unit
-from poe2dh.formats._io import check_text, is_number
-from poe2dh.formats._table import (
+from poe2dh.textio.files import check_text, is_number
+from poe2dh.formats.table import (
     ANGLES,
     DH_SCHEMA,
     FIELDS,

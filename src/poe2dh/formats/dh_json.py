@@ -10,8 +10,8 @@ import numpy as np
 from poe2dh.core.dh import DHModel
 from poe2dh.core.joints import HELICAL, PRISMATIC, TYPE_FROM_NAME
 from poe2dh.errors import InputError
-from poe2dh.formats._io import _field, dumps, text_field
-from poe2dh.formats._table import (
+from poe2dh.textio.files import _field, dumps, text_field
+from poe2dh.formats.table import (
     ANGLE_UNITS,
     ANGLES,
     DH_SCHEMA,

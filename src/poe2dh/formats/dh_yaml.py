@@ -6,9 +6,9 @@ import re
 
 from poe2dh.core.dh import DHModel
 from poe2dh.errors import InputError, missing_dependency
-from poe2dh.formats import _escape as escape
-from poe2dh.formats._io import check_strings, is_number, json_int, number
-from poe2dh.formats._table import FIELDS, _header_line, _num, to_dict
+from poe2dh.textio import escape
+from poe2dh.textio.files import check_strings, is_number, json_int, number
+from poe2dh.formats.table import FIELDS, _header_line, _num, to_dict
 
 __all__ = ['yaml_text', 'load_yaml']
 

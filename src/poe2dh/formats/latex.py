@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 from poe2dh.core.dh import DHModel
-from poe2dh.formats import _escape as escape
-from poe2dh.formats._table import FIELDS, _cells, _header_line, _q_units, _units
+from poe2dh.textio import escape
+from poe2dh.formats.table import FIELDS, _cells, _header_line, _q_units, _units
 
 __all__ = ['latex_text']
 

@@ -19,8 +19,8 @@ from poe2dh.core.poe import (
     to_tool,
 )
 from poe2dh.errors import InputError, ModelError
-from poe2dh.formats import _escape as escape
-from poe2dh.formats._io import _field, _numbers, dumps, text_field
+from poe2dh.textio import escape
+from poe2dh.textio.files import _field, _numbers, dumps, text_field
 
 POE_SCHEMA = "poe2dh/poe/v1"
 

@@ -11,7 +11,7 @@ from poe2dh.core.joints import infer_type, parse_types
 from poe2dh.core.poe import POEModel, ToolPOE, from_tool, length_scale
 from poe2dh.core.units import check_unit
 from poe2dh.errors import InputError, ModelError
-from poe2dh.formats._io import is_number
+from poe2dh.textio.files import is_number
 from poe2dh.formats.poe_json import MATRIX_FORMS, _matrix_text, _stash
 
 # One header line each; [ \t]* (not \s*) so an empty value never takes the next line's text.

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 from poe2dh.core.dh import DHModel
 from poe2dh.core.joints import REVOLUTE
-from poe2dh.formats import _escape as escape
-from poe2dh.formats._table import (
+from poe2dh.textio import escape
+from poe2dh.formats.table import (
     _header_line,
     _no_helical,
     _no_scale,

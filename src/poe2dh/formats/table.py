@@ -10,7 +10,7 @@ import numpy as np
 from poe2dh.core.dh import DHModel, ModifiedDHModel, to_modified, to_standard
 from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE, TYPE_NAMES
 from poe2dh.errors import InputError, InputNote, ModelError
-from poe2dh.formats import _escape as escape
+from poe2dh.textio import escape
 
 __all__ = ['ExportNote']
 

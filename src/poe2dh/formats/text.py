@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from poe2dh.core.dh import DHModel, to_modified
 from poe2dh.core.joints import HELICAL, PRISMATIC, TYPE_NAMES
-from poe2dh.formats._escape import visible
-from poe2dh.formats._table import FIELDS, ROW_FORM, _conv, _rows, _units
+from poe2dh.textio.escape import visible
+from poe2dh.formats.table import FIELDS, ROW_FORM, _conv, _rows, _units
 
 
 def _fmt(x: float, digits: int | None) -> str:

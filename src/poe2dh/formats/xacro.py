@@ -16,7 +16,7 @@ import re
 import warnings
 
 from poe2dh.errors import InputError, InputNote
-from poe2dh.formats._io import _refuse_entities
+from poe2dh.textio.files import _refuse_entities
 
 __all__ = ['args_ignored', 'declares_xacro', 'find_package', 'read_urdf_text']
 
@@ -54,7 +54,7 @@ def args_ignored(path: str, args: dict) -> None:
 def _relay_xacro_messages(path: str, printed: str) -> None:
     """xacro prints its warnings on stderr, coloured, each with a 'when processing file: string' line:
     relay each warning once as one poe2dh note naming the file (its errors become the InputError instead)."""
-    from poe2dh.formats._escape import visible
+    from poe2dh.textio.escape import visible
 
     seen = set()
     for line in _ANSI.sub("", printed).splitlines():
@@ -111,7 +111,7 @@ def _guard_includes(path: str, text: str, ctx: dict, seen: set) -> None:
     Resolves plain paths (relative to the including file) and $(find PKG); includes it cannot resolve, or
     that do not exist, are left to xacro, which reports them.
     """
-    from poe2dh.formats._roots import read_included
+    from poe2dh.textio.roots import read_included
 
     for name in _FIND_ANY.findall(text):
         if name not in ctx["found"]:
@@ -144,8 +144,8 @@ def read_urdf_text(path: str, packages: dict | None = None, trust_xacro: bool = 
     expressions go through poe2dh.xacro_safe (no Python, no environment, files only from the model's
     folders and roots) unless trust_xacro.
     """
-    from poe2dh.formats._io import read_text
-    from poe2dh.formats._roots import folder_of, roots_of
+    from poe2dh.textio.files import read_text
+    from poe2dh.textio.roots import folder_of, roots_of
 
     if text is None:
         text = read_text(path)
@@ -160,7 +160,7 @@ def read_urdf_text(path: str, packages: dict | None = None, trust_xacro: bool = 
         from xacrodoc import XacroDoc
         from xacrodoc import packages as xpackages
 
-        from poe2dh.formats import xacro_safe
+        from poe2dh.sandbox import evaluator as xacro_safe
     except ImportError:
         raise InputError(f"{path}: xacro input needs xacrodoc: pip install 'poe2dh[xacro]'") from None
     folder = folder_of(path)

@@ -12,9 +12,9 @@ import numpy as np
 
 from poe2dh.core.dh import DHModel
 from poe2dh.errors import InputError, expect
-from poe2dh.formats import _io
-from poe2dh.formats._io import parse_json
-from poe2dh.formats._table import TABLE_CONVENTIONS
+from poe2dh.textio import files as _io
+from poe2dh.textio.files import parse_json
+from poe2dh.formats.table import TABLE_CONVENTIONS
 
 __all__ = ["EXTENSIONS", "FORMATS", "Format", "REGISTRY", "Source", "chain_limits", "convert_source", "export",
            "hayati_source", "load", "loads", "read_table"]
@@ -159,7 +159,7 @@ def load(path: str, types: str | None = None, unit: str | None = None, base: str
 
     trust_xacro lets xacro run its Python; roots: folders besides the model's own that its includes and
     packages may come from; args: xacro arguments; input_format: one of _input.INPUT_FORMATS, overriding the
-    extension (for "-", default: sniffed from the content).  See :mod:`poe2dh.formats._input`.
+    extension (for "-", default: sniffed from the content).  See :mod:`poe2dh.io.sniff`.
     """
     if not isinstance(path, (str, os.PathLike)):
         raise InputError(f"load: expected a file path, got {type(path).__name__}")
@@ -167,7 +167,7 @@ def load(path: str, types: str | None = None, unit: str | None = None, base: str
     if not isinstance(path, str):
         raise InputError("load: expected a file path as text")
     _check_options(types, unit, base, tip, packages, trust_xacro, "load")
-    from poe2dh.formats import _input
+    from poe2dh.io import sniff as _input
 
     if _input.looks_like_text(path):
         raise InputError(f"load: expected a file path, got model text ({_input.excerpt(path)}); "
@@ -187,7 +187,7 @@ def loads(text: str, format: str | None = None, *, types: str | None = None, uni
 
     Relative includes and packages are looked for from the current folder; name labels the text in messages.
     """
-    from poe2dh.formats import _input
+    from poe2dh.io import sniff as _input
 
     if not isinstance(text, str):
         raise InputError(f"loads: expected the model's text as str, got {type(text).__name__}")
@@ -254,7 +254,7 @@ def _load(path, types, unit, base, tip, packages, trust_xacro, roots, args, ext,
         table = None
         doc = parse_json(text, path)
         schema = doc.get("schema") if isinstance(doc, dict) else None
-        from poe2dh.formats._table import DH_SCHEMA
+        from poe2dh.formats.table import DH_SCHEMA
         from poe2dh.formats.dh_json import from_dict
         from poe2dh.formats.poe_json import POE_SCHEMA, poe_from_json_dict
 
@@ -316,7 +316,7 @@ def _load_mjcf(path: str, types, base, tip, roots=(), text=None) -> Source:
     """A .xml file: MuJoCo MJCF (root <mujoco>) -> Source kind 'mjcf'; any other XML is refused, saying what it is."""
     import re
 
-    from poe2dh.formats._io import _refuse_entities
+    from poe2dh.textio.files import _refuse_entities
     from poe2dh.formats.mjcf.reader import is_mjcf, load_chain
     from poe2dh.formats.mjcf.writer import kept_table
 
@@ -386,7 +386,7 @@ def _load_table(text: str, path: str, ext: str, types, unit) -> Source:
         table = dh_from_csv(text, path)
         model, kind = _table_poe(table), "dh-csv"
     else:
-        from poe2dh.formats._table import DH_SCHEMA
+        from poe2dh.formats.table import DH_SCHEMA
         from poe2dh.formats.dh_json import from_dict
         from poe2dh.formats.dh_yaml import load_yaml
         from poe2dh.formats.poe_json import POE_SCHEMA, poe_from_json_dict
@@ -440,7 +440,7 @@ def _with_chain_limits(table, src: Source):
     """The table with the source chain's joint limits (URDF or MJCF), where every writer that can hold them finds them."""
     if src.chain is None:
         return table
-    from poe2dh.formats._table import with_limits
+    from poe2dh.formats.table import with_limits
 
     return with_limits(table, chain_limits(src.chain))
 
@@ -497,7 +497,7 @@ def read_table(path: str) -> DHModel:
 
 
 def _read_table(path: str):
-    from poe2dh.formats._io import parse_json, read_text
+    from poe2dh.textio.files import parse_json, read_text
     from poe2dh.formats.dh_json import from_dict
 
     ext = os.path.splitext(path)[1].lower()

@@ -12,8 +12,8 @@ import re
 import sys
 
 from poe2dh.errors import InputError
-from poe2dh.formats._io import MAX_BYTES, decode_text
-from poe2dh.formats._roots import STDIN
+from poe2dh.textio.files import MAX_BYTES, decode_text
+from poe2dh.textio.roots import STDIN
 
 __all__ = ["INPUT_FORMATS", "STDIN", "excerpt", "kind", "looks_like_text", "read_stdin", "sniff"]
 

@@ -25,7 +25,7 @@ import re
 from contextlib import contextmanager
 
 from poe2dh.errors import InputError
-from poe2dh.formats.xacro_limits import (MAX_EXPR, MAX_ITEMS, MAX_BITS, _BOUNDED, Budget, Refused, _check_value,
+from poe2dh.sandbox.limits import (MAX_EXPR, MAX_ITEMS, MAX_BITS, _BOUNDED, Budget, Refused, _check_value,
                                          _round, _size, _sum)
 
 __all__ = ['guard', 'evaluate', 'Refused']
@@ -333,7 +333,7 @@ def guard(path: str, packages: dict | None = None, trusted: bool = False, label:
     import xacro
     from xacro import substitution_args as sa
 
-    from poe2dh.formats._io import _refuse_entities, read_text
+    from poe2dh.textio.files import _refuse_entities, read_text
 
     folder = os.path.realpath(os.path.dirname(os.path.abspath(path)))
     extra = roots

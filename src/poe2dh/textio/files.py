@@ -14,7 +14,7 @@ import tempfile
 import numpy as np
 
 from poe2dh.errors import InputError
-from poe2dh.formats._text import check_declared_encoding, check_strings, check_text  # noqa: F401 (the door's)
+from poe2dh.textio.encoding import check_declared_encoding, check_strings, check_text  # noqa: F401 (the door's)
 
 
 def _stdout(text: str) -> None:
@@ -22,7 +22,7 @@ def _stdout(text: str) -> None:
 
     Flushed here, so a full disk or a closed stdout is an InputError now (BrokenPipeError, the reader
     going away, is left to the caller: a quiet exit), not a failure of the interpreter's final flush."""
-    from poe2dh.formats._escape import terminal
+    from poe2dh.textio.escape import terminal
 
     if sys.stdout is None:
         raise InputError("stdout: cannot write: it is closed")

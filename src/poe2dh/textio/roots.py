@@ -45,7 +45,7 @@ def read_included(full: str, roots, where: str, what: str, hint: str = "pass --r
     a model the user trusts); naming the file if it is
     missing, not a regular file (FIFO, device, socket, folder), too large or not UTF-8 text.
     """
-    from poe2dh.formats import _io
+    from poe2dh.textio import files as _io
 
     real = os.path.realpath(full)
     if roots is not None and not inside(real, roots):

@@ -1,6 +1,6 @@
 """How models show themselves in a terminal, a notebook and pandas: the renderers behind print(model).
 
-Registered into :mod:`poe2dh.core._render` when :mod:`poe2dh.formats` is imported (the core cannot
+Registered into :mod:`poe2dh.core.render` when :mod:`poe2dh.formats` is imported (the core cannot
 import a writer itself).  Per class: "text" (the aligned table, as ``convert --format text``),
 "markdown" (the Markdown writer's table), "html" (the same table as HTML, for Jupyter) and "rows"
 (one dict per step, keys as in the JSON document, for ``to_dataframe``).  Tables at 6 significant
@@ -14,13 +14,13 @@ import html
 import numpy as np
 
 from poe2dh.conversion.standard import error_bound
-from poe2dh.core import _render
+from poe2dh.core import render as _render
 from poe2dh.core.dh import to_standard
 from poe2dh.core.hayati import PARAMETERS, TOOL_PARAMETERS
 from poe2dh.core.hayati import rows as hayati_rows
 from poe2dh.core.joints import TYPE_NAMES
-from poe2dh.formats import _escape as escape
-from poe2dh.formats._table import ROW_FORM, _cells, _num, to_dict
+from poe2dh.textio import escape
+from poe2dh.formats.table import ROW_FORM, _cells, _num, to_dict
 from poe2dh.formats.markdown import markdown_text
 from poe2dh.formats.text import text_table
 

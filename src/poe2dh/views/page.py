@@ -96,7 +96,7 @@ FOOTER = ("<footer>Drawn by poe2dh with plotly; every frame is computed in this 
 def table_of(src, convention: str):
     """The table of a loaded source in a convention: standard or modified D-H, or the hayati table."""
     from poe2dh.core.dh import to_modified
-    from poe2dh.formats.registry import convert_source, hayati_source
+    from poe2dh.io.registry import convert_source, hayati_source
 
     if convention not in CONVENTIONS:
         raise InputError(f"unknown convention {convention!r} (expected {', '.join(CONVENTIONS)})")
@@ -135,7 +135,7 @@ def _verify_data(report) -> dict:
 
 def _warnings_of(src, convention: str) -> list[str]:
     """The standard D-H table's conditioning notes (near-parallel axes), as convert reports them."""
-    from poe2dh.formats.registry import convert_source
+    from poe2dh.io.registry import convert_source
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

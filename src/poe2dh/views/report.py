@@ -89,7 +89,7 @@ def _tables(res, convention: str, limits):
     from poe2dh.conversion.hayati import poe_to_hayati
     from poe2dh.conversion.standard import convert
     from poe2dh.core.dh import to_modified
-    from poe2dh.formats._table import with_limits
+    from poe2dh.formats.table import with_limits
 
     if convention == "hayati":
         actual = res.hayati if res.hayati is not None else poe_to_hayati(res.actual)

@@ -14,8 +14,8 @@ import numpy as np
 from poe2dh.conversion.standard import convert, joint_frames
 from poe2dh.core.joints import TYPE_NAMES
 from poe2dh.core.poe import length_scale, to_local, to_tool
-from poe2dh.formats._escape import visible
-from poe2dh.formats._table import FIELDS, to_dict
+from poe2dh.textio.escape import visible
+from poe2dh.formats.table import FIELDS, to_dict
 from poe2dh.formats.text import text_table
 from poe2dh.formats.urdf.reader import rpy_of
 

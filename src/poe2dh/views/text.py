@@ -7,7 +7,7 @@ import numpy as np
 from poe2dh.core.joints import TYPE_NAMES
 from poe2dh.conversion.standard import joint_frames
 from poe2dh.core.poe import POEModel, to_local, to_tool
-from poe2dh.formats._escape import visible
+from poe2dh.textio.escape import visible
 
 
 def _row(values, digits):

@@ -38,8 +38,8 @@ from poe2dh.core import lie
 from poe2dh.core.joints import PRISMATIC, REVOLUTE
 from poe2dh.core.poe import LocalPOE, POEModel, from_local, length_scale
 from poe2dh.errors import InputError, InputNote
-from poe2dh.formats._chain import Chain
-from poe2dh.formats._io import _refuse_entities
+from poe2dh.formats.chain import Chain
+from poe2dh.textio.files import _refuse_entities
 
 __all__ = ['MJCFChain', 'compile_model', 'load_chain', 'load_mjcf', 'is_mjcf', 'mujoco_model']
 
@@ -118,8 +118,8 @@ def _gather(path: str, text: str, roots=()) -> tuple[str, dict, dict, str]:
     """
     from lxml import etree
 
-    from poe2dh.formats._io import MAX_BYTES
-    from poe2dh.formats._roots import folder_of, read_included, roots_of
+    from poe2dh.textio.files import MAX_BYTES
+    from poe2dh.textio.roots import folder_of, read_included, roots_of
 
     allowed = roots_of(path, roots)
     files, names, trees, keys = {}, {}, {}, {}
@@ -318,7 +318,7 @@ def mujoco_model(source, roots=()):
         return compile_model(source.path, source.mjcf_text, dict(source.files))
     if not isinstance(source, (str, os.PathLike)):
         return source
-    from poe2dh.formats._io import read_text
+    from poe2dh.textio.files import read_text
 
     text = read_text(source)
     _refuse_entities(text, source)
@@ -414,7 +414,7 @@ def load_chain(path: str, base: str | None = None, tip: str | None = None, *, ro
     ``text``: the file's content when already read (path is then its label); ``roots``: folders besides
     the model's own that includes and attached models may come from.
     """
-    from poe2dh.formats._io import read_text
+    from poe2dh.textio.files import read_text
     from poe2dh.formats.mjcf.writer import TABLE_NUMERIC
 
     if text is None:

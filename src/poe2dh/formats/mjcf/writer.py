@@ -10,7 +10,7 @@ import numpy as np
 
 from poe2dh.core.joints import HELICAL, PRISMATIC, ROUNDING
 from poe2dh.errors import InputError
-from poe2dh.formats._table import HELICAL_WAYS, SCALE_WAYS
+from poe2dh.formats.table import HELICAL_WAYS, SCALE_WAYS
 
 __all__ = ['TABLE_NUMERIC', 'kept_table', 'mjcf_text']
 
@@ -85,8 +85,8 @@ def mjcf_text(model, convention: str = "standard", angle_unit: str = "rad", prec
     poses alone would give it to rounding.
     """
     from poe2dh.core.units import METRES_PER
-    from poe2dh.formats._escape import xml_attr, xml_comment
-    from poe2dh.formats._table import ANGLE_UNITS, CONVENTIONS, _header_line, _num, _unique, joint_limits, to_dict, with_limits
+    from poe2dh.textio.escape import xml_attr, xml_comment
+    from poe2dh.formats.table import ANGLE_UNITS, CONVENTIONS, _header_line, _num, _unique, joint_limits, to_dict, with_limits
 
     if convention not in CONVENTIONS:
         raise InputError(f"unknown convention {convention!r} (expected standard or modified)")

@@ -22,8 +22,8 @@ import numpy as np
 from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE
 from poe2dh.core.poe import LocalPOE, POEModel, from_local
 from poe2dh.errors import InputError, InputNote
-from poe2dh.formats._chain import Chain
-from poe2dh.formats._io import is_number
+from poe2dh.formats.chain import Chain
+from poe2dh.textio.files import is_number
 from poe2dh.formats.xacro import read_urdf_text
 
 __all__ = ['URDFChain', 'load_chain', 'load_urdf', 'yourdfpy_urdf', 'InputNote', 'DRAKE_NS']

@@ -10,9 +10,9 @@ from poe2dh.core.dh import DHModel
 from poe2dh.core.joints import HELICAL, REVOLUTE, TYPE_NAMES
 from poe2dh.core.units import METRES_PER
 from poe2dh.errors import InputError
-from poe2dh.formats import _escape as escape
-from poe2dh.formats._escape import xml_attr as _xattr
-from poe2dh.formats._table import (
+from poe2dh.textio import escape
+from poe2dh.textio.escape import xml_attr as _xattr
+from poe2dh.formats.table import (
     ExportNote,
     _header_line,
     joint_limits,
