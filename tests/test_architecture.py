@@ -1,7 +1,9 @@
 """The package's layering: each layer imports only from the layers below it, no import cycle, no
-god module.  Function-level imports count too: a lazy import is still a dependency.
+god module, no god package, no god function, and no private name used outside the module that owns it.
+Function-level imports count too: a lazy import is still a dependency.
 
-Layers, bottom up: errors -> core -> conversion -> formats -> checks, calibration, views -> cli.
+Layers, bottom up: errors -> core, textio -> sandbox, conversion -> formats -> io -> checks,
+calibration, views -> cli (and the package face over all but cli).
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "poe2dh"
 ALLOWED = {
     "errors": set(),
     "core": set(),
-    "textio": {"core"},
+    "textio": set(),
     "sandbox": {"textio"},
     "conversion": {"core"},
     "formats": {"core", "conversion", "textio", "sandbox"},
@@ -31,6 +33,10 @@ ALLOWED = {
 }
 #: About 500 lines: past that a module holds more than one idea.
 MAX_LINES = 520
+#: A function longer than this is several steps: name them.
+MAX_FUNCTION_LINES = 120
+#: No package holds more than this share of the source lines: past it a folder is several kinds of thing.
+MAX_PACKAGE_SHARE = 1 / 3
 
 
 def modules():
@@ -124,3 +130,108 @@ def test_no_module_is_a_god_module():
     size = {n: len(p.read_text().splitlines()) for n, p in modules()}
     over = {n: k for n, k in size.items() if k > MAX_LINES}
     assert not over, f"modules over {MAX_LINES} lines: {over}"
+
+
+def is_private(name: str) -> bool:
+    """_name, but not __dunder__."""
+    return name.startswith("_") and not (name.startswith("__") and name.endswith("__"))
+
+
+def _is_module(mod: str) -> bool:
+    sub = SRC.joinpath(*mod.split(".")[1:])
+    return sub.with_suffix(".py").exists() or (sub / "__init__.py").exists()
+
+
+def private_uses(name: str, source: str, is_package: bool = False, is_module=_is_module) -> list[str]:
+    """Each private name this module takes from another poe2dh module, and each private module it imports
+    from outside the package that owns it.
+
+    ``from m import _x`` and ``m._x`` (m an imported poe2dh module) use a name m keeps to itself; a
+    private module (``core/_soa.py``) may be imported by its own package and that package's subpackages.
+    """
+    tree = ast.parse(source)
+    pkg = name if is_package else name.rpartition(".")[0]
+    out, aliases = [], {}
+
+    def check_module(mod: str, where: int):
+        parts = mod.split(".")
+        for i, part in enumerate(parts):
+            if is_private(part):
+                owner = ".".join(parts[:i])
+                if not (pkg == owner or pkg.startswith(owner + ".")):
+                    out.append(f"line {where}: private module {mod} (owned by {owner})")
+                return
+
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for a in node.names:
+                if a.name.split(".")[0] == "poe2dh":
+                    check_module(a.name, node.lineno)
+                    if a.asname:
+                        aliases[a.asname] = a.name
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = pkg.split(".")[: len(pkg.split(".")) - (node.level - 1)]
+                mod = ".".join(base + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            if mod.split(".")[0] != "poe2dh":
+                continue
+            for a in node.names:
+                full = f"{mod}.{a.name}"
+                if is_module(full):
+                    check_module(full, node.lineno)
+                    aliases[a.asname or a.name] = full
+                else:
+                    check_module(mod, node.lineno)
+                    if is_private(a.name) and mod != name:
+                        out.append(f"line {node.lineno}: private name {a.name} of {mod}")
+    for node in ast.walk(tree):
+        if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id in aliases
+                and is_private(node.attr) and aliases[node.value.id] != name):
+            out.append(f"line {node.lineno}: private name {node.attr} of {aliases[node.value.id]}")
+    return out
+
+
+@pytest.mark.parametrize("mod", sorted(GRAPH))
+def test_no_private_name_crosses_a_module(mod):
+    path = dict(modules())[mod]
+    found = private_uses(mod, path.read_text(), path.name == "__init__.py")
+    assert not found, f"{mod} uses what other modules keep to themselves (make it public where it is owned): {found}"
+
+
+def test_no_package_holds_a_third_of_the_code():
+    size = {n: len(p.read_text().splitlines()) for n, p in modules()}
+    total = sum(size.values())
+    share = {}
+    for n, k in size.items():
+        if n.count(".") >= 1:
+            share[layer(n)] = share.get(layer(n), 0) + k
+    over = {p: f"{k / total:.0%}" for p, k in share.items() if k > MAX_PACKAGE_SHARE * total}
+    assert not over, f"packages over {MAX_PACKAGE_SHARE:.0%} of the {total} source lines: {over}"
+
+
+def long_functions(source: str, limit: int = MAX_FUNCTION_LINES) -> dict:
+    """{function name: lines} of the functions (methods, nested functions) longer than limit, def to last line."""
+    return {node.name: node.end_lineno - node.lineno + 1 for node in ast.walk(ast.parse(source))
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and node.end_lineno - node.lineno >= limit}
+
+
+def test_no_function_is_a_god_function():
+    over = {f"{n}.{f}": k for n, p in modules() for f, k in long_functions(p.read_text()).items()}
+    assert not over, f"functions over {MAX_FUNCTION_LINES} lines (split them into named steps): {over}"
+
+
+def test_the_size_and_privacy_checks_can_fail():
+    everything = lambda mod: mod.endswith(("._soa", ".lie", ".io", ".dh"))  # noqa: E731
+    assert private_uses("poe2dh.conversion.x", "from poe2dh.core.dh import _validate, fk\n", is_module=everything) \
+        == ["line 1: private name _validate of poe2dh.core.dh"]
+    assert private_uses("poe2dh.conversion.x", "from poe2dh.core import _soa\n", is_module=everything) \
+        == ["line 1: private module poe2dh.core._soa (owned by poe2dh.core)"]
+    assert private_uses("poe2dh.core.dh", "from poe2dh.core import _soa\n", is_module=everything) == []
+    assert private_uses("poe2dh.cli.x", "from poe2dh.core import dh\ndh._validate(1)\n", is_module=everything) \
+        == ["line 2: private name _validate of poe2dh.core.dh"]
+    assert private_uses("poe2dh.cli.x", "from poe2dh import __version__\n", is_module=everything) == []
+    body = "\n".join(["def f():"] + ["    x = 1"] * MAX_FUNCTION_LINES)
+    assert long_functions(body) == {"f": MAX_FUNCTION_LINES + 1}
+    assert long_functions("def f():\n    return 1\n") == {}

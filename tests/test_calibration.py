@@ -22,7 +22,7 @@ from poe2dh.core import lie, poe
 from poe2dh.core import dh as dhmod
 from poe2dh.calibration.measurements import (Measurements, matrix_to_quaternion, measurements_csv,
     parse_measurements, perturb, quaternion_to_matrix, read_measurements, simulate)
-from poe2dh.calibration.fit import _residual, _residual_jacobian, calibrate
+from poe2dh.calibration.fit import _residual, calibrate, residual_jacobian
 from poe2dh.errors import InputError
 from poe2dh.calibration.jacobians import chart_point, poe_chart, poe_fk_jacobian
 from poe2dh.core.poe import sample_configurations
@@ -162,7 +162,7 @@ def test_residual_jacobian_against_finite_differences(position_only):
     chart = poe_chart(nominal)
     x = 0.05 * g.standard_normal(chart.size)  # residuals far from 0: the Jr^-1 factor matters
     T, J = poe_fk_jacobian(chart, Q, x)
-    A = _residual_jacobian(T, J, meas, 200.0, position_only)
+    A = residual_jacobian(T, J, meas, 200.0, position_only)
     for k in range(chart.size):
         e = np.zeros(chart.size)
         e[k] = 1e-6

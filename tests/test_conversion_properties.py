@@ -706,7 +706,7 @@ class TestRegressions:
 
     def test_tilt_whose_square_underflows(self):
         # joint axis tilted 1e-200 rad off the base z-axis: delta**2 underflows to 0
-        # and _screw_step divides by it (ZeroDivisionError).  It is parallel to
+        # and screw_step divides by it (ZeroDivisionError).  It is parallel to
         # rounding: expect the parallel rule (alpha = 0, d = 0, coincident -> theta = a = 0).
         m = poe.POEModel(np.array([[0.0, 1e-200, 1.0, 0.0, 0.0, 0.0]]), np.eye(4), ("R",))
         dh = poe2dh.poe_to_dh(m)

@@ -39,7 +39,7 @@ from poe2dh.conversion.standard import convert
 from poe2dh.errors import InputError
 from poe2dh.io.registry import load
 from poe2dh.core.poe import length_scale
-from poe2dh.checks.verify import _quiet_stderr as quiet_fd2, pinocchio_from_poe
+from poe2dh.checks.verify import pinocchio_from_poe, quiet_stderr as quiet_fd2
 from test_golden import POE_ACTUAL as _ACTUAL, POE_NOMINAL as _NOMINAL, matrix_text
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -21,7 +21,7 @@ import pytest
 
 import poe2dh
 from conftest import cli_run
-from poe2dh.checks.verify import _quiet_stderr
+from poe2dh.checks.verify import quiet_stderr
 from poe2dh.errors import InputError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -222,7 +222,7 @@ def _one_joint(axis: str) -> str:
 
 
 def _pinocchio_tip(text: str, q: float) -> np.ndarray:
-    with _quiet_stderr():
+    with quiet_stderr():
         m = pin.buildModelFromXML(text)
     d = m.createData()
     pin.framesForwardKinematics(m, d, np.array([q]))

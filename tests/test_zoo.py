@@ -42,7 +42,7 @@ from poe2dh.core.poe import fk as poe_fk, length_scale
 from poe2dh.textio.files import dumps
 from poe2dh.formats.poe_matrix import matrix_text
 from poe2dh.formats.poe_json import poe_json_text, poe_to_json_dict
-from poe2dh.checks.verify import _quiet_stderr
+from poe2dh.checks.verify import quiet_stderr
 from poe2dh.calibration.identifiability import numerical_rank
 from poe2dh.calibration.jacobians import hayati_jacobian, poe_chart, poe_jacobian, scaled
 from poe2dh.conversion.hayati import poe_to_hayati
@@ -113,7 +113,7 @@ class PinFK:
     """Pinocchio's parse of a URDF text, FK of one link relative to another at q given by joint names."""
 
     def __init__(self, text: str):
-        with _quiet_stderr():
+        with quiet_stderr():
             self.pm = pin.buildModelFromXML(text)
         self.data = self.pm.createData()
 

@@ -13,8 +13,15 @@ from poe2dh.calibration.identifiability import null_combinations, numerical_rank
 from poe2dh.calibration.jacobians import (ANGLE, LENGTH, PITCH, SCALE, chart_point, poe_chart,
     poe_fk_jacobian, unit_scales)
 from poe2dh.calibration.measurements import Measurements, in_radians, in_unit
-from poe2dh.calibration.uncertainty import (FRAGILE_AMPLIFICATION, ParameterTable, _residual_jacobian,
-    _unit_free_covariance, comparison, dh_uncertainty, hayati_uncertainty)
+from poe2dh.calibration.uncertainty import (
+    FRAGILE_AMPLIFICATION,
+    ParameterTable,
+    comparison,
+    dh_uncertainty,
+    hayati_uncertainty,
+    residual_jacobian,
+    unit_free_covariance,
+)
 from poe2dh.core import lie
 from poe2dh.core.dh import DHModel
 from poe2dh.core.hayati import HayatiModel
@@ -356,7 +363,7 @@ def calibrate(nominal: POEModel, meas: Measurements, position_only: bool = False
     def jac_u(x):
         """Unit-free residual Jacobian (all coordinates) at chart point x."""
         T, J = poe_fk_jacobian(chart, Q, x)
-        return _residual_jacobian(T, J, meas, w, position_only) * (D / L)
+        return residual_jacobian(T, J, meas, w, position_only) * (D / L)
 
     def identifiable(A):
         """(free mask, combinations held) of the unit-free Jacobian A: pivoted QR keeps rank-many columns."""
@@ -416,7 +423,7 @@ def calibrate(nominal: POEModel, meas: Measurements, position_only: bool = False
     A = A_all[:, free]
     dof = max(A.shape[0] - int(free.sum()), 1)
     sigma_u = float(np.sqrt(2 * sol.cost / dof))  # unit-free; times L is length
-    std_free, _ = _unit_free_covariance(A, sigma_u)
+    std_free, _ = unit_free_covariance(A, sigma_u)
     std = np.full(chart.size, np.nan)
     std[free] = std_free * D[free]
 

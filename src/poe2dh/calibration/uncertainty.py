@@ -47,7 +47,7 @@ def _so3_right_jacobian_inverse(phi: np.ndarray) -> np.ndarray:
     return np.eye(3) + 0.5 * W + k[:, None, None] * (W @ W)
 
 
-def _residual_jacobian(T, J, meas, weight, position_only):
+def residual_jacobian(T, J, meas, weight, position_only):
     """Spatial-twist Jacobian (N, 6, p) -> Jacobian of :func:`_residual` (N * k, p).
 
     A spatial twist (w, v) moves the tool point by v + w x p and its rotation by
@@ -89,7 +89,7 @@ def _range(A: np.ndarray):
     return s, Vt, numerical_rank(A, s)[0]
 
 
-def _unit_free_covariance(A: np.ndarray, sigma: float):
+def unit_free_covariance(A: np.ndarray, sigma: float):
     """(std (p,), null-space weight (p,)) of least-squares parameters with unit-free Jacobian A and noise sigma.
 
     The covariance is sigma^2 (A^T A)^+ over A's numerical range; a
@@ -154,7 +154,7 @@ def _classify(names, kinds, A, fixed: set, sigma_u: float, D: np.ndarray):
     keep = np.array([nm not in fixed for nm in names])
     std_u = np.zeros(len(names))
     null = np.zeros(len(names))
-    std_u[keep], null[keep] = _unit_free_covariance(A[:, keep] * D[keep], sigma_u)
+    std_u[keep], null[keep] = unit_free_covariance(A[:, keep] * D[keep], sigma_u)
     status = ["convention" if not k else "unidentified" if z > 1e-6 else "ok" for k, z in zip(keep, null)]
     std_u[[i for i, st in enumerate(status) if st == "unidentified"]] = np.inf
     amp = np.full(len(names), np.nan)  # pitch and scale are the POE model's own numbers: nothing amplifies them
@@ -191,7 +191,7 @@ def _values(steps, table) -> np.ndarray:
 
 def _residual_A(J, actual, meas, w, position_only, kinds, L):
     # A table reproduces the POE model to rounding (the conversion is exact), so its poses are the model's.
-    return _residual_jacobian(fk(actual, meas.q), J, meas, w, position_only) / L, unit_scales(kinds, L)
+    return residual_jacobian(fk(actual, meas.q), J, meas, w, position_only) / L, unit_scales(kinds, L)
 
 
 def dh_uncertainty(dh: DHModel, actual: POEModel, meas: Measurements, w: float, position_only: bool,

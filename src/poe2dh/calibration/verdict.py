@@ -35,7 +35,7 @@ import numpy as np
 
 from poe2dh.calibration.jacobians import PITCH, SCALE, poe_chart, poe_fk_jacobian, unit_scales
 from poe2dh.calibration.measurements import Measurements
-from poe2dh.calibration.uncertainty import _residual_jacobian
+from poe2dh.calibration.uncertainty import residual_jacobian
 from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE
 from poe2dh.core.poe import POEModel
 
@@ -157,7 +157,7 @@ def judge(actual: POEModel, meas: Measurements, r: np.ndarray, free_count: int, 
     dof = max(rw.size - free_count, 1)
     chart, groups = _extended(actual, helical, fix_scale)
     T, J = poe_fk_jacobian(chart, meas.q)
-    A = _residual_jacobian(T, J, meas, weight, position_only) * unit_scales(chart.kinds, L)
+    A = residual_jacobian(T, J, meas, weight, position_only) * unit_scales(chart.kinds, L)
     A = A[rows] * wt[:, None]
     extension = sorted({j for g in groups.values() for j in g})
     fitted = np.array([j for j in range(chart.size) if j not in extension], dtype=int)

@@ -9,7 +9,7 @@ from poe2dh.errors import VerificationError
 
 
 @contextlib.contextmanager
-def _quiet_stderr():
+def quiet_stderr():
     """Silence C++ stderr (urdfdom prints to fd 2) while Pinocchio parses."""
     try:
         fd = os.dup(2)
@@ -27,7 +27,7 @@ def _quiet_stderr():
         os.close(fd)
 
 
-def _link_frame(pm, link: str, where: str) -> int:
+def link_frame(pm, link: str, where: str) -> int:
     """Pinocchio frame id of a URDF link: its BODY frame (a joint may share the link's name)."""
     import pinocchio as pin
 

@@ -6,7 +6,7 @@ import numpy as np
 
 from poe2dh.core import lie
 from poe2dh.errors import InputError
-from poe2dh.formats.mjcf.reader import WORLD, MJCFChain, mujoco_model
+from poe2dh.formats.mjcf.reader import MJCFChain, WORLD, mujoco_model
 
 __all__ = ['mujoco_fk', 'pinocchio_fk']
 
@@ -68,16 +68,16 @@ def pinocchio_fk(path: str, base: str, tip: str, names, Q) -> np.ndarray:
     """Pinocchio's FK from its own MJCF parse (buildModelFromMJCF): tip body pose in the base body, q by joint name."""
     import pinocchio as pin
 
-    from poe2dh.checks._pinocchio import _link_frame, _quiet_stderr
+    from poe2dh.checks._pinocchio import link_frame, quiet_stderr
 
     try:
-        with _quiet_stderr():
+        with quiet_stderr():
             pm = pin.buildModelFromMJCF(path)
     except Exception as e:  # Pinocchio raises assorted types on what it cannot parse
         raise InputError(f"{path}: Pinocchio cannot parse this MJCF: {str(e).splitlines()[0]}") from None
     data = pm.createData()
-    fb = None if base == WORLD else _link_frame(pm, base, path)
-    ft = _link_frame(pm, tip, path)
+    fb = None if base == WORLD else link_frame(pm, base, path)
+    ft = link_frame(pm, tip, path)
     slots, nxt, left = [], 0, 0
     for name in names:
         # Pinocchio joins the joints of one body into "Composite_<first joint>", whose q is theirs in order.

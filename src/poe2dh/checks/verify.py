@@ -33,7 +33,7 @@ from poe2dh.core import dh as dh_mod, lie, poe as poe_mod
 from poe2dh.core.joints import HELICAL, PRISMATIC
 from poe2dh.core.poe import POEModel, length_scale, normalised, sample_configurations
 from poe2dh.errors import InputError, VerificationError
-from poe2dh.checks._pinocchio import _link_frame, _quiet_stderr
+from poe2dh.checks._pinocchio import link_frame, quiet_stderr
 from poe2dh.textio.escape import visible
 from poe2dh.formats.mjcf.reader import MJCFChain
 
@@ -267,7 +267,7 @@ def _parse_urdf(text: str):
 
     def run():
         try:
-            with _quiet_stderr():
+            with quiet_stderr():
                 result["model"] = pin.buildModelFromXML(text)
         except Exception as e:  # Pinocchio raises ValueError/RuntimeError on what it cannot parse
             result["error"] = e
@@ -289,7 +289,7 @@ def _oracle_urdf(chain):
         e = parsed["error"]
         raise VerificationError(f"{chain.path}: Pinocchio cannot parse this URDF: {(str(e).splitlines() or [''])[0]}")
     pm = parsed["model"]
-    fb, ft = (_link_frame(pm, link, chain.path) for link in (chain.base_link, chain.tip_link))
+    fb, ft = (link_frame(pm, link, chain.path) for link in (chain.base_link, chain.tip_link))
     slots = []
     for name in chain.model.names:
         if not pm.existJointName(name):

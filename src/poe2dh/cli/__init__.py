@@ -13,12 +13,12 @@ import signal
 import sys
 import warnings
 
-from poe2dh.cli.parser import PROG, _check_options, build_parser
+from poe2dh.cli.parser import PROG, build_parser, check_options
 
 __all__ = ["main", "build_parser", "COMMANDS", "PROG"]
 
 
-def _one_line(e: BaseException, limit: int = 400) -> str:
+def one_line(e: BaseException, limit: int = 400) -> str:
     """The message's first line, control characters escaped, at most limit characters."""
     text = str(e).strip()
     line = text.splitlines()[0] if text else type(e).__name__
@@ -61,11 +61,11 @@ def _on_signal(signum, frame):
         os._exit(128 + int(signum))
 
 
-def _internal(e: Exception, where: str = "") -> int:
+def internal_error(e: Exception, where: str = "") -> int:
     """A bug: one line naming it (re-raised with POE2DH_DEBUG set, for the traceback); exit 70."""
     if os.environ.get("POE2DH_DEBUG"):
         raise e
-    sys.stderr.write(f"{PROG}: internal error: {where}{type(e).__name__}: {_one_line(e)} "
+    sys.stderr.write(f"{PROG}: internal error: {where}{type(e).__name__}: {one_line(e)} "
                      "(please report it; POE2DH_DEBUG=1 shows the traceback)\n")
     return 70
 
@@ -102,18 +102,18 @@ def _main(argv) -> int:
         # Only our own warnings reach the user; a library's RuntimeWarning on a
         # degenerate input is followed by our error, which says what is wrong.
         if category.__module__.startswith("poe2dh"):
-            sys.stderr.write(f"{PROG}: warning: {_one_line(message)}\n")
+            sys.stderr.write(f"{PROG}: warning: {one_line(message)}\n")
 
     warnings.showwarning = show_warning
     from poe2dh.errors import Poe2dhError
 
     try:
-        _check_options(args)
+        check_options(args)
         from poe2dh.cli.batch import dispatch
 
         return dispatch(COMMANDS[args.command], args)
     except Poe2dhError as e:
-        sys.stderr.write(f"{PROG}: error: {_one_line(e)}\n")
+        sys.stderr.write(f"{PROG}: error: {one_line(e)}\n")
         return 2
     except (MemoryError, RecursionError) as e:
         sys.stderr.write(f"{PROG}: error: input too large or too deeply nested ({type(e).__name__})\n")
@@ -123,7 +123,7 @@ def _main(argv) -> int:
 
         missing = dependency_error(e, f"{PROG} {args.command}")
         if missing is None or os.environ.get("POE2DH_DEBUG"):
-            return _internal(e)
+            return internal_error(e)
         sys.stderr.write(f"{PROG}: error: {missing}\n")
         return 2
     except BrokenPipeError:  # the reader of stdout went away (| head): not an error of ours
@@ -132,7 +132,7 @@ def _main(argv) -> int:
         silence_stdout()  # so the interpreter's final flush does not fail again
         return 0
     except Exception as e:  # a bug: one line, not a traceback, unless asked for
-        return _internal(e)
+        return internal_error(e)
     except KeyboardInterrupt:
         sys.stderr.write(f"{PROG}: interrupted\n")
         return 130

@@ -197,7 +197,7 @@ def _prepare_folder(args, files: list[str]) -> dict[str, str]:
 
 
 def _run_one(cmd, args, path: str, output: str | None, row: Row) -> int:
-    from poe2dh.cli import _internal, _one_line
+    from poe2dh.cli import internal_error, one_line
     from poe2dh.textio.escape import visible
     from poe2dh.errors import Poe2dhError
 
@@ -222,7 +222,7 @@ def _run_one(cmd, args, path: str, output: str | None, row: Row) -> int:
             warnings.showwarning = counting
             return cmd(sub)
     except Poe2dhError as e:
-        msg, shown = _one_line(e), visible(path)
+        msg, shown = one_line(e), visible(path)
         return _refused(row, msg if msg.startswith(shown) else f"{shown}: {msg}")
     except (MemoryError, RecursionError) as e:
         return _refused(row, f"{visible(path)}: input too large or too deeply nested ({type(e).__name__})")
@@ -233,10 +233,10 @@ def _run_one(cmd, args, path: str, output: str | None, row: Row) -> int:
 
         missing = dependency_error(e, f"{PROG} {args.command}")
         if missing is None or os.environ.get("POE2DH_DEBUG"):
-            return _internal(e, f"{visible(path)}: ")
+            return internal_error(e, f"{visible(path)}: ")
         return _refused(row, f"{visible(path)}: {missing}")
     except Exception as e:
-        return _internal(e, f"{visible(path)}: ")
+        return internal_error(e, f"{visible(path)}: ")
     finally:
         row.seconds = time.perf_counter() - t0
         _current = None
@@ -254,7 +254,7 @@ def _json_line(cmd, args, path: str, row: Row) -> int:
     import io
     import json
 
-    from poe2dh.textio.files import _stdout
+    from poe2dh.textio.files import write_stdout
 
     captured = io.StringIO()
     with contextlib.redirect_stdout(captured):
@@ -263,7 +263,7 @@ def _json_line(cmd, args, path: str, row: Row) -> int:
     record = {"input": path, "status": row.status, "result": json.loads(text) if text else None}
     if row.message:
         record["error"] = row.message
-    _stdout(json.dumps(record) + "\n")
+    write_stdout(json.dumps(record) + "\n")
     return row.status
 
 

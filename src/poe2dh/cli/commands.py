@@ -7,17 +7,17 @@ import sys
 import warnings
 
 from poe2dh.cli import batch
-from poe2dh.cli.parser import PROG, _packages, _trust
+from poe2dh.cli.parser import PROG, announce_trust, packages_of
 from poe2dh.textio.escape import visible
-from poe2dh.textio.files import _stdout, check_distinct, check_output, write_output
+from poe2dh.textio.files import check_distinct, check_output, write_output, write_stdout
 
 
 def _load(args):
     from poe2dh.io.registry import load
 
     src = load(args.input, types=args.types, unit=args.unit, base=getattr(args, "base", None),
-               tip=getattr(args, "tip", None), packages=_packages(getattr(args, "package", None)),
-               trust_xacro=_trust(args, args.input), **_sources(args))
+               tip=getattr(args, "tip", None), packages=packages_of(getattr(args, "package", None)),
+               trust_xacro=announce_trust(args, args.input), **_sources(args))
     batch.note(joints=src.model.n, types="".join(src.model.types))
     return src
 
@@ -152,7 +152,7 @@ def cmd_compare(args) -> int:
 
     from poe2dh.errors import InputError
 
-    packages = _packages(args.package)
+    packages = packages_of(args.package)
     # A chain file (URDF, xacro, MJCF) holds a tree the chain is chosen from; a table or POE file is one chain.
     tree = [os.path.splitext(p)[1].lower() in (".urdf", ".xacro", ".xml") or p == "-"
             or args.input_format in ("urdf", "xacro", "mjcf") for p in (args.a, args.b)]
@@ -162,7 +162,7 @@ def cmd_compare(args) -> int:
         raise InputError(f"--base-b/--tip-b apply to a URDF or MJCF B only; {args.b} is not one")
     chain_a = dict(base=args.base, tip=args.tip, packages=packages) if tree[0] else {}
     chain_b = dict(base=args.base_b or args.base, tip=args.tip_b or args.tip, packages=packages) if tree[1] else {}
-    trust = _trust(args, args.a, args.b)
+    trust = announce_trust(args, args.a, args.b)
     sa = load(args.a, unit=args.unit_a, trust_xacro=trust, **chain_a, **_sources(args))
     sb = load(args.b, unit=args.unit_b, trust_xacro=trust, **chain_b, **_sources(args))
     res = compare_sources(sa, sb, free_base=args.free_base, free_tool=args.free_tool, samples=args.samples,
@@ -170,9 +170,9 @@ def cmd_compare(args) -> int:
     if args.format == "json":
         import json
 
-        _stdout(json.dumps(res.to_dict(), indent=2) + "\n")
+        write_stdout(json.dumps(res.to_dict(), indent=2) + "\n")
     else:
-        _stdout(res.to_text())
+        write_stdout(res.to_text())
     return 0 if res.same else 1
 
 
@@ -180,7 +180,7 @@ def cmd_show(args) -> int:
     from poe2dh.views.show import show_text
 
     src = _load(args)
-    _stdout(show_text(src, args.convention, args.angles, 6 if args.precision is None else args.precision))
+    write_stdout(show_text(src, args.convention, args.angles, 6 if args.precision is None else args.precision))
     return 0
 
 
@@ -203,7 +203,7 @@ def cmd_plot(args) -> int:
         from poe2dh.views.page import robot_page
 
         # the page is written either way: it shows verify's figures, a failure included
-        page = robot_page(src, args.convention, args.angles, q, _packages(args.package), report,
+        page = robot_page(src, args.convention, args.angles, q, packages_of(args.package), report,
                           meshes=not args.no_meshes)
         write_output(args.output, page, inputs=(args.input,), force=args.force)
         return 1 if failed else 0

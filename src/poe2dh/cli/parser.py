@@ -39,7 +39,7 @@ def integer(text: str) -> int:
     return int(text)
 
 
-def _packages(items):
+def packages_of(items):
     from poe2dh.errors import InputError
 
     out = {}
@@ -133,7 +133,7 @@ def _add_trust(p):
                         "files you trust; by default arithmetic, math and properties only)")
 
 
-def _trust(args, *paths) -> bool:
+def announce_trust(args, *paths) -> bool:
     """--trust-xacro given: say so once on stderr when a xacro input is about to be evaluated."""
     if getattr(args, "trust_xacro", False) and any(p and p.lower().endswith(".xacro") for p in paths):
         sys.stderr.write(f"{PROG}: warning: --trust-xacro: xacro expressions run as Python with full "
@@ -353,7 +353,7 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def _check_options(args) -> None:
+def check_options(args) -> None:
     """Numeric options are checked up front, whether or not the command would use them."""
     import math
 

@@ -7,8 +7,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from poe2dh.conversion.standard import (ANGLE_SNAP, LENGTH_SNAP, _clean_angle, _clean_length,
-    _prismatic_step, _screw_step, _tool_step)
+from poe2dh.conversion.standard import (ANGLE_SNAP, LENGTH_SNAP, clean_angle, clean_length,
+    prismatic_step, screw_step, tool_step)
 from poe2dh.core import lie
 from poe2dh.core.hayati import DH_STEP, HAYATI_STEP, HayatiModel, frames, step_matrix
 from poe2dh.core.joints import PRISMATIC, unit_twist
@@ -34,12 +34,12 @@ def _direction_angles(w) -> tuple[float, float]:
     wx, wy, wz = (float(x) for x in w)
     beta = math.atan2(wx, math.hypot(wy, wz))
     alpha = math.atan2(-wy, wz)
-    return _clean_angle(alpha), _clean_beta(beta)
+    return clean_angle(alpha), _clean_beta(beta)
 
 
 def _crossing(p, tol_len: float) -> tuple[float, float]:
     """(x, y) of a crossing point, each an exact 0 within tol_len (a coincident axis crosses at the origin)."""
-    return _clean_length(float(p[0]), tol_len), _clean_length(float(p[1]), tol_len)
+    return clean_length(float(p[0]), tol_len), clean_length(float(p[1]), tol_len)
 
 
 def _hayati_screw(w, v, tol_len: float):
@@ -65,12 +65,12 @@ def _hayati_tool(G, tol_len: float):
     p = b - (float(b[2]) / float(g[2])) * g
     ln = (*_crossing(p, tol_len), *_direction_angles(g))
     rest = lie.inv(step_matrix(HAYATI_STEP, ln)) @ G  # Rz(tt) Tz(dt) to rounding
-    tt = _clean_angle(math.atan2(float(rest[1, 0]), float(rest[0, 0])))
-    return ln, (tt, _clean_length(float(rest[2, 3]), tol_len))
+    tt = clean_angle(math.atan2(float(rest[1, 0]), float(rest[0, 0])))
+    return ln, (tt, clean_length(float(rest[2, 3]), tol_len))
 
 
 def _clean_dh(p, tol_len):
-    return (_clean_angle(p[0]), _clean_length(p[1], tol_len), _clean_angle(p[2]), _clean_length(p[3], tol_len))
+    return (clean_angle(p[0]), clean_length(p[1], tol_len), clean_angle(p[2]), clean_length(p[3], tol_len))
 
 
 def poe_to_hayati(model: POEModel) -> HayatiModel:
@@ -90,7 +90,7 @@ def poe_to_hayati(model: POEModel) -> HayatiModel:
         else:
             # >= 45 degrees between the axes: the D-H rules never snap here and |d| stays ~ the offsets.
             origin = float(np.linalg.norm(F[:3, 3]))
-            p, _ = _prismatic_step(v) if prismatic else _screw_step(w, v, L, origin, tol_len)
+            p, _ = prismatic_step(v) if prismatic else screw_step(w, v, L, origin, tol_len)
             p = _clean_dh(p, tol_len)
         params.append(p)
         kinds.append(kind)
@@ -100,9 +100,9 @@ def poe_to_hayati(model: POEModel) -> HayatiModel:
     if kind == HAYATI_STEP:
         ln, ht = _hayati_tool(G, tol_len)
     else:
-        ln, ht, _ = _tool_step(G, L, float(np.linalg.norm(F[:3, 3])), tol_len)
+        ln, ht, _ = tool_step(G, L, float(np.linalg.norm(F[:3, 3])), tol_len)
         ln = _clean_dh(ln, tol_len)
-        ht = (_clean_angle(ht[0]), _clean_length(ht[1], tol_len))
+        ht = (clean_angle(ht[0]), clean_length(ht[1], tol_len))
     params.append(ln)
     kinds.append(kind)
     return HayatiModel(

@@ -28,7 +28,7 @@ from poe2dh.core.render import Shown
 from poe2dh.core.floats import cos_sin, cross3, dot3, norm3
 from poe2dh.core.dh import DHModel
 from poe2dh.core.joints import EPS, HELICAL, PRISMATIC
-from poe2dh.core.poe import POEModel, _normalised_rows, length_scale
+from poe2dh.core.poe import POEModel, length_scale, normalised_rows
 from poe2dh.errors import ConditioningWarning, InputError, expect
 
 __all__ = ['Step', 'Conversion', 'convert', 'poe_to_dh', 'dh_to_poe', 'joint_frames', 'error_bound', 'rotation_bound', 'limiting_steps', 'DEFAULT_TARGET']
@@ -115,7 +115,7 @@ def _describe(conv: Conversion, s: Step) -> str:
     return f"{pair} are near-parallel (angle {angle:.3g} rad): {what} {rel}"
 
 
-def _clean_angle(x: float) -> float:
+def clean_angle(x: float) -> float:
     """Wrap to (-pi, pi]; exact 0 or pi within ANGLE_SNAP; never -0.0."""
     x = math.remainder(x, 2 * math.pi)
     if abs(x) <= ANGLE_SNAP:
@@ -125,11 +125,11 @@ def _clean_angle(x: float) -> float:
     return x + 0.0
 
 
-def _clean_length(x: float, tol: float) -> float:
+def clean_length(x: float, tol: float) -> float:
     return 0.0 if abs(x) <= tol else x + 0.0
 
 
-def _screw_step(w, v, L: float, origin: float, tol_len: float):
+def screw_step(w, v, L: float, origin: float, tol_len: float):
     """Lemmas 1-2: (theta, d, alpha, a) putting F's z on the line of unit w with twist (w, v); plus a Step."""
     nw = norm3(*w)
     wx, wy, wz = w[0] / nw, w[1] / nw, w[2] / nw
@@ -165,7 +165,7 @@ def _screw_step(w, v, L: float, origin: float, tol_len: float):
     return (theta, d, sign * alpha0, a), (delta, d_keep, False, cost_keep)
 
 
-def _prismatic_step(v):
+def prismatic_step(v):
     """Lemma 3: the axis has no position, so it goes through F's origin (a = d = 0)."""
     nv = norm3(*v)
     vx, vy, vz = v[0] / nv, v[1] / nv, v[2] / nv
@@ -175,7 +175,7 @@ def _prismatic_step(v):
     return (math.atan2(vx, -vy), 0.0, math.atan2(delta, vz), 0.0), (delta, 0.0, False, 0.0)
 
 
-def _tool_step(G, L: float, origin: float, tol_len: float):
+def tool_step(G, L: float, origin: float, tol_len: float):
     """Lemma 4: G = Rz(t1) Tz(d1) Rx(a1) Tx(l1) . Rz(tt) Tz(dt); returns ((t1, d1, a1, l1), (tt, dt), info).
 
     G is the 3x4 top of the transform, as rows of floats.  t1 and a1 put z on the tool z-axis; tt is
@@ -197,12 +197,12 @@ def _tool_step(G, L: float, origin: float, tol_len: float):
     if delta <= ANGLE_SNAP or cost_snap <= cost_keep:
         alpha = 0.0 if g33 > 0 else math.pi
         l1 = math.hypot(bx, by)
-        t1 = _clean_angle(math.atan2(by, bx)) if l1 > tol_len else 0.0
+        t1 = clean_angle(math.atan2(by, bx)) if l1 > tol_len else 0.0
         rest = math.atan2(G[1][0], G[0][0])
         tt = rest - t1 if alpha == 0.0 else t1 - rest
         return (t1, bz, alpha, l1), (tt, 0.0), (delta, d_keep, True, cost_snap)
     # The angles as the table will hold them (snapped as convert snaps them), then the rest from those.
-    t1, alpha = _clean_angle(t1), _clean_angle(math.atan2(delta, g33))  # alpha in [0, pi]
+    t1, alpha = clean_angle(t1), clean_angle(math.atan2(delta, g33))  # alpha in [0, pi]
     c1, s1 = cos_sin(t1)
     ca, sa = cos_sin(alpha)
     # (Rz(t1) Rx(alpha))^T G: its first column gives tt; its translation l1, dt and d1.
@@ -278,29 +278,29 @@ def convert(model: POEModel, target: float = DEFAULT_TARGET, warn: bool = True) 
         raise InputError(f"convert: target must be a positive number, got {target!r}")
     L = length_scale(model)
     tol_len = LENGTH_SNAP * L
-    xb, scale, pitch = _normalised_rows(model, L)
+    xb, scale, pitch = normalised_rows(model, L)
     F = ((1.0, 0.0, 0.0, 0.0), (0.0, 1.0, 0.0, 0.0), (0.0, 0.0, 1.0, 0.0))
     params, steps = [], []
-    clean_angle, clean_length, sqrt = _clean_angle, _clean_length, math.sqrt
+    snap_angle, snap_length, sqrt = clean_angle, clean_length, math.sqrt  # local names: looked up once per joint
     for i, (x, t) in enumerate(zip(xb, model.types)):
         w, v = _inv_apply(F, x)
         p0, p1, p2 = F[0][3], F[1][3], F[2][3]
         origin = sqrt(p0 * p0 + p1 * p1 + p2 * p2)
         if t == PRISMATIC:
-            p, info = _prismatic_step(v)
+            p, info = prismatic_step(v)
         else:
-            p, info = _screw_step(w, v, L, origin, tol_len)
-        p = (clean_angle(p[0]), clean_length(p[1], tol_len), clean_angle(p[2]), clean_length(p[3], tol_len))
+            p, info = screw_step(w, v, L, origin, tol_len)
+        p = (snap_angle(p[0]), snap_length(p[1], tol_len), snap_angle(p[2]), snap_length(p[3], tol_len))
         steps.append(Step(i, *info, origin))
         params.append(p)
         F = _mul_dh(F, *p)
     G = _mul_rows(_inv_rows(F), model.M[:3].tolist())
     origin = norm3(F[0][3], F[1][3], F[2][3])
-    ln, ht, info = _tool_step(G, L, origin, tol_len)
-    params.append((_clean_angle(ln[0]), _clean_length(ln[1], tol_len), _clean_angle(ln[2]),
-                   _clean_length(ln[3], tol_len)))
+    ln, ht, info = tool_step(G, L, origin, tol_len)
+    params.append((clean_angle(ln[0]), clean_length(ln[1], tol_len), clean_angle(ln[2]),
+                   clean_length(ln[3], tol_len)))
     steps.append(Step(model.n, *info, origin))
-    tool = (_clean_angle(ht[0]), _clean_length(ht[1], tol_len))
+    tool = (clean_angle(ht[0]), clean_length(ht[1], tol_len))
     # |w| (or |v|) of a unit axis carried through a few rotations is 1 +- a few eps: a scale that close
     # to 1 is 1, so a unit-scale table read back (D-H -> POE -> D-H) keeps exactly 1.
     scale = [1.0 if abs(s - 1.0) <= ANGLE_SNAP else s for s in scale]

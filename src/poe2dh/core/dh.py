@@ -49,7 +49,7 @@ def _check_joint_meta(n, types, pitch, scale, names, label):
     return types, pitch, scale, names
 
 
-def _validate(m, base_shape, tool_shape, label) -> None:
+def check_table(m, base_shape, tool_shape, label) -> None:
     """Check and normalise a (frozen) D-H model's fields in place: shapes, finiteness, joint metadata.
 
     One pass over Python floats per field (a numpy call per check costs more
@@ -127,7 +127,7 @@ class DHModel(_Rows):
     """Standard general D-H: base (4,) = theta, d, alpha, a; joints (n, 4) = theta, d, alpha, a; tool (2,) = theta, d."""
 
     def __post_init__(self):
-        _validate(self, (4,), (2,), "D-H model")
+        check_table(self, (4,), (2,), "D-H model")
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -135,7 +135,7 @@ class ModifiedDHModel(_Rows):
     """Modified (Craig) D-H: base (2,) = theta, d; joints (n, 4) = alpha, a, theta, d; tool (4,) = alpha, a, theta, d."""
 
     def __post_init__(self):
-        _validate(self, (2,), (4,), "modified D-H model")
+        check_table(self, (2,), (4,), "modified D-H model")
 
 
 def _meta(m) -> dict:

@@ -36,7 +36,7 @@ import numpy as np
 
 from poe2dh.core import _soa
 from poe2dh.core.render import Shown
-from poe2dh.core.dh import _validate, cos_sin, dh_matrix, jk
+from poe2dh.core.dh import check_table, cos_sin, dh_matrix, jk
 from poe2dh.core.poe import check_q
 from poe2dh.errors import InputNote, ModelError
 
@@ -86,7 +86,7 @@ class HayatiModel(Shown):
     upper: np.ndarray | None = None
 
     def __post_init__(self):
-        _validate(self, (4,), (2,), "Hayati table")
+        check_table(self, (4,), (2,), "Hayati table")
         kinds = tuple(self.kinds)
         if len(kinds) != self.n + 1:
             raise ModelError(f"Hayati table: {len(kinds)} step kinds for {self.n} joints (expected base + one per joint)")

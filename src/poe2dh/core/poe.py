@@ -163,11 +163,11 @@ def normalised(model: POEModel):
 
 def _normalised(model: POEModel, L: float):
     """:func:`normalised` given the model's length scale L (so a caller needing both computes it once)."""
-    rows, s, h = _normalised_rows(model, L)
+    rows, s, h = normalised_rows(model, L)
     return np.array(rows).reshape(model.n, 6), np.array(s), np.array(h)
 
 
-def _normalised_rows(model: POEModel, L: float):
+def normalised_rows(model: POEModel, L: float):
     """:func:`_normalised` as Python floats: ([6-tuple per joint], [scale], [pitch])."""
     rows, s, h = [], [], []
     for i, (xi, t) in enumerate(zip(model.twists.tolist(), model.types)):

@@ -20,16 +20,16 @@ from poe2dh.formats.table import (
     DH_SCHEMA,
     FIELDS,
     ROW_FORM,
-    _meta_lines,
-    _num,
-    _rows,
-    _units,
-    _variable,
     TABLE_CONVENTIONS,
     build,
+    field_units,
     hayati_fields,
     limits_from_fields,
+    meta_lines,
+    num_text,
     rad_from_deg,
+    table_rows,
+    variable_field,
 )
 
 __all__ = ['csv_text', 'is_dh_csv', 'dh_from_csv']
@@ -47,11 +47,11 @@ def csv_text(model: DHModel, convention: str = "standard", angle_unit: str = "ra
     step does not have (x, y, beta of a dh step; theta, d, a of a hayati step).
     """
     fields = FIELDS[convention]["joint"]
-    unit = _units(model, angle_unit)
+    unit = field_units(model, angle_unit)
     lu = escape.visible(model.length_unit) or "length"
     out = io.StringIO()
     limits = model.lower is not None  # optional columns: joint limits in q's unit, empty where unbounded
-    for k, v in _meta_lines(model, convention, angle_unit):
+    for k, v in meta_lines(model, convention, angle_unit):
         if k == "convention":
             v = f"{v}  (row = {ROW_FORM[convention]}; the joint variable adds to the column named in 'variable')"
         out.write(f"# {k}: {v}\n")
@@ -59,16 +59,16 @@ def csv_text(model: DHModel, convention: str = "standard", angle_unit: str = "ra
     step = ["step"] if convention == "hayati" else []
     w.writerow(["row", "name", "type", "variable"] + step + [f"{k} [{unit[k]}]" for k in fields] +
                [f"pitch [{lu}/rad]", "scale"] + (["lower", "upper"] if limits else []))
-    for r in _rows(model, convention, angle_unit):
-        cells = [r["label"], escape.csv_name(r["name"]), r["type"], _variable(r["kind"]) if r["kind"] else ""]
+    for r in table_rows(model, convention, angle_unit):
+        cells = [r["label"], escape.csv_name(r["name"]), r["type"], variable_field(r["kind"]) if r["kind"] else ""]
         cells += [r["step"] or ""] if step else []
-        cells += ["" if r["values"][k] is None else _num(r["values"][k], precision) for k in fields]
+        cells += ["" if r["values"][k] is None else num_text(r["values"][k], precision) for k in fields]
         if r["kind"]:
-            cells += [_num(r["pitch"], precision), _num(r["scale"], precision)]
+            cells += [num_text(r["pitch"], precision), num_text(r["scale"], precision)]
         else:
             cells += ["", ""]
         if limits:
-            cells += ["" if r.get(k) is None else _num(r[k], precision) for k in ("lower", "upper")]
+            cells += ["" if r.get(k) is None else num_text(r[k], precision) for k in ("lower", "upper")]
         w.writerow(cells)
     return out.getvalue()
 

@@ -10,18 +10,19 @@ import numpy as np
 from poe2dh.core.dh import DHModel
 from poe2dh.core.joints import HELICAL, PRISMATIC, TYPE_FROM_NAME
 from poe2dh.errors import InputError
-from poe2dh.textio.files import _field, dumps, text_field
+from poe2dh.formats.document import field, text_field
+from poe2dh.textio.files import dumps
 from poe2dh.formats.table import (
-    ANGLE_UNITS,
     ANGLES,
+    ANGLE_UNITS,
     DH_SCHEMA,
     FIELDS,
     TABLE_CONVENTIONS,
-    _round,
     build,
     hayati_fields,
     limits_from_fields,
     rad_from_deg,
+    rounded,
     to_dict,
 )
 
@@ -40,7 +41,7 @@ def json_text(model: DHModel, convention: str = "standard", angle_unit: str = "r
             return {k: rnd(v) for k, v in x.items()}
         if isinstance(x, list):
             return [rnd(v) for v in x]
-        return _round(x, precision) if isinstance(x, float) else x
+        return rounded(x, precision) if isinstance(x, float) else x
 
     return json.dumps(rnd(doc), indent=2) + "\n"
 
@@ -50,7 +51,7 @@ def dumps_table(model: DHModel, convention: str = "standard", angle_unit: str = 
 
 
 def _num(obj, key, where, angle_unit=None):
-    val = _field(obj, key, where)
+    val = field(obj, key, where)
     if isinstance(val, bool) or not isinstance(val, (int, float)):
         raise InputError(f"{where}: field {key!r} must be a number")
     val = float(val)
@@ -70,10 +71,10 @@ def from_dict(doc: dict, where: str):
     """
     if not isinstance(doc, dict):
         raise InputError(f"{where}: top level must be a JSON object")
-    schema = _field(doc, "schema", where)
+    schema = field(doc, "schema", where)
     if schema != DH_SCHEMA:
         raise InputError(f"{where}: unknown schema {schema!r} (expected {DH_SCHEMA!r})")
-    convention = _field(doc, "convention", where)
+    convention = field(doc, "convention", where)
     if convention not in TABLE_CONVENTIONS:
         raise InputError(f"{where}: unknown convention {convention!r} (expected standard, modified or hayati)")
     au = doc.get("angle_unit", "rad")
@@ -99,16 +100,16 @@ def from_dict(doc: dict, where: str):
         polar.append(is_polar)
         return names
 
-    bobj = _field(doc, "base", where)
+    bobj = field(doc, "base", where)
     base = [_num(bobj, k, f"{where}: base", au) for k in fields(bobj, "base")]
-    tool = [_num(_field(doc, "tool", where), k, f"{where}: tool", au) for k in f["tool"]]
-    jl = _field(doc, "joints", where)
+    tool = [_num(field(doc, "tool", where), k, f"{where}: tool", au) for k in f["tool"]]
+    jl = field(doc, "joints", where)
     if not isinstance(jl, list) or not jl:
         raise InputError(f"{where}: 'joints' must be a non-empty list")
     rows, types, pitch, scale, names, lows, ups = [], [], [], [], [], [], []
     for i, j in enumerate(jl):
         jw = f"{where}: joints[{i}]"
-        tname = _field(j, "type", jw)
+        tname = field(j, "type", jw)
         if not isinstance(tname, str) or tname not in TYPE_FROM_NAME:
             raise InputError(f"{jw}: unknown type {tname!r} (expected revolute, prismatic or helical)")
         t = TYPE_FROM_NAME[tname]

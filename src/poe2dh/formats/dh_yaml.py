@@ -8,14 +8,14 @@ from poe2dh.core.dh import DHModel
 from poe2dh.errors import InputError, missing_dependency
 from poe2dh.textio import escape
 from poe2dh.textio.files import check_strings, is_number, json_int, number
-from poe2dh.formats.table import FIELDS, _header_line, _num, to_dict
+from poe2dh.formats.table import FIELDS, header_line, num_text, to_dict
 
 __all__ = ['yaml_text', 'load_yaml']
 
 
 def _yaml_num(x: float, precision: int | None) -> str:
     """A float PyYAML (YAML 1.1) reads back as a float: the mantissa needs a '.' ('1e-05' is a string there)."""
-    s = _num(x, precision)
+    s = num_text(x, precision)
     mant, e, exp = s.partition("e")
     if "." not in mant:
         mant += ".0"
@@ -44,7 +44,7 @@ def yaml_text(model: DHModel, convention: str = "standard", angle_unit: str = "r
             parts.append(f"{k}: {_yaml_num(v, precision) if isinstance(v, float) else _yaml_str(v)}")
         return "{" + ", ".join(parts) + "}"
 
-    lines = [f"# {_header_line(model, convention, angle_unit)}",
+    lines = [f"# {header_line(model, convention, angle_unit)}",
              "# the joint variable q_i adds s_i q_i to theta (revolute, helical) or d (prismatic; helical: s_i h_i q_i)"]
     for k in ("schema", "robot", "base_link", "tip_link", "convention", "length_unit", "angle_unit"):
         lines.append(f"{k}: {_yaml_str(doc[k])}")

@@ -19,8 +19,8 @@ from poe2dh.core.poe import (
     to_tool,
 )
 from poe2dh.errors import InputError, ModelError
-from poe2dh.textio import escape
-from poe2dh.textio.files import _field, _numbers, dumps, text_field
+from poe2dh.formats.document import field, numbers, text_field
+from poe2dh.textio.files import dumps
 
 POE_SCHEMA = "poe2dh/poe/v1"
 
@@ -60,26 +60,9 @@ def as_read(model, key):
     return None if stash is None else stash.get(key)
 
 
-def _stash(model, key, value):
+def keep_as_read(model, key, value):
     object.__setattr__(model, "_as_read", {key: value})
     return model
-
-
-def _matrix_text(model: POEModel, form: str) -> str:
-    if form not in MATRIX_FORMS:
-        raise InputError(f"a POE matrix holds base or tool form, not {form!r} (the local form needs a frame "
-                         "per joint)")
-    A = as_read(model, ("matrix", form))
-    if A is None:
-        m = model if form == "base" else to_tool(model)
-        A = np.column_stack([m.twists.T, lie.log(m.M)])
-    n = model.n
-    unit = escape.visible(model.length_unit)  # the header is one line
-    head = [f"# POE model, 6 x {n + 1}: columns 1..{n} the joint twists, column {n + 1} the tool twist log(M); "
-            "rows w (1-3) then v (4-6)",
-            f"# form: {form}",
-            f"# length_unit: {unit}" if unit else "# length_unit:"]
-    return "\n".join(head + [" ".join(_num(x) for x in row) for row in A]) + "\n"
 
 
 def _num(x: float) -> str:
@@ -126,45 +109,45 @@ def poe_from_json_dict(doc: dict, where: str) -> POEModel:
     """POE JSON document (any form) -> base-form POEModel."""
     if not isinstance(doc, dict):
         raise InputError(f"{where}: top level must be a JSON object")
-    schema = _field(doc, "schema", where, str)
+    schema = field(doc, "schema", where, str)
     if schema != POE_SCHEMA:
         raise InputError(f"{where}: unknown schema {schema!r} (expected {POE_SCHEMA!r})")
     form = doc.get("form", "base")
     if form not in FORMS:
         raise InputError(f"{where}: unknown form {form!r} (expected base, tool or local)")
-    joints = _field(doc, "joints", where, list)
+    joints = field(doc, "joints", where, list)
     if not joints:
         raise InputError(f"{where}: 'joints' is empty")
     names, types, twists, origins = [], [], [], []
     for i, j in enumerate(joints):
         jw = f"{where}: joints[{i}]"
-        _field(j, "name", jw, str)
+        field(j, "name", jw, str)
         names.append(text_field(j, "name", jw, ""))
-        tname = _field(j, "type", jw, str)
+        tname = field(j, "type", jw, str)
         if not isinstance(tname, str) or tname not in TYPE_FROM_NAME:
             raise InputError(f"{jw}: unknown type {tname!r} (expected revolute, prismatic or helical)")
         types.append(TYPE_FROM_NAME[tname])
-        twists.append(_numbers(_field(j, "twist", jw), (6,), f"{jw}.twist"))
+        twists.append(numbers(field(j, "twist", jw), (6,), f"{jw}.twist"))
         if form == "local":
-            origins.append(_numbers(_field(j, "origin", jw), (4, 4), f"{jw}.origin"))
-    tool = _field(doc, "tool", where, dict)
+            origins.append(numbers(field(j, "origin", jw), (4, 4), f"{jw}.origin"))
+    tool = field(doc, "tool", where, dict)
     meta = dict(robot=text_field(doc, "robot", where, ""), base_link=text_field(doc, "base_link", where, "base"),
                 tip_link=text_field(doc, "tip_link", where, "tool"),
                 length_unit=text_field(doc, "length_unit", where, ""))
     try:
         if form == "local":
-            origins.append(_numbers(_field(tool, "origin", f"{where}: tool"), (4, 4), f"{where}: tool.origin"))
+            origins.append(numbers(field(tool, "origin", f"{where}: tool"), (4, 4), f"{where}: tool.origin"))
             lm = LocalPOE(np.array(origins), np.array(twists), tuple(types), tuple(names))
-            return _stash(from_local(lm, **meta), ("json", "local"), lm)
+            return keep_as_read(from_local(lm, **meta), ("json", "local"), lm)
         if "pose" in tool:
-            M = _numbers(tool["pose"], (4, 4), f"{where}: tool.pose")
+            M = numbers(tool["pose"], (4, 4), f"{where}: tool.pose")
         elif "twist" in tool:
-            M = lie.exp(_numbers(tool["twist"], (6,), f"{where}: tool.twist"))
+            M = lie.exp(numbers(tool["twist"], (6,), f"{where}: tool.twist"))
         else:
             raise InputError(f"{where}: tool needs 'pose' (4x4) or 'twist' (log of the pose)")
         if form == "tool":
             tm = ToolPOE(np.array(twists), M, tuple(types), tuple(names))
-            return _stash(from_tool(tm, **meta), ("json", "tool"), tm)
+            return keep_as_read(from_tool(tm, **meta), ("json", "tool"), tm)
         return POEModel(np.array(twists), M, tuple(types), tuple(names), **meta)
     except ModelError as e:
         raise ModelError(f"{where}: {e}") from None

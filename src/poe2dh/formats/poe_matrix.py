@@ -8,11 +8,13 @@ import numpy as np
 
 from poe2dh.core import lie
 from poe2dh.core.joints import infer_type, parse_types
-from poe2dh.core.poe import POEModel, ToolPOE, from_tool, length_scale
+from poe2dh.core.poe import POEModel, ToolPOE, from_tool, length_scale, to_tool
 from poe2dh.core.units import check_unit
 from poe2dh.errors import InputError, ModelError
+from poe2dh.textio import escape
 from poe2dh.textio.files import is_number
-from poe2dh.formats.poe_json import MATRIX_FORMS, _matrix_text, _stash
+from poe2dh.formats.poe_json import MATRIX_FORMS, as_read, keep_as_read
+from poe2dh.formats.table import num_text
 
 # One header line each; [ \t]* (not \s*) so an empty value never takes the next line's text.
 UNIT_COMMENT = re.compile(r"^[ \t]*#[ \t]*length_unit[ \t]*[:=][ \t]*([^\r\n]*?)[ \t]*\r?$", re.MULTILINE)
@@ -75,7 +77,7 @@ def model_from_matrix(A: np.ndarray, types: str | None, where: str, unit: str = 
             model = POEModel(twists, M, ty, robot=robot, length_unit=unit)
     except ModelError as e:
         raise ModelError(f"{where}: {e}") from None
-    return _stash(model, ("matrix", form), np.array(A, dtype=float))
+    return keep_as_read(model, ("matrix", form), np.array(A, dtype=float))
 
 
 def matrix_text(model: POEModel, form: str = "base") -> str:
@@ -85,4 +87,17 @@ def matrix_text(model: POEModel, form: str = "base") -> str:
     read from a matrix of this form is written with the numbers read (a second read and write is
     byte-identical).
     """
-    return _matrix_text(model, form)
+    if form not in MATRIX_FORMS:
+        raise InputError(f"a POE matrix holds base or tool form, not {form!r} (the local form needs a frame "
+                         "per joint)")
+    A = as_read(model, ("matrix", form))
+    if A is None:
+        m = model if form == "base" else to_tool(model)
+        A = np.column_stack([m.twists.T, lie.log(m.M)])
+    n = model.n
+    unit = escape.visible(model.length_unit)  # the header is one line
+    head = [f"# POE model, 6 x {n + 1}: columns 1..{n} the joint twists, column {n + 1} the tool twist log(M); "
+            "rows w (1-3) then v (4-6)",
+            f"# form: {form}",
+            f"# length_unit: {unit}" if unit else "# length_unit:"]
+    return "\n".join(head + [" ".join(num_text(x, None) for x in row) for row in A]) + "\n"

@@ -24,7 +24,7 @@ class ExportNote(UserWarning):
     """Something about an export the user should know (e.g. lengths of unknown unit written to a URDF as metres)."""
 
 
-def _num(x: float, precision: int | None) -> str:
+def num_text(x: float, precision: int | None) -> str:
     """Full precision (repr round-trips) or ``precision`` significant digits; never -0."""
     x = float(x) + 0.0
     if precision is None:
@@ -33,11 +33,11 @@ def _num(x: float, precision: int | None) -> str:
     return "0" if float(s) == 0 else s
 
 
-def _round(x: float, precision: int | None) -> float:
-    return float(x) + 0.0 if precision is None else float(_num(x, precision)) + 0.0
+def rounded(x: float, precision: int | None) -> float:
+    return float(x) + 0.0 if precision is None else float(num_text(x, precision)) + 0.0
 
 
-def _rows(model: DHModel, convention: str, angle_unit: str) -> list[dict]:
+def table_rows(model: DHModel, convention: str, angle_unit: str) -> list[dict]:
     """Base, joint and tool rows in the convention's joint field order; absent fields are None.
 
     Each row: label ('base', '1'..'n', 'tool'), name, type ('' for base/tool),
@@ -59,13 +59,13 @@ def _rows(model: DHModel, convention: str, angle_unit: str) -> list[dict]:
     return rows
 
 
-def _units(model: DHModel, angle_unit: str, esc=escape.visible) -> dict:
+def field_units(model: DHModel, angle_unit: str, esc=escape.visible) -> dict:
     """{field: its unit}, the length unit through esc (the writer's escape for the place it goes)."""
     lu = esc(model.length_unit) or "length"
     return {"theta": angle_unit, "alpha": angle_unit, "beta": angle_unit, "d": lu, "a": lu, "x": lu, "y": lu}
 
 
-def _variable(kind: str) -> str:
+def variable_field(kind: str) -> str:
     """Which column joint i's variable adds to."""
     return {REVOLUTE: "theta", PRISMATIC: "d", HELICAL: "theta+d"}[kind]
 
@@ -75,7 +75,7 @@ def _q_terms(row: dict, angle_unit: str, precision: int | None) -> dict:
     s, kind = row["scale"], row["kind"]
 
     def coef(c):
-        return "" if c == 1.0 else _num(c, precision) + " "
+        return "" if c == 1.0 else num_text(c, precision) + " "
 
     if kind == REVOLUTE:
         return {"theta": coef(s)}
@@ -88,38 +88,38 @@ def _q_terms(row: dict, angle_unit: str, precision: int | None) -> dict:
 
 def _expression(value: float, coef: str, q: str, precision: int | None) -> str:
     """'q1', '2 q1 + 0.5', 'q1 - 1.5708': the cell of a joint variable with its zero offset."""
-    off = _num(value, precision)
+    off = num_text(value, precision)
     term = f"{coef}{q}"
     if float(off) == 0:
         return term
     return f"{term} - {off[1:]}" if off.startswith("-") else f"{term} + {off}"
 
 
-def _one_line(s) -> str:
+def one_line(s) -> str:
     return " ".join(escape.visible(s).split())
 
 
-def _header_line(model: DHModel, convention: str, angle_unit: str) -> str:
+def header_line(model: DHModel, convention: str, angle_unit: str) -> str:
     """One line naming robot, links, convention and units (names flattened: it goes into comments)."""
-    lu = _one_line(model.length_unit) or "unspecified units"
+    lu = one_line(model.length_unit) or "unspecified units"
     name = "parallel-safe (hayati)" if convention == "hayati" else convention
-    return (f"{_one_line(model.robot) or 'robot'}: {_one_line(model.base_link)} -> {_one_line(model.tip_link)}, "
+    return (f"{one_line(model.robot) or 'robot'}: {one_line(model.base_link)} -> {one_line(model.tip_link)}, "
             f"{model.n} joints, "
             f"{name} D-H (row = {ROW_FORM[convention]}), lengths in {lu}, angles in {angle_unit}")
 
 
-def _meta_lines(model: DHModel, convention: str, angle_unit: str) -> list[tuple[str, str]]:
+def meta_lines(model: DHModel, convention: str, angle_unit: str) -> list[tuple[str, str]]:
     """(key, value) metadata of the table; values on one line (a name cannot break a header)."""
-    return [("schema", DH_SCHEMA), ("robot", _one_line(model.robot)), ("base_link", _one_line(model.base_link)),
-            ("tip_link", _one_line(model.tip_link)), ("convention", convention),
-            ("length_unit", _one_line(model.length_unit)), ("angle_unit", angle_unit)]
+    return [("schema", DH_SCHEMA), ("robot", one_line(model.robot)), ("base_link", one_line(model.base_link)),
+            ("tip_link", one_line(model.tip_link)), ("convention", convention),
+            ("length_unit", one_line(model.length_unit)), ("angle_unit", angle_unit)]
 
 
-def _cells(model: DHModel, convention: str, angle_unit: str, precision: int | None, q_fmt, dash: str):
+def table_cells(model: DHModel, convention: str, angle_unit: str, precision: int | None, q_fmt, dash: str):
     """Per row: (label, name, type, [cell per field]); joint variable cells read 'q_i + offset'."""
     fields = FIELDS[convention]["joint"]
     out = []
-    for r in _rows(model, convention, angle_unit):
+    for r in table_rows(model, convention, angle_unit):
         cells = []
         terms = _q_terms(r, angle_unit, precision) if r["kind"] else {}
         for k in fields:
@@ -131,14 +131,14 @@ def _cells(model: DHModel, convention: str, angle_unit: str, precision: int | No
             elif k in terms:
                 cells.append(_expression(v, terms[k], q_fmt(r["index"]), precision))
             else:
-                cells.append(_num(v, precision))
+                cells.append(num_text(v, precision))
         if convention == "hayati":  # the step kind leads the row's cells
             cells.insert(0, r["step"] or dash)
         out.append((r["label"], r["name"], r["type"] or "fixed", cells))
     return out
 
 
-def _q_units(model: DHModel, angle_unit: str, esc=escape.visible) -> str:
+def q_units(model: DHModel, angle_unit: str, esc=escape.visible) -> str:
     kinds = set(model.types)
     parts = []
     if kinds & {REVOLUTE, HELICAL}:
@@ -155,14 +155,14 @@ HELICAL_WAYS = ("convert with --as-revolute for the nearest model without pitche
                 "or write a JSON, CSV or YAML table, which keeps them")
 
 
-def _no_scale(model: DHModel, fmt: str) -> None:
+def no_scale(model: DHModel, fmt: str) -> None:
     for i in range(model.n):
         if model.scale[i] != 1.0:
             raise InputError(f"joint {i + 1} ({model.names[i]!r}) has scale {float(model.scale[i])!r}; "
                              f"{fmt} has no joint scale (the joint variable would read s*q); {SCALE_WAYS}")
 
 
-def _unique(base: str, taken: set) -> str:
+def unique_name(base: str, taken: set) -> str:
     name = base
     while name in taken:
         name += "_"
@@ -170,7 +170,7 @@ def _unique(base: str, taken: set) -> str:
     return name
 
 
-def _no_helical(model: DHModel, why: str) -> None:
+def no_helical(model: DHModel, why: str) -> None:
     """InputError naming the first helical joint, for formats that cannot express one."""
     for i, t in enumerate(model.types):
         if t == HELICAL:
@@ -218,7 +218,7 @@ def rad_from_deg(x: float) -> float:
     return float(x) / _DEG_PER_RAD
 
 
-def _conv(x: float, name: str, angle_unit: str) -> float:
+def field_value(x: float, name: str, angle_unit: str) -> float:
     x = float(x)
     if name in ANGLES and angle_unit == "deg":
         x = math.degrees(x)
@@ -237,7 +237,7 @@ def to_dict(model: DHModel, convention: str = "standard", angle_unit: str = "rad
     f = FIELDS[convention]
 
     def row(values, names):
-        return {k: _conv(v, k, angle_unit) for k, v in zip(names, values)}
+        return {k: field_value(v, k, angle_unit) for k, v in zip(names, values)}
 
     joints = []
     for i in range(m.n):
@@ -255,7 +255,7 @@ def to_dict(model: DHModel, convention: str = "standard", angle_unit: str = "rad
 
 def _hayati_dict(table, angle_unit: str) -> dict:
     """HayatiModel -> JSON document: a hayati row has x, y, alpha, beta; a dh row theta, d, alpha, a."""
-    from poe2dh.core.hayati import PARAMETERS, HayatiModel
+    from poe2dh.core.hayati import HayatiModel, PARAMETERS
 
     if not isinstance(table, HayatiModel):
         raise InputError("the hayati convention writes a HayatiModel (poe2dh.conversion.hayati.poe_to_hayati)")
@@ -263,7 +263,7 @@ def _hayati_dict(table, angle_unit: str) -> dict:
         raise InputError(f"unknown angle unit {angle_unit!r} (expected rad or deg)")
 
     def row(kind, values):
-        return {k: _conv(v, k, angle_unit) for k, v in zip(PARAMETERS[kind], values)}
+        return {k: field_value(v, k, angle_unit) for k, v in zip(PARAMETERS[kind], values)}
 
     joints = []
     for i in range(table.n):
@@ -276,7 +276,7 @@ def _hayati_dict(table, angle_unit: str) -> dict:
         "schema": DH_SCHEMA, "robot": table.robot, "base_link": table.base_link, "tip_link": table.tip_link,
         "convention": "hayati", "length_unit": table.length_unit, "angle_unit": angle_unit,
         "base": row(table.kinds[0], table.base), "joints": joints,
-        "tool": {k: _conv(v, k, angle_unit) for k, v in zip(("theta", "d"), table.tool)},
+        "tool": {k: field_value(v, k, angle_unit) for k, v in zip(("theta", "d"), table.tool)},
     }
 
 

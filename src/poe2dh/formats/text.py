@@ -5,7 +5,7 @@ from __future__ import annotations
 from poe2dh.core.dh import DHModel, to_modified
 from poe2dh.core.joints import HELICAL, PRISMATIC, TYPE_NAMES
 from poe2dh.textio.escape import visible
-from poe2dh.formats.table import FIELDS, ROW_FORM, _conv, _rows, _units
+from poe2dh.formats.table import FIELDS, ROW_FORM, field_units, field_value, table_rows
 
 
 def _fmt(x: float, digits: int | None) -> str:
@@ -33,7 +33,7 @@ def text_table(model: DHModel, convention: str = "standard", angle_unit: str = "
     body = []
 
     def vals(values, names):
-        return {k: _fmt(_conv(v, k, angle_unit), digits) for k, v in zip(names, values)}
+        return {k: _fmt(field_value(v, k, angle_unit), digits) for k, v in zip(names, values)}
 
     b = vals(m.base, f["base"])
     body.append(["base", visible(model.base_link), "-", "-"] + [b.get(k, "-") for k in f["joint"]] + ["-", "-"])
@@ -55,11 +55,11 @@ def text_table(model: DHModel, convention: str = "standard", angle_unit: str = "
 def _hayati_table(table, angle_unit: str, digits: int | None) -> str:
     fields = FIELDS["hayati"]["joint"]
     lu = visible(table.length_unit) or "length"
-    unit = _units(table, angle_unit)
+    unit = field_units(table, angle_unit)
     cols = ["row", "name", "type", "variable", "step"] + [f"{k} [{unit[k]}]" for k in fields] + \
         [f"pitch [{lu}/rad]", "scale"]
     body = []
-    for r in _rows(table, "hayati", angle_unit):
+    for r in table_rows(table, "hayati", angle_unit):
         cells = ["-" if r["values"][k] is None else _fmt(r["values"][k], digits) for k in fields]
         if r["kind"]:
             t = r["kind"]

@@ -16,7 +16,7 @@ import re
 import warnings
 
 from poe2dh.errors import InputError, InputNote
-from poe2dh.textio.files import _refuse_entities
+from poe2dh.textio.files import refuse_entities
 
 __all__ = ['args_ignored', 'declares_xacro', 'find_package', 'read_urdf_text']
 
@@ -131,7 +131,7 @@ def _guard_includes(path: str, text: str, ctx: dict, seen: set) -> None:
         seen.add(full)
         sub = read_included(full, ctx["roots"], path, f"include of {target!r}",
                             hint="pass --root DIR or --package NAME=DIR for it, or --trust-xacro")
-        _refuse_entities(sub, full)
+        refuse_entities(sub, full)
         _guard_includes(full, sub, ctx, seen)
 
 
@@ -149,7 +149,7 @@ def read_urdf_text(path: str, packages: dict | None = None, trust_xacro: bool = 
 
     if text is None:
         text = read_text(path)
-    _refuse_entities(text, path)
+    refuse_entities(text, path)
     if xacro is None:
         xacro = path.lower().endswith(".xacro")
     if not xacro:
@@ -160,7 +160,7 @@ def read_urdf_text(path: str, packages: dict | None = None, trust_xacro: bool = 
         from xacrodoc import XacroDoc
         from xacrodoc import packages as xpackages
 
-        from poe2dh.sandbox import evaluator as xacro_safe
+        from poe2dh.sandbox import evaluator
     except ImportError:
         raise InputError(f"{path}: xacro input needs xacrodoc: pip install 'poe2dh[xacro]'") from None
     folder = folder_of(path)
@@ -188,7 +188,7 @@ def read_urdf_text(path: str, packages: dict | None = None, trust_xacro: bool = 
             printed = io.StringIO()
             label = os.path.join(folder, os.path.basename(path)) if not path.startswith("<") else \
                 os.path.join(folder, "model.xacro")
-            with xacro_safe.guard(label, packages, trusted=trust_xacro, label=path, roots=allowed), \
+            with evaluator.guard(label, packages, trusted=trust_xacro, label=path, roots=allowed), \
                     contextlib.redirect_stderr(printed):
                 text = XacroDoc.from_string(text, subargs=dict(args or {}), resolve_packages=False,
                                             rootdir=folder).to_urdf_string()
@@ -202,7 +202,7 @@ def read_urdf_text(path: str, packages: dict | None = None, trust_xacro: bool = 
         raise
     except Exception as e:  # xacro raises many types; all mean a bad file for us
         raise InputError(f"{path}: xacro failed: {_xacro_message(e)}") from None
-    _refuse_entities(text, path)
+    refuse_entities(text, path)
     return text
 
 

@@ -12,7 +12,7 @@ import numpy as np
 
 from poe2dh.core.dh import DHModel
 from poe2dh.errors import InputError, expect
-from poe2dh.textio import files as _io
+from poe2dh.textio import files
 from poe2dh.textio.files import parse_json
 from poe2dh.formats.table import TABLE_CONVENTIONS
 
@@ -158,7 +158,7 @@ def load(path: str, types: str | None = None, unit: str | None = None, base: str
     """Read a model file -> Source with a base-form POEModel ("-": standard input).
 
     trust_xacro lets xacro run its Python; roots: folders besides the model's own that its includes and
-    packages may come from; args: xacro arguments; input_format: one of _input.INPUT_FORMATS, overriding the
+    packages may come from; args: xacro arguments; input_format: one of sniff.INPUT_FORMATS, overriding the
     extension (for "-", default: sniffed from the content).  See :mod:`poe2dh.io.sniff`.
     """
     if not isinstance(path, (str, os.PathLike)):
@@ -167,34 +167,34 @@ def load(path: str, types: str | None = None, unit: str | None = None, base: str
     if not isinstance(path, str):
         raise InputError("load: expected a file path as text")
     _check_options(types, unit, base, tip, packages, trust_xacro, "load")
-    from poe2dh.io import sniff as _input
+    from poe2dh.io import sniff
 
-    if _input.looks_like_text(path):
-        raise InputError(f"load: expected a file path, got model text ({_input.excerpt(path)}); "
+    if sniff.looks_like_text(path):
+        raise InputError(f"load: expected a file path, got model text ({sniff.excerpt(path)}); "
                          "read text with poe2dh.loads(text)")
     text = None
     if path == "-":
-        text = _input.read_stdin()
-    label = _input.STDIN if path == "-" else path
+        text = sniff.read_stdin()
+    label = sniff.STDIN if path == "-" else path
     return _named(label, lambda: _load(label, types, unit, base, tip, packages, trust_xacro, roots, args,
-                                       _input.kind(label, input_format, text), text))
+                                       sniff.kind(label, input_format, text), text))
 
 
 def loads(text: str, format: str | None = None, *, types: str | None = None, unit: str | None = None,
           base: str | None = None, tip: str | None = None, packages: dict | None = None, trust_xacro: bool = False,
           roots=(), args: dict | None = None, name: str = "<string>") -> Source:
-    """Read a model from its text -> Source; format one of _input.INPUT_FORMATS (default: sniffed from the content).
+    """Read a model from its text -> Source; format one of sniff.INPUT_FORMATS (default: sniffed from the content).
 
     Relative includes and packages are looked for from the current folder; name labels the text in messages.
     """
-    from poe2dh.io import sniff as _input
+    from poe2dh.io import sniff
 
     if not isinstance(text, str):
         raise InputError(f"loads: expected the model's text as str, got {type(text).__name__}")
     _check_options(types, unit, base, tip, packages, trust_xacro, "loads")
-    text = _io.decode_text(text.encode("utf-8", "surrogatepass"), name)
+    text = files.decode_text(text.encode("utf-8", "surrogatepass"), name)
     return _named(name, lambda: _load(name, types, unit, base, tip, packages, trust_xacro, roots, args,
-                                      _input.kind(name, format, text), text))
+                                      sniff.kind(name, format, text), text))
 
 
 def _check_options(types, unit, base, tip, packages, trust_xacro, where: str) -> None:
@@ -226,7 +226,7 @@ def _load(path, types, unit, base, tip, packages, trust_xacro, roots, args, ext,
         from poe2dh.formats.xacro import declares_xacro
 
         if text is None:
-            text = _io.read_text(path)
+            text = files.read_text(path)
         xacro = ext == ".xacro"
         if not xacro and declares_xacro(text):
             import warnings
@@ -247,7 +247,7 @@ def _load(path, types, unit, base, tip, packages, trust_xacro, roots, args, ext,
     if base or tip:
         raise InputError("--base/--tip apply to URDF and MJCF input only")
     if text is None:
-        text = _io.read_text(path)  # looked up on the module, so a test can substitute the one door
+        text = files.read_text(path)  # looked up on the module, so a test can substitute the one door
     if ext in (".yaml", ".yml") or (ext == ".csv" and _is_dh_csv(text)):
         return _load_table(text, path, ext, types, unit)
     if ext == ".json" or text.lstrip().startswith("{"):
@@ -316,13 +316,13 @@ def _load_mjcf(path: str, types, base, tip, roots=(), text=None) -> Source:
     """A .xml file: MuJoCo MJCF (root <mujoco>) -> Source kind 'mjcf'; any other XML is refused, saying what it is."""
     import re
 
-    from poe2dh.textio.files import _refuse_entities
+    from poe2dh.textio.files import refuse_entities
     from poe2dh.formats.mjcf.reader import is_mjcf, load_chain
     from poe2dh.formats.mjcf.writer import kept_table
 
     if text is None:
-        text = _io.read_text(path)
-    _refuse_entities(text, path)
+        text = files.read_text(path)
+    refuse_entities(text, path)
     if not is_mjcf(text):
         head = re.sub(r"^(\s*(<\?.*?\?>|<!--.*?-->))*\s*", "", text, flags=re.S)
         tag = re.match(r"<([\w:.-]+)", head)

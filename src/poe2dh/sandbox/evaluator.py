@@ -25,8 +25,18 @@ import re
 from contextlib import contextmanager
 
 from poe2dh.errors import InputError
-from poe2dh.sandbox.limits import (MAX_EXPR, MAX_ITEMS, MAX_BITS, _BOUNDED, Budget, Refused, _check_value,
-                                         _round, _size, _sum)
+from poe2dh.sandbox.limits import (
+    BOUNDED,
+    Budget,
+    MAX_BITS,
+    MAX_EXPR,
+    MAX_ITEMS,
+    Refused,
+    bounded_round,
+    bounded_sum,
+    check_value,
+    size_of,
+)
 
 __all__ = ['guard', 'evaluate', 'Refused']
 
@@ -73,10 +83,10 @@ class Evaluator:
         for k, v in vars(math).items():
             if not k.startswith("_") and callable(v):
                 self.functions[id(v)] = v
-        self.functions[id(sum)] = _sum
-        self.functions[id(round)] = _round
+        self.functions[id(sum)] = bounded_sum
+        self.functions[id(round)] = bounded_round
         for f in (math.prod, math.lcm):
-            self.functions[id(f)] = _BOUNDED[f]
+            self.functions[id(f)] = BOUNDED[f]
         for orig, repl in (functions or {}).items():
             self.functions[id(orig)] = repl
         for repl in list(self.functions.values()):
@@ -96,7 +106,7 @@ class Evaluator:
         return v
 
     def _value(self, v):
-        return _check_value(v, self.budget)
+        return check_value(v, self.budget)
 
     def eval(self, node):
         meth = getattr(self, "_" + type(node).__name__, None)
@@ -197,10 +207,10 @@ class Evaluator:
             if not isinstance(v, (int, float, str, list, tuple)) or isinstance(v, dict):
                 raise Refused(f"an operator on a {type(v).__name__}")
         # Bound what the operation would build before Python builds it.
-        if op is ast.Mult and (isinstance(a, int) and _size(b) or isinstance(b, int) and _size(a)):
-            if max(_size(a), _size(b)) * max(a if isinstance(a, int) else b, 0) > MAX_ITEMS:
+        if op is ast.Mult and (isinstance(a, int) and size_of(b) or isinstance(b, int) and size_of(a)):
+            if max(size_of(a), size_of(b)) * max(a if isinstance(a, int) else b, 0) > MAX_ITEMS:
                 raise Refused(f"a value of more than {MAX_ITEMS} items")
-        if op is ast.Add and _size(a) + _size(b) > MAX_ITEMS:
+        if op is ast.Add and size_of(a) + size_of(b) > MAX_ITEMS:
             raise Refused(f"a value of more than {MAX_ITEMS} items")
         if op is ast.Pow and isinstance(a, int) and isinstance(b, int) and b > 0 and abs(a) > 1:
             if b * abs(a).bit_length() > MAX_BITS:
@@ -255,7 +265,7 @@ class Evaluator:
                 raise Refused("'**' arguments")
             kwargs[k.arg] = self.eval(k.value)
         if isinstance(fn, _Method):
-            if fn.name == "join" and sum(_size(x) + len(fn.obj) for x in args[0] if isinstance(x, str)) > MAX_ITEMS:
+            if fn.name == "join" and sum(size_of(x) + len(fn.obj) for x in args[0] if isinstance(x, str)) > MAX_ITEMS:
                 raise Refused(f"a value of more than {MAX_ITEMS} items")
             return self._value(getattr(fn.obj, fn.name)(*args, **kwargs))
         f = self.functions.get(id(fn))
@@ -333,7 +343,7 @@ def guard(path: str, packages: dict | None = None, trusted: bool = False, label:
     import xacro
     from xacro import substitution_args as sa
 
-    from poe2dh.textio.files import _refuse_entities, read_text
+    from poe2dh.textio.files import read_text, refuse_entities
 
     folder = os.path.realpath(os.path.dirname(os.path.abspath(path)))
     extra = roots
@@ -392,7 +402,7 @@ def guard(path: str, packages: dict | None = None, trusted: bool = False, label:
             confined(filename, "include of")
             if os.path.isfile(filename):
                 try:
-                    _refuse_entities(read_text(filename), filename)
+                    refuse_entities(read_text(filename), filename)
                 except InputError as e:
                     refused.append(f"in an included file: {e}")
                     raise

@@ -44,7 +44,7 @@ class Refused(Exception):
     """An expression uses something the safe evaluator does not allow."""
 
 
-def _size(v) -> int:
+def size_of(v) -> int:
     return len(v) if isinstance(v, (str, list, tuple, dict)) else 0
 
 
@@ -112,7 +112,7 @@ class Budget:
             raise Refused(f"more than {MAX_TEXT} characters of expanded text (a large property used many times?)")
 
 
-def _check_value(v, budget: Budget | None = None):
+def check_value(v, budget: Budget | None = None):
     """v if it is plain data poe2dh lets an expression produce, else Refused."""
     if isinstance(v, bool) or v is None or isinstance(v, float):
         return v
@@ -127,7 +127,7 @@ def _check_value(v, budget: Budget | None = None):
     raise Refused(f"a value of type {type(v).__name__}")
 
 
-def _round(x, ndigits=None):
+def bounded_round(x, ndigits=None):
     if isinstance(ndigits, int) and abs(ndigits) > MAX_ROUND_DIGITS:
         raise Refused(f"round() to more than {MAX_ROUND_DIGITS} digits")
     return round(x, ndigits) if ndigits is not None else round(x)
@@ -144,11 +144,11 @@ def _bits_bounded(f):
     return call
 
 
-def _sum(values, start=0):
+def bounded_sum(values, start=0):
     """sum() of numbers only (summing lists or strings is quadratic)."""
     if not isinstance(start, (int, float)):
         raise Refused("sum() of anything but numbers")
     return sum(values, start)
 
 
-_BOUNDED = {f: _bits_bounded(f) for f in (math.prod, math.lcm)}
+BOUNDED = {f: _bits_bounded(f) for f in (math.prod, math.lcm)}

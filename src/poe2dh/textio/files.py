@@ -11,13 +11,11 @@ import stat
 import sys
 import tempfile
 
-import numpy as np
-
 from poe2dh.errors import InputError
 from poe2dh.textio.encoding import check_declared_encoding, check_strings, check_text  # noqa: F401 (the door's)
 
 
-def _stdout(text: str) -> None:
+def write_stdout(text: str) -> None:
     """Text to stdout with non-printable characters escaped (names from a file must not drive the terminal).
 
     Flushed here, so a full disk or a closed stdout is an InputError now (BrokenPipeError, the reader
@@ -136,7 +134,7 @@ def write_output(path: str | None, text: str, inputs: tuple = (), force: bool = 
     if path is None or path == "-":
         if isinstance(text, bytes):
             raise InputError("binary output (an image) needs -o FILE")
-        _stdout(text)
+        write_stdout(text)
         return
     target, folder = check_output(path, inputs, force, within)
     data = _encoded(text, path)
@@ -345,53 +343,6 @@ def parse_json(text: str, path: str):
     return check_strings(doc, path)
 
 
-def _field(obj, key, where, kind=None):
-    if not isinstance(obj, dict) or key not in obj:
-        raise InputError(f"{where}: missing field {key!r}")
-    val = obj[key]
-    if kind is not None and not isinstance(val, kind):
-        raise InputError(f"{where}: field {key!r} must be {kind.__name__ if isinstance(kind, type) else 'a ' + kind[0].__name__}")
-    return val
-
-
-def _is_number_tree(val) -> bool:
-    if isinstance(val, list):
-        return all(_is_number_tree(v) for v in val)
-    return isinstance(val, (int, float)) and not isinstance(val, bool)
-
-
-def _numbers(val, shape, where) -> np.ndarray:
-    """JSON numbers (not strings, not booleans) of the given shape, finite."""
-    if not _is_number_tree(val):
-        raise InputError(f"{where}: expected numbers of shape {shape} (strings and booleans are not numbers)")
-    try:
-        arr = np.array(val, dtype=float)
-    except (TypeError, ValueError, OverflowError):
-        raise InputError(f"{where}: expected numbers of shape {shape}") from None
-    if arr.shape != shape:
-        raise InputError(f"{where}: expected shape {shape}, got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise InputError(f"{where}: NaN or inf")
-    return arr
-
-
-def text_field(doc, key, where, default: str) -> str:
-    """An optional string field (robot, link, unit or joint name): a string of at most 256 characters."""
-    if not isinstance(doc, dict) or key not in doc:
-        return default
-    val = doc[key]
-    if not isinstance(val, str):
-        raise InputError(f"{where}: field {key!r} must be a string")
-    if len(val) > 256:
-        raise InputError(f"{where}: field {key!r} is {len(val)} characters long (at most 256)")
-    check_text(val, f"{where}: field {key!r}")
-    if key == "length_unit":
-        from poe2dh.core.units import check_unit
-
-        check_unit(val, f"{where}: field 'length_unit'")
-    return val
-
-
 def dumps(doc: dict) -> str:
     """JSON text with full float64 precision (Python's repr round-trips)."""
     def check(x):
@@ -418,7 +369,7 @@ _DOCTYPE = re.compile(r"<!DOCTYPE\b[^>\[]*(\[|\bSYSTEM\b|\bPUBLIC\b)", re.IGNORE
 _ENTITY = re.compile(r"<!ENTITY\b", re.IGNORECASE)
 
 
-def _refuse_entities(text: str, where: str) -> None:
+def refuse_entities(text: str, where: str) -> None:
     """Refuse a DOCTYPE with an internal subset or an external DTD, and any entity declaration.
 
     Checked on the whole text before any XML parser runs: lxml (yourdfpy's

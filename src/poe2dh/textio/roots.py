@@ -45,7 +45,7 @@ def read_included(full: str, roots, where: str, what: str, hint: str = "pass --r
     a model the user trusts); naming the file if it is
     missing, not a regular file (FIFO, device, socket, folder), too large or not UTF-8 text.
     """
-    from poe2dh.textio import files as _io
+    from poe2dh.textio import files
 
     real = os.path.realpath(full)
     if roots is not None and not inside(real, roots):
@@ -60,4 +60,4 @@ def read_included(full: str, roots, where: str, what: str, hint: str = "pass --r
         raise InputError(f"{where}: {what}: {full}: cannot read: {e.strerror}") from None
     if not stat.S_ISREG(mode):
         raise InputError(f"{where}: {what}: {full}: not a regular file (a FIFO, device or folder is never opened)")
-    return _io.read_text(real)
+    return files.read_text(real)

@@ -14,13 +14,13 @@ import html
 import numpy as np
 
 from poe2dh.conversion.standard import error_bound
-from poe2dh.core import render as _render
+from poe2dh.core import render
 from poe2dh.core.dh import to_standard
 from poe2dh.core.hayati import PARAMETERS, TOOL_PARAMETERS
 from poe2dh.core.hayati import rows as hayati_rows
 from poe2dh.core.joints import TYPE_NAMES
 from poe2dh.textio import escape
-from poe2dh.formats.table import ROW_FORM, _cells, _num, to_dict
+from poe2dh.formats.table import ROW_FORM, num_text, table_cells, to_dict
 from poe2dh.formats.markdown import markdown_text
 from poe2dh.formats.text import text_table
 
@@ -68,7 +68,7 @@ def _dh_html(dh, convention: str) -> str:
     fields = {"standard": ("theta", "d", "alpha", "a"), "modified": ("alpha", "a", "theta", "d")}[convention]
     cols = ["row", "name", "type"] + list(fields)
     body = [[label, name, typ] + cells
-            for label, name, typ, cells in _cells(dh, convention, "rad", DIGITS, lambda i: f"q{i}", "-")]
+            for label, name, typ, cells in table_cells(dh, convention, "rad", DIGITS, lambda i: f"q{i}", "-")]
     return _html(_caption(dh, f"{convention} D-H, row i = {ROW_FORM[convention]}"), cols, body, 3)
 
 
@@ -91,9 +91,9 @@ def _hayati_body(t) -> tuple[list, list]:
                       dict(zip(PARAMETERS[t.kinds[i + 1]], t.joints[i])), i))
     steps.append(("tool", t.tip_link, "fixed", "tool", dict(zip(TOOL_PARAMETERS, t.tool)), None))
     for label, name, typ, kind, values, i in steps:
-        extra = ["-", "-"] if i is None else [_num(t.pitch[i], DIGITS), _num(t.scale[i], DIGITS)]
+        extra = ["-", "-"] if i is None else [num_text(t.pitch[i], DIGITS), num_text(t.scale[i], DIGITS)]
         body.append([label, escape.visible(name), typ, kind] +
-                    [_num(values[k], DIGITS) if k in values else "-" for k in names] + extra)
+                    [num_text(values[k], DIGITS) if k in values else "-" for k in names] + extra)
     return cols, body
 
 
@@ -116,9 +116,9 @@ _POE_FORM = "base form T(q) = exp([xi_1] q_1) ... exp([xi_n] q_n) M, twists xi =
 
 def _poe_body(m) -> tuple[list, list, list]:
     cols = ["joint", "name", "type", *TWIST]
-    body = [[str(i + 1), escape.visible(m.names[i]), TYPE_NAMES[m.types[i]]] + [_num(x, DIGITS) for x in m.twists[i]]
+    body = [[str(i + 1), escape.visible(m.names[i]), TYPE_NAMES[m.types[i]]] + [num_text(x, DIGITS) for x in m.twists[i]]
             for i in range(m.n)]
-    M = [[_num(x, DIGITS) for x in row] for row in np.asarray(m.M)[:3]]
+    M = [[num_text(x, DIGITS) for x in row] for row in np.asarray(m.M)[:3]]
     return cols, body, M
 
 
@@ -178,7 +178,7 @@ def register() -> None:
     }
     for cls, kinds in table.items():
         for kind, fn in kinds.items():
-            _render.register(cls, kind, fn)
+            render.register(cls, kind, fn)
 
 
 register()

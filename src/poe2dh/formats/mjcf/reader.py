@@ -39,7 +39,7 @@ from poe2dh.core.joints import PRISMATIC, REVOLUTE
 from poe2dh.core.poe import LocalPOE, POEModel, from_local, length_scale
 from poe2dh.errors import InputError, InputNote
 from poe2dh.formats.chain import Chain
-from poe2dh.textio.files import _refuse_entities
+from poe2dh.textio.files import refuse_entities
 
 __all__ = ['MJCFChain', 'compile_model', 'load_chain', 'load_mjcf', 'is_mjcf', 'mujoco_model']
 
@@ -156,7 +156,7 @@ def _gather(path: str, text: str, roots=()) -> tuple[str, dict, dict, str]:
                 budget["bytes"] += len(sub)
                 if budget["bytes"] > MAX_BYTES:
                     raise InputError(f"{path}: the model and its includes are over the {MAX_BYTES} byte limit")
-                _refuse_entities(sub, full)
+                refuse_entities(sub, full)
                 key = keys[(real, sub_folder)] = f"poe2dh{len(keys)}_{os.path.basename(real)}"
                 sub_text, trees[key] = visit(sub, full, sub_folder, stack + [real])
                 files[key], names[key] = sub_text.encode("utf-8"), name
@@ -321,7 +321,7 @@ def mujoco_model(source, roots=()):
     from poe2dh.textio.files import read_text
 
     text = read_text(source)
-    _refuse_entities(text, source)
+    refuse_entities(text, source)
     main, files, names, _ = _gather(source, text, roots)
     return compile_model(source, main, files, names)
 
@@ -419,7 +419,7 @@ def load_chain(path: str, base: str | None = None, tip: str | None = None, *, ro
 
     if text is None:
         text = read_text(path)
-    _refuse_entities(text, path)
+    refuse_entities(text, path)
     main, files, names, robot = _gather(path, text, roots)
     m = compile_model(path, main, files, names)
     mujoco = _mujoco(path)
