@@ -252,8 +252,8 @@ def test_progress_bar_of_a_long_single_verify():
 def test_verify_reports_progress_over_every_sample():
     """verify_source calls progress with increments summing to the sample count, on both oracles."""
     from poe2dh.checks.verify import CHUNK as PROGRESS_STEP, verify_source  # progress comes per chunk
-    from poe2dh.conversion.standard import convert
-    from poe2dh.io.registry import load
+    from poe2dh.io import convert
+    from poe2dh.io import load
 
     for robot in ("ur5e.urdf", "screw_chain.urdf"):  # Pinocchio's URDF parse; the model from the twists
         src = load(str(ROBOTS / robot))
@@ -269,7 +269,7 @@ def test_identifiability_and_calibrate_report_progress():
     from poe2dh.calibration.identifiability import identifiability
     from poe2dh.calibration.measurements import perturb, simulate
     from poe2dh.core.poe import sample_configurations
-    from poe2dh.io.registry import load
+    from poe2dh.io import load
 
     model = load(str(ROBOTS / "scara.urdf")).model
     seen = []

@@ -16,7 +16,7 @@ import pytest
 
 import poe2dh
 import poe2dh.core.dh
-import poe2dh.io.registry
+import poe2dh.io
 import poe2dh.core.poe
 from poe2dh.core import lie
 from poe2dh.core.poe import ToolPOE, from_tool, length_scale
@@ -76,7 +76,7 @@ def puma(tmp_path_factory):
 
 def _reference(path, **kw):
     """In-process: (source, conversion) of a model file."""
-    src = poe2dh.io.registry.load(str(path), **kw)
+    src = poe2dh.io.load(str(path), **kw)
     return src, poe2dh.convert(src.model, warn=False)
 
 

@@ -19,10 +19,10 @@ import numpy as np
 import pinocchio as pin
 
 from poe2dh import cli
-from poe2dh.io import registry as exporters
+import poe2dh.io as exporters
 from poe2dh.checks.compare import compare_models, compare_sources
-from poe2dh.conversion.standard import convert
-from poe2dh.io.registry import load
+from poe2dh.io import convert
+from poe2dh.io import load
 from test_golden import POE_NOMINAL as _NOMINAL, matrix_text
 
 POE_NOMINAL = matrix_text(_NOMINAL)  # SPEC section 5

@@ -26,7 +26,7 @@ from poe2dh.errors import InputError
 from poe2dh.core.poe import sample_configurations
 from poe2dh.conversion.nearest import as_revolute, fk_change
 from poe2dh.conversion.signs import like
-from poe2dh.io.registry import read_table
+from poe2dh.io import read_table
 from poe2dh.formats.dh_json import from_dict
 from poe2dh.formats.urdf.reader import load_chain
 from poe2dh.formats.urdf.calibrated import calibrated_urdf
@@ -337,7 +337,7 @@ def test_calibrate_refuses_an_export_name_before_fitting(out, tmp_path, capsys, 
 
 def test_a_table_source_samples_within_its_limits(tmp_path):
     """verify/simulate draw q from a table's own limits (an unbounded side at the default pi)."""
-    from poe2dh.io.registry import load
+    from poe2dh.io import load
 
     doc = json.loads(cli_text(["convert", str(ROBOTS / "scara.urdf"), "--format", "json"]))
     for j in doc["joints"]:

@@ -32,12 +32,12 @@ import pinocchio as pin
 import pytest
 
 from poe2dh import cli
-from poe2dh.io import registry as exporters
+import poe2dh.io as exporters
 from poe2dh.formats.urdf import urdf_limits
 from poe2dh.core import lie
-from poe2dh.conversion.standard import convert
+from poe2dh.io import convert
 from poe2dh.errors import InputError
-from poe2dh.io.registry import load
+from poe2dh.io import load
 from poe2dh.core.poe import length_scale
 from poe2dh.checks.verify import pinocchio_from_poe, quiet_stderr as quiet_fd2
 from test_golden import POE_ACTUAL as _ACTUAL, POE_NOMINAL as _NOMINAL, matrix_text

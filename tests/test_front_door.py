@@ -11,9 +11,9 @@ from pathlib import Path
 
 import pytest
 
-from poe2dh.conversion.standard import convert
+from poe2dh.io import convert
 from poe2dh.errors import InputError
-from poe2dh.io.registry import load
+from poe2dh.io import load
 from poe2dh.formats.urdf.reader import load_chain
 from poe2dh.checks.verify import verify_source
 

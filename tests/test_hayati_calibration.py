@@ -27,7 +27,7 @@ from poe2dh.conversion.hayati import poe_to_hayati
 from poe2dh.conversion.standard import poe_to_dh
 from poe2dh.core import hayati as hy
 from poe2dh.core import lie, poe
-from poe2dh.io.registry import load
+from poe2dh.io import load
 
 from test_identification import counts, fd_twists, random_chain
 

@@ -20,12 +20,12 @@ import pytest
 
 from poe2dh import cli
 from poe2dh.conversion.hayati import hayati_from_dh, poe_to_hayati
-from poe2dh.conversion.standard import convert
+from poe2dh.io import convert
 from poe2dh.core import hayati
 from poe2dh.core.poe import fk as poe_fk, length_scale
 from poe2dh.errors import InputError
-from poe2dh.io import registry
-from poe2dh.io.registry import hayati_source, load
+import poe2dh.io as registry
+from poe2dh.io import hayati_source, load
 from test_exporters import (
     PINOCCHIO_READABLE,
     _rtb_python,

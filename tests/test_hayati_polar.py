@@ -27,8 +27,8 @@ from poe2dh.conversion.hayati import hayati_to_poe, poe_to_hayati
 from poe2dh.core import hayati as hy
 from poe2dh.core import poe
 from poe2dh.errors import InputNote
-from poe2dh.io import registry
-from poe2dh.io.registry import hayati_source, load
+import poe2dh.io as registry
+from poe2dh.io import hayati_source, load
 from test_conversion_properties import angle_diff
 from test_hayati import rot, trans
 

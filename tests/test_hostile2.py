@@ -29,8 +29,8 @@ import numpy as np
 import pytest
 
 import poe2dh
-from poe2dh.io import registry as exporters
-from poe2dh.io import registry as inputs
+import poe2dh.io as exporters
+import poe2dh.io as inputs
 from poe2dh.errors import InputError
 from poe2dh.formats.urdf.reader import load_chain
 from poe2dh.formats.xacro import read_urdf_text

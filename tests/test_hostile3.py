@@ -81,7 +81,7 @@ def test_long_chain_oracle_agrees_with_pinocchio_data(monkeypatch):
 def test_verify_chunks_give_the_same_report(monkeypatch):
     """Samples in chunks: the same configurations and errors as one batch."""
     from poe2dh.checks import verify
-    from poe2dh.conversion import convert
+    from poe2dh.io import convert
 
     src = poe2dh.load(str(PANDA))
     conv = convert(src.model)

@@ -36,7 +36,7 @@ import numpy as np
 import pytest
 
 import poe2dh
-from poe2dh.io import registry
+import poe2dh.io as registry
 
 from test_hostile import ROBOTS, forked_cli, one_line_error_problems, readme_listing, report, run_parallel
 

@@ -27,7 +27,7 @@ from poe2dh.conversion.standard import dh_to_poe, poe_to_dh
 from poe2dh.calibration.jacobians import chart_point, dh_jacobian, poe_chart, poe_fk_jacobian, scaled
 from poe2dh.calibration.identifiability import generic_neighbour, identifiability, numerical_rank
 from poe2dh.core.poe import sample_configurations
-from poe2dh.io.registry import load
+from poe2dh.io import load
 from poe2dh.formats.urdf.reader import load_chain
 
 from test_golden import POE_ACTUAL, POE_NOMINAL, TYPES_ACTUAL, split

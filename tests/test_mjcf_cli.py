@@ -25,7 +25,7 @@ import pytest
 from poe2dh import cli
 from poe2dh.core import dh as dh_mod
 from poe2dh.core.poe import length_scale
-from poe2dh.io.registry import convert_source, load, read_table
+from poe2dh.io import convert, load, read_table
 
 from test_hostile import (SECRET, _limit_memory, forked_cli, one_line_error_problems, readme_listing, report, run_cli,
                           run_main, run_parallel)
@@ -130,7 +130,7 @@ def test_export_mjcf_reads_back_exactly(tmp_path, capsys, name, convention):
     assert cli.main(["convert", str(TWINS[name]), "--format", "mjcf", "--convention", convention,
                      "-o", str(out)]) == 0
     src = load(str(TWINS[name]))
-    dh = convert_source(src, warn=False).dh
+    dh = convert(src, warn=False).dh
     L = length_scale(src.model)
     rng = np.random.default_rng(5)
     Q = src.chain.lower + (src.chain.upper - src.chain.lower) * rng.random((100, src.model.n))
@@ -166,7 +166,7 @@ def test_an_edited_file_is_converted_from_its_bodies(tmp_path):
     Q = rng.uniform(-3, 3, (50, 6))
     L = length_scale(src.model)
     T = mujoco_fk(str(out), src.model.base_link, src.model.tip_link, Q)
-    assert np.abs(dh_mod.fk(convert_source(src, warn=False).dh, Q) - T).max() <= TOL * L
+    assert np.abs(dh_mod.fk(convert(src, warn=False).dh, Q) - T).max() <= TOL * L
     assert np.abs(dh_mod.fk(read_table_of(text, tmp_path), Q) - T).max() > 1e-3  # the edit is real
 
 
@@ -304,9 +304,9 @@ def test_size_limit_on_the_model_and_its_includes(tmp_path):
 
 def test_export_with_a_world_base(tmp_path):
     """A base link named 'world' is MuJoCo's worldbody (a reserved name): the chain hangs from it, and reads back."""
-    from poe2dh.io.registry import export
+    from poe2dh.io import export
 
-    dh = replace(convert_source(load(str(TWINS["panda"])), warn=False).dh, base_link="world")
+    dh = replace(convert(load(str(TWINS["panda"])), warn=False).dh, base_link="world")
     text = export(dh, "mjcf")
     p = tmp_path / "w.xml"
     p.write_text(text)

@@ -28,7 +28,7 @@ import pytest
 from conftest import cli_run
 from poe2dh.core import dh as dh_mod
 from poe2dh.core.poe import length_scale
-from poe2dh.io.registry import load, read_table
+from poe2dh.io import load, read_table
 
 mujoco = pytest.importorskip("mujoco", reason="mujoco is a test dependency (pip install -e '.[test]')")
 

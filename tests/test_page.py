@@ -19,7 +19,7 @@ from poe2dh.core import hayati as hymod
 from poe2dh.core import poe
 from poe2dh.core.poe import length_scale
 from poe2dh.formats.dh_json import from_dict
-from poe2dh.io.registry import convert_source, hayati_source, load
+from poe2dh.io import convert, hayati_source, load
 
 pytest.importorskip("plotly")
 
@@ -54,7 +54,7 @@ def pages(tmp_path_factory):
 
 def table_fk(src, convention):
     """The library's FK of the table the page was written from (the reference the page must meet)."""
-    dh = convert_source(src, warn=False).dh
+    dh = convert(src, warn=False).dh
     if convention == "hayati":
         table = hayati_source(src)
         return lambda q: hymod.fk(table, q)
@@ -161,7 +161,7 @@ def test_sliders_hover_and_screenshot(browser, pages):
                                   "return [t.x[0], t.y[0], t.z[0]];")
     from poe2dh.views.plot import frames_at
 
-    want = frames_at(convert_source(src, warn=False).dh, np.deg2rad(shown)).standard[3][:3, 3]
+    want = frames_at(convert(src, warn=False).dh, np.deg2rad(shown)).standard[3][:3, 3]
     assert np.abs(np.array(mark) - want).max() < 1e-12 * L
     assert "hl" in browser.find_element("id", "row-3").get_attribute("class")
     # frame -> row: plotly's hover event on the frame markers (customdata: chain, frames there)

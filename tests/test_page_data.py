@@ -17,7 +17,7 @@ from conftest import ROBOTS, cli_run
 from poe2dh.core import dh as dhmod
 from poe2dh.core import hayati as hymod
 from poe2dh.core.poe import length_scale
-from poe2dh.io.registry import convert_source, hayati_source, load
+from poe2dh.io import convert, hayati_source, load
 from poe2dh.views.ops import chain_ops, frames, hayati_step_ops, walk
 
 pytest.importorskip("plotly")
@@ -26,7 +26,7 @@ URDFS = sorted(ROBOTS.glob("*.urdf"))
 
 
 def tables(src):
-    dh = convert_source(src, warn=False).dh
+    dh = convert(src, warn=False).dh
     return {"standard": (dh, dhmod.fk), "modified": (dhmod.to_modified(dh), dhmod.fk),
             "hayati": (hayati_source(src), hymod.fk)}
 
@@ -147,7 +147,7 @@ def test_link_meshes_ride_on_their_bodies(erd, rng):
 
     path = erd / "ur_description" / "urdf" / "ur5_robot.urdf"
     src = load(str(path), tip="tool0")
-    table = convert_source(src, warn=False).dh
+    table = convert(src, warn=False).dh
     chain = chain_ops(table, "standard")
     bodies = np.concatenate([np.eye(4)[None], frames(chain, np.zeros(table.n))[1:-1]])
     items, notes = link_visuals(src.chain, bodies, max_triangles=10**9)

@@ -18,9 +18,9 @@ import pinocchio as pin
 import pytest
 
 from poe2dh import cli
-from poe2dh.conversion.standard import convert
+from poe2dh.io import convert
 from poe2dh.errors import InputError
-from poe2dh.io.registry import load
+from poe2dh.io import load
 
 pytest.importorskip("matplotlib")
 
@@ -58,7 +58,7 @@ def test_plot_draws_hayati_frames(tmp_path):
 
 
 def test_drawn_frames_are_the_robots(rng):
-    from poe2dh.io.registry import hayati_source
+    from poe2dh.io import hayati_source
     from poe2dh.views.plot import _hayati_geometry, frames_at
 
     for path in ROBOTS:

@@ -309,7 +309,7 @@ def test_compare_holds_a_humanoid_arm_table_to_its_bound(erd, tmp_path):
 def test_a_helical_robot_under_length_unit_has_its_pitch_rescaled(convention, tmp_path):
     """screw_chain's joint 2 is a screw of 0.01 m per revolution: 10 / (2 pi) mm/rad in mm."""
     from poe2dh.core.poe import fk, length_scale
-    from poe2dh.io.registry import load
+    from poe2dh.io import load
 
     src = load(str(ROBOTS / "screw_chain.urdf")).model  # RHRP, in m
     Q = np.random.default_rng(7).uniform(-np.pi, np.pi, (200, 4))

@@ -10,11 +10,10 @@ import numpy as np
 import pytest
 
 from poe2dh import cli
-from poe2dh.io import registry as exporters
-from poe2dh.conversion.standard import convert
+import poe2dh.io as exporters
 from poe2dh.core.dh import DHModel, fk as dh_fk
 from poe2dh.errors import InputError
-from poe2dh.io.registry import convert_source, load
+from poe2dh.io import convert, load
 from poe2dh.core.poe import fk as poe_fk
 from poe2dh.formats.poe_matrix import matrix_text
 from poe2dh.formats.poe_json import poe_json_text
@@ -61,9 +60,9 @@ def test_urdf_scale_within_rounding_of_one_is_one():
 def test_table_with_generic_alpha_keeps_exact_scales():
     src = load(str(DATA / "scale_ulp.csv"))
     assert np.all(convert(src.model).dh.scale == 1.0)  # re-derived: still exact
-    assert np.all(convert_source(src).dh.scale == 1.0)
+    assert np.all(convert(src).dh.scale == 1.0)
     assert np.all(convert(_nudged(src.model, 1)).dh.scale == 1.0)
-    assert exporters.export(convert_source(src).dh, "urdf").strip()
+    assert exporters.export(convert(src).dh, "urdf").strip()
 
 
 def test_scale_written_within_rounding_of_one_reads_as_one(tmp_path):

@@ -22,14 +22,13 @@ from poe2dh import cli
 from poe2dh.calibration.fit import calibrate
 from poe2dh.calibration.measurements import (Measurements, measurements_csv, parse_measurements, perturb,
                                              simulate)
-from poe2dh.conversion.standard import convert
 from poe2dh.core import dh as dhmod, poe
 from poe2dh.core.units import METRES_PER, length_factor
 from poe2dh.errors import InputError, ModelError
 from poe2dh.formats.dh_csv import dh_from_csv
 from poe2dh.formats.dh_json import from_dict
 from poe2dh.formats.dh_yaml import load_yaml
-from poe2dh.io.registry import convert_source, export, load
+from poe2dh.io import convert, export, load
 from poe2dh.formats.urdf.reader import load_chain
 
 UR5E, STANFORD, SCARA = (str(ROBOTS / f) for f in ("ur5e.urdf", "stanford_arm.urdf", "scara.urdf"))
@@ -44,7 +43,7 @@ def run(argv, capsys):
 
 def table(path):
     src = load(path)
-    return src, convert_source(src).dh
+    return src, convert(src).dh
 
 
 # ------------------------------------------------------------------ one table of units

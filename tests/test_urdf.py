@@ -24,7 +24,7 @@ import pytest
 
 import poe2dh
 import poe2dh.core.dh
-import poe2dh.io.registry
+import poe2dh.io
 import poe2dh.core.poe
 import poe2dh.formats.urdf.reader
 import poe2dh.checks.verify
@@ -193,7 +193,7 @@ def _check_against_pinocchio(label, path, base, tip, rng):
 
 def _check_verify_oracle(path, base, tip):
     """The oracle the CLI uses (poe2dh.checks.verify.verify_source, Pinocchio's parse of the URDF) agrees."""
-    src = poe2dh.io.registry.load(str(path), base=base, tip=tip)
+    src = poe2dh.io.load(str(path), base=base, tip=tip)
     assert src.kind == "urdf"
     report = poe2dh.checks.verify.verify_source(src, poe2dh.convert(src.model, warn=False))
     assert report.oracle.startswith("pinocchio-urdf")
@@ -473,7 +473,7 @@ def test_screw_chain_helical_joint_and_fk(rng):
     assert ep_poe <= TOL * reach and er_poe <= TOL
 
     # the CLI's oracle (built from the POE twists: Pinocchio cannot parse the screw joint)
-    src = poe2dh.io.registry.load(str(path))
+    src = poe2dh.io.load(str(path))
     report = poe2dh.checks.verify.verify_source(src, conv)
     assert report.oracle.startswith("pinocchio-from-poe")
     assert report.ok, report.summary()
@@ -563,7 +563,7 @@ def test_xacro_loads_like_the_equivalent_urdf(tmp_path):
     u = poe2dh.formats.urdf.reader.load_chain(_write(tmp_path, _ARM_URDF, "arm.urdf"))
     assert x.tip_link == "tool"
     _same_chain(x, u)
-    src = poe2dh.io.registry.load(str(tmp_path / "arm.xacro"))
+    src = poe2dh.io.load(str(tmp_path / "arm.xacro"))
     assert src.kind == "xacro"
     dx = poe2dh.convert(x.model).dh
     du = poe2dh.convert(u.model).dh
@@ -651,6 +651,6 @@ def test_package_folders_do_not_outlive_the_read(tmp_path):
     """xacrodoc's package finder is process-wide: a --package given to one read must not serve the next."""
     pkg = "poe2dh_test_pkg_state"
     main, d = _package(tmp_path, pkg)
-    assert poe2dh.io.registry.load(main, packages={pkg: d}).model.n == 3
+    assert poe2dh.io.load(main, packages={pkg: d}).model.n == 3
     with pytest.raises(poe2dh.InputError, match=pkg):
-        poe2dh.io.registry.load(main)
+        poe2dh.io.load(main)

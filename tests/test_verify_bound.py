@@ -13,9 +13,10 @@ from pathlib import Path
 
 import pytest
 
-from poe2dh.conversion.standard import convert, rotation_bound
+from poe2dh.conversion.standard import rotation_bound
+from poe2dh.io import convert
 from poe2dh.errors import ConditioningWarning
-from poe2dh.io.registry import Source, load
+from poe2dh.io import Source, load
 from poe2dh.checks.verify import verify_source
 
 DATA = Path(__file__).parent / "data"

@@ -32,12 +32,12 @@ import pinocchio as pin
 import pytest
 
 from conftest import erd_robots_dir
-from poe2dh.io import registry as exporters
+import poe2dh.io as exporters
 from poe2dh.formats.urdf.writer import urdf_limits
 from poe2dh.conversion.standard import error_bound, limiting_steps
 from poe2dh.core.dh import fk as dh_fk
 from poe2dh.errors import Poe2dhError
-from poe2dh.io.registry import convert_source, load
+from poe2dh.io import convert, load
 from poe2dh.core.poe import fk as poe_fk, length_scale
 from poe2dh.textio.files import dumps
 from poe2dh.formats.poe_matrix import matrix_text
@@ -47,7 +47,7 @@ from poe2dh.calibration.identifiability import numerical_rank
 from poe2dh.calibration.jacobians import hayati_jacobian, poe_chart, poe_jacobian, scaled
 from poe2dh.conversion.hayati import poe_to_hayati
 from poe2dh.core import hayati
-from poe2dh.io.registry import hayati_source
+from poe2dh.io import hayati_source
 from test_exporters import matlab_tree_fk, pin_placements
 
 TOL = 1e-12
@@ -176,7 +176,7 @@ def _ranks(model, Q) -> tuple[int, int]:
 
 
 def _load_text(text: str, name: str):
-    """poe2dh.io.registry.load on text (the CLI's own path from file name to model), without touching the disk."""
+    """poe2dh.io.load on text (the CLI's own path from file name to model), without touching the disk."""
     with mock.patch("poe2dh.textio.files.read_text", lambda p: text):
         return load(name)
 
@@ -187,7 +187,7 @@ def run_chain(erd: Path, rel: str, tip: str, names) -> dict:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         src = load(str(path), tip=tip)
-        conv = convert_source(src, warn=False)
+        conv = convert(src, warn=False)
     chain = src.chain
     assert chain.model.names == names
     dh = conv.dh
@@ -252,8 +252,8 @@ def run_chain(erd: Path, rel: str, tip: str, names) -> dict:
             assert (back.dh.base_link, back.dh.tip_link, back.model.length_unit) == (chain.base_link, tip, "m")
             same(dh_fk(back.dh, Q), f"{fmt} table read back")
             same(poe_fk(back.model, Q), f"{fmt} table's POE model")
-            # `convert` writes convert_source(src).dh; that is the table as read (checked for json below)
-            again = exporters.export(convert_source(back, warn=False).dh if fmt == "json" else back.dh, fmt,
+            # `convert` writes convert(src).dh; that is the table as read (checked for json below)
+            again = exporters.export(convert(back, warn=False).dh if fmt == "json" else back.dh, fmt,
                                      limits=exporters.chain_limits(back.chain) if back.chain else None)
             assert again == text, f"{fmt}: a second read and write is not byte-identical"
             files[fmt] = back
@@ -330,7 +330,7 @@ def test_zoo_verify_and_compare_with_the_urdf_export(rel, tip, names, erd, tmp_p
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         src = load(orig, tip=tip)
-        conv = convert_source(src, warn=False)
+        conv = convert(src, warn=False)
         # A sibling file's identical chain (talos_*, ur*_robot, alex_*) went through these commands already;
         # test_zoo_chain still holds this chain's own table to Pinocchio's parse of this file.
         key = (tip, exporters.export(replace(conv.dh, robot=""), "json"))

@@ -26,7 +26,7 @@ import pytest
 from poe2dh.conversion.standard import error_bound
 from poe2dh.core.dh import fk as dh_fk
 from poe2dh.core.poe import fk as poe_fk, length_scale
-from poe2dh.io.registry import convert_source, load
+from poe2dh.io import convert, load
 
 mujoco = pytest.importorskip("mujoco", reason="mujoco is a test dependency (pip install -e '.[test]')")
 
@@ -115,7 +115,7 @@ def test_every_chain_is_mujocos(path):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             src = load(str(path), base=base, tip=tip, roots=(_package(),))
-            conv = convert_source(src, warn=False)
+            conv = convert(src, warn=False)
         assert src.model.names == names, (tip, src.model.names, names)
         Q = src.chain.lower + (src.chain.upper - src.chain.lower) * rng.random((SAMPLES, len(names)))
         T = mujoco_fk(m, base, tip, Q)

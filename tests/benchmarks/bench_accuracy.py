@@ -28,11 +28,10 @@ sys.path[:0] = [str(HERE.parent), str(HERE)]
 import test_zoo as tz  # noqa: E402
 from bench_core import random_chain  # noqa: E402
 
-from poe2dh import convert  # noqa: E402
 from poe2dh.checks.verify import _oracle_from_poe, fk_errors  # noqa: E402
 from poe2dh.core.dh import fk as dh_fk  # noqa: E402
 from poe2dh.core.poe import length_scale  # noqa: E402
-from poe2dh.io.registry import convert_source, load  # noqa: E402
+from poe2dh.io import convert, load  # noqa: E402
 
 
 def main() -> int:
@@ -42,7 +41,7 @@ def main() -> int:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             src = load(str(erd / rel), tip=tip)
-            conv = convert_source(src, warn=False)
+            conv = convert(src, warn=False)
         ch = src.chain
         rng = np.random.default_rng(zlib.crc32(f"{rel}:{tip}".encode()))
         Q = ch.lower + (ch.upper - ch.lower) * rng.random((50, ch.model.n))

@@ -9,7 +9,7 @@ import os, sys, warnings
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), '..'))
 import numpy as np
 from conftest import erd_robots_dir
-from poe2dh.io import registry as inputs
+import poe2dh.io as inputs
 from poe2dh.conversion import standard as conversion
 from poe2dh.conversion.hayati import poe_to_hayati
 from poe2dh.core import hayati

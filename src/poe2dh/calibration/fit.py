@@ -302,7 +302,7 @@ def calibrate(nominal: POEModel, meas: Measurements, position_only: bool = False
     except ImportError:
         raise Poe2dhError("calibration needs scipy: pip install scipy") from None
 
-    from poe2dh.conversion.standard import convert
+    from poe2dh.conversion.standard import poe_conversion
 
     n = nominal.n
     if meas.q.shape[1] != n:
@@ -427,7 +427,7 @@ def calibrate(nominal: POEModel, meas: Measurements, position_only: bool = False
     std = np.full(chart.size, np.nan)
     std[free] = std_free * D[free]
 
-    conv = convert(actual, warn=False)
+    conv = poe_conversion(actual, warn=False)
     dh = conv.dh
     if fix_scale:
         dh = replace(dh, scale=np.ones(n))  # unit_scale_model made every |w| or |v| 1 to rounding

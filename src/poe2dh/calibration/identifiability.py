@@ -319,11 +319,11 @@ def identifiability(model: POEModel, samples: int = 100, seed: int = 0, lower=No
     when given, bound the sampled configurations (uniform, ``seed``); ``progress``, if
     given, is called with 1 after each Jacobian's rank (a progress bar).
     """
-    from poe2dh.conversion.standard import convert, poe_to_dh
+    from poe2dh.conversion.standard import poe_conversion, poe_to_dh
 
     notes = []
     if dh is None:
-        conv = convert(model, warn=False)
+        conv = poe_conversion(model, warn=False)
         dh, notes = conv.dh, conv.warnings()
     rng = np.random.default_rng(seed)
     Q = sample_configurations(model, samples, rng, lower, upper)

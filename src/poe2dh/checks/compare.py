@@ -338,9 +338,9 @@ def compare_models(A: POEModel, B: POEModel, lower=None, upper=None, free_base: 
 def _hold_to_bound(res: Comparison, model: POEModel, side: str) -> None:
     """Fill res.dh_*: the documented bound of model's standard D-H conversion, where near-parallel steps
     put res.tolerance out of reach of any standard D-H table (verify's rule)."""
-    from poe2dh.conversion.standard import convert, error_bound, limiting_steps, rotation_bound
+    from poe2dh.conversion.standard import poe_conversion, error_bound, limiting_steps, rotation_bound
 
-    conv = convert(model, warn=False)
+    conv = poe_conversion(model, warn=False)
     limits = limiting_steps(conv, res.tolerance)
     if limits:
         res.dh_table, res.dh_limits = side, limits

@@ -354,7 +354,7 @@ def verify_source(src, conv, samples: int = 1000, seed: int = 0, tolerance: floa
     """
     from poe2dh.conversion.standard import error_bound, limiting_steps, rotation_bound
     from poe2dh.core import hayati as hayati_mod
-    from poe2dh.io.registry import hayati_source
+    from poe2dh.io import hayati_source
 
     check_sampling(samples, seed)
     if tolerance is not None and (isinstance(tolerance, bool) or not isinstance(tolerance, (int, float))):
@@ -404,3 +404,37 @@ def verify_source(src, conv, samples: int = 1000, seed: int = 0, tolerance: floa
                   samples, seed, reach, model.length_unit, tol, e_dh, e_poe,
                   error_bound(conv) / reach, conv.warnings(), rotation_bound(conv), limiting_steps(conv, tol),
                   e_hayati, _near_parallel(conv), cross)
+
+
+def verify(path, samples: int = 1000, seed: int = 0, tolerance: float | None = None, **load_options) -> Report:
+    """Load a model file, convert it, and check its FK against the most independent oracle (``poe2dh verify``).
+
+    Parameters
+    ----------
+    path : str, os.PathLike or Source
+        A model file (as :func:`poe2dh.io.load` reads it), or a source already loaded.
+    samples : int, default 1000
+        Random configurations, uniform within the joint limits (default ``[-pi, pi]`` rad and ``[-L, L]``
+        for prismatic joints, L the length scale).
+    seed : int, default 0
+        The random generator's seed: the same seed draws the same configurations.
+    tolerance : float, optional
+        The pass threshold on the position error, relative to the reach (default 1e-9).
+    **load_options
+        ``base``, ``tip``, ``types``, ``unit``, ``packages``, ``trust_xacro``, as for :func:`poe2dh.io.load`.
+
+    Returns
+    -------
+    Report
+        ``report.ok``: the POE model within tolerance of the oracle, and the D-H table within it or its
+        documented bound; ``print(report)`` gives the text ``poe2dh verify`` prints.
+    """
+    from poe2dh.io import Source, convert, load
+
+    check_sampling(samples, seed)
+    unknown = sorted(set(load_options) - {"base", "tip", "types", "unit", "packages", "trust_xacro"})
+    if unknown:
+        raise InputError(f"verify: unknown option {unknown[0]!r} (load options: base, tip, types, unit, "
+                         "packages, trust_xacro)")
+    src = path if isinstance(path, Source) else load(path, **load_options)
+    return verify_source(src, convert(src, warn=False), samples=samples, seed=seed, tolerance=tolerance)

@@ -135,7 +135,7 @@ def expand(items: list[str], pattern: str) -> tuple[list[str], list[str]]:
 def output_extension(args) -> str:
     """The extension of one output of this command in an -o folder."""
     if args.command == "convert":
-        from poe2dh.io.registry import EXTENSIONS
+        from poe2dh.io import EXTENSIONS
 
         return EXTENSIONS.get(args.format, "." + args.format)
     return REPORT_EXTENSIONS.get(getattr(args, "format", "text"), ".txt")

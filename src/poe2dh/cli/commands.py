@@ -13,7 +13,7 @@ from poe2dh.textio.files import check_distinct, check_output, write_output, writ
 
 
 def _load(args):
-    from poe2dh.io.registry import load
+    from poe2dh.io import load
 
     src = load(args.input, types=args.types, unit=args.unit, base=getattr(args, "base", None),
                tip=getattr(args, "tip", None), packages=packages_of(getattr(args, "package", None)),
@@ -29,7 +29,7 @@ def _sources(args) -> dict:
 
 
 def cmd_convert(args) -> int:
-    from poe2dh.io.registry import REGISTRY, chain_limits, convert_source, export
+    from poe2dh.io import REGISTRY, chain_limits, convert, export
 
     src = orig = _load(args)
     if args.max_pitch is not None:  # a pitch bound only means something for the nearest R/P model
@@ -42,10 +42,10 @@ def cmd_convert(args) -> int:
 
         raise InputError("--like matches signs of a standard or modified D-H table; drop it with --convention hayati")
     # a table read in is written out as it is, not re-derived; the hayati table comes from the POE model
-    conv = convert_source(src, warn=not hayati)
+    conv = convert(src, warn=not hayati)
     table = None
     if hayati:
-        from poe2dh.io.registry import hayati_source
+        from poe2dh.io import hayati_source
 
         table = hayati_source(src)
     if args.verify:
@@ -62,7 +62,7 @@ def cmd_convert(args) -> int:
     if args.like:
         from poe2dh.core.poe import length_scale
         from poe2dh.conversion.signs import like
-        from poe2dh.io.registry import read_table
+        from poe2dh.io import read_table
 
         dh = like(dh, read_table(args.like), length_scale(src.model), where=f"--like {args.like}", seed=args.seed)
     if args.length_unit:
@@ -108,7 +108,7 @@ def _nearest(src, args):
 
 def cmd_dh2poe(args) -> int:
     from poe2dh.errors import InputError
-    from poe2dh.io.registry import load
+    from poe2dh.io import load
     from poe2dh.formats.poe_matrix import matrix_text
     from poe2dh.formats.poe_json import poe_json_text
 
@@ -132,11 +132,11 @@ def cmd_dh2poe(args) -> int:
 
 
 def cmd_verify(args) -> int:
-    from poe2dh.conversion.standard import convert
+    from poe2dh.conversion.standard import poe_conversion
     from poe2dh.checks.verify import verify_source
 
     src = _load(args)
-    conv = convert(src.model)
+    conv = poe_conversion(src.model)
     with batch.progress(args, args.samples, "verify", "sample") as bar:
         report = verify_source(src, conv, samples=args.samples, seed=args.seed, tolerance=args.tolerance,
                                progress=bar.update)
@@ -148,7 +148,7 @@ def cmd_verify(args) -> int:
 
 def cmd_compare(args) -> int:
     from poe2dh.checks.compare import compare_sources
-    from poe2dh.io.registry import load
+    from poe2dh.io import load
 
     from poe2dh.errors import InputError
 
@@ -192,10 +192,10 @@ def cmd_plot(args) -> int:
     report = None
     if args.verify:
         from poe2dh.checks.verify import verify_source
-        from poe2dh.io.registry import convert_source
+        from poe2dh.io import convert
 
         with batch.progress(args, 1000, "verify", "sample") as bar:
-            report = verify_source(src, convert_source(src), progress=bar.update)
+            report = verify_source(src, convert(src), progress=bar.update)
     failed = report is not None and not report.ok
     if failed:
         sys.stderr.write(f"{PROG}: verification failed: {args.input}: {report.summary()}\n")
@@ -214,13 +214,13 @@ def cmd_plot(args) -> int:
     if q is not None and args.angles == "deg":
         q = _radians(q, src.model.types)
     if args.convention == "hayati":
-        from poe2dh.io.registry import hayati_source
+        from poe2dh.io import hayati_source
 
         table = hayati_source(src)
     else:
-        from poe2dh.conversion.standard import convert
+        from poe2dh.conversion.standard import poe_conversion
 
-        table = convert(src.model).dh
+        table = poe_conversion(src.model).dh
     image = render(table, args.output, q, args.convention, view=args.view, dpi=args.dpi)
     write_output(args.output, image, inputs=(args.input,), force=args.force)
     return 0
@@ -282,7 +282,7 @@ def cmd_simulate(args) -> int:
                                                     f"--noise {args.noise:g} --seed {args.seed}"))]
     if args.truth:
         from poe2dh.conversion.standard import poe_to_dh
-        from poe2dh.io.registry import export
+        from poe2dh.io import export
 
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
@@ -306,7 +306,7 @@ def cmd_simulate(args) -> int:
 def _table_output_format(path: str) -> str:
     """json, csv or yaml from -o's extension (json for stdout or another name); an export's extension is refused."""
     from poe2dh.errors import InputError
-    from poe2dh.io.registry import EXTENSIONS
+    from poe2dh.io import EXTENSIONS
 
     from poe2dh.cli.outputs import TABLES  # the machine table formats: they read back whatever the joint scales
 
@@ -377,7 +377,7 @@ def cmd_calibrate(args) -> int:
         page = report_page(res, in_unit(meas, src.model.length_unit, src.model.types)[0], args.convention,
                            args.angles, limits=src.joint_limits())
     from poe2dh.formats.table import with_limits
-    from poe2dh.io.registry import export
+    from poe2dh.io import export
 
     limits = src.joint_limits()  # calibration moves the axes, not the joint readings: the nominal's limits hold
     table = res.hayati if args.convention == "hayati" else res.dh

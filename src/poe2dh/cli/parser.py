@@ -75,7 +75,7 @@ def _add_input(p, urdf=True, many=False):
     _add_input_format(p, "the input")
 
 
-#: --input-format values (poe2dh.io.registry.INPUT_FORMATS, which checks them; listed here so the parser
+#: --input-format values (poe2dh.io.sniff.INPUT_FORMATS, which checks them; listed here so the parser
 #: imports nothing).
 INPUT_FORMATS = ["urdf", "xacro", "mjcf", "json", "yaml", "csv", "txt"]
 

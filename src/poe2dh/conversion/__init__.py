@@ -7,8 +7,8 @@
 """
 
 from poe2dh.conversion.hayati import hayati_from_dh, hayati_to_dh, hayati_to_poe, poe_to_hayati
-from poe2dh.conversion.standard import (Conversion, convert, dh_to_poe, error_bound, joint_frames, poe_to_dh,
-                                        rotation_bound)
+from poe2dh.conversion.standard import (Conversion, dh_to_poe, error_bound, joint_frames, poe_conversion,
+                                        poe_to_dh, rotation_bound)
 
-__all__ = ["Conversion", "convert", "dh_to_poe", "error_bound", "hayati_from_dh", "hayati_to_dh", "hayati_to_poe",
-           "joint_frames", "poe_to_dh", "poe_to_hayati", "rotation_bound"]
+__all__ = ["Conversion", "dh_to_poe", "error_bound", "hayati_from_dh", "hayati_to_dh", "hayati_to_poe",
+           "joint_frames", "poe_conversion", "poe_to_dh", "poe_to_hayati", "rotation_bound"]

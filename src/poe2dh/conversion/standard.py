@@ -31,7 +31,7 @@ from poe2dh.core.joints import EPS, HELICAL, PRISMATIC
 from poe2dh.core.poe import POEModel, length_scale, normalised_rows
 from poe2dh.errors import ConditioningWarning, InputError, expect
 
-__all__ = ['Step', 'Conversion', 'convert', 'poe_to_dh', 'dh_to_poe', 'joint_frames', 'error_bound', 'rotation_bound', 'limiting_steps', 'DEFAULT_TARGET']
+__all__ = ['Step', 'Conversion', 'poe_conversion', 'poe_to_dh', 'dh_to_poe', 'joint_frames', 'error_bound', 'rotation_bound', 'limiting_steps', 'DEFAULT_TARGET']
 
 
 #: The accuracy target, relative to the model's length scale: a pair whose
@@ -81,7 +81,7 @@ class Step(NamedTuple):
 
 @dataclass(frozen=True, eq=False, repr=False)
 class Conversion(Shown):
-    """Result of :func:`convert`: the D-H table and the diagnostics of each step."""
+    """Result of :func:`poe_conversion` (and of ``poe2dh.convert``): the D-H table and the diagnostics of each step."""
 
     dh: DHModel
     steps: tuple
@@ -267,7 +267,7 @@ def _inv_rows(F):
             (r02, r12, r22, -((0.0 + r02 * p0 + r12 * p1) + r22 * p2)))
 
 
-def convert(model: POEModel, target: float = DEFAULT_TARGET, warn: bool = True) -> Conversion:
+def poe_conversion(model: POEModel, target: float = DEFAULT_TARGET, warn: bool = True) -> Conversion:
     """Base-form POE -> standard general D-H (Lemmas 1-4 with the canonical rules), with diagnostics.
 
     Emits a :class:`ConditioningWarning` per step whose estimated FK cost
@@ -318,8 +318,8 @@ def convert(model: POEModel, target: float = DEFAULT_TARGET, warn: bool = True) 
 
 
 def poe_to_dh(model: POEModel, target: float = DEFAULT_TARGET, warn: bool = True) -> DHModel:
-    """Base-form POE -> standard general D-H table (see :func:`convert`)."""
-    return convert(model, target, warn).dh
+    """Base-form POE -> standard general D-H table (see :func:`poe_conversion`)."""
+    return poe_conversion(model, target, warn).dh
 
 
 def joint_frames(model: POEModel) -> np.ndarray:

@@ -1,12 +1,12 @@
-"""How a model shows itself: print, repr, Jupyter, pandas -- a hook that the formats layer fills in.
+"""How a model shows itself: print, repr, Jupyter, pandas -- a hook that the views layer fills in.
 
 A model's ``__str__`` is its aligned text table and ``_repr_markdown_`` the Markdown table writer's
 output, but those writers live in :mod:`poe2dh.formats`, above the core, and the core may not import
 them (not even inside a function: that would still be a dependency on a higher layer).  So the core
 keeps only this table of renderers, keyed by (class name, kind), and :mod:`poe2dh.views.display`
-registers its writers in it.  ``import poe2dh.core.dh`` runs the package face ``poe2dh/__init__.py``
-first, which imports the formats layer, so the table is filled whenever a model exists; a model
-printed without a renderer (an embedding that imports no formats) falls back to its short repr.
+registers its writers in it.  The package face imports it with the first name it hands out
+(``poe2dh.load``, ``poe2dh.POEModel``, ...), and so does ``import poe2dh.views``; a model printed
+without a renderer (code that imports ``poe2dh.core`` alone) falls back to its short repr.
 The one-line repr needs no writer and is made here.
 """
 

@@ -1,23 +1,23 @@
-"""The registry of formats: which module reads and writes what, and ``load``/``export`` over it."""
+"""The registry of formats: which reader a file's kind gets, and which writer each ``--format`` name is.
+
+A new format is one module in :mod:`poe2dh.formats` plus one row of :data:`REGISTRY` (a writer) or one
+branch of :func:`read_source` (a reader; its extension in :data:`poe2dh.io.sniff.INPUT_FORMATS`).
+"""
 
 from __future__ import annotations
 
 import importlib
-import math
 import os
 import re
 from dataclasses import dataclass, replace
 
-import numpy as np
-
 from poe2dh.core.dh import DHModel
-from poe2dh.errors import InputError, expect
+from poe2dh.errors import InputError
+from poe2dh.io.source import Source, with_chain_limits
 from poe2dh.textio import files
 from poe2dh.textio.files import parse_json
-from poe2dh.formats.table import TABLE_CONVENTIONS
 
-__all__ = ["EXTENSIONS", "FORMATS", "Format", "REGISTRY", "Source", "chain_limits", "convert_source", "export",
-           "hayati_source", "load", "loads", "read_table"]
+__all__ = ["EXPORTS", "EXTENSIONS", "FORMATS", "Format", "REGISTRY", "export_kind", "read_source", "read_table"]
 
 
 @dataclass(frozen=True)
@@ -62,163 +62,8 @@ EXTENSIONS = {"text": ".txt", "json": ".json", "csv": ".csv", "yaml": ".yaml", "
               "matlab": ".m", "rtb": ".py", "urdf": ".urdf", "mjcf": ".xml"}
 
 
-def export(model, fmt: str, convention: str = "standard", angle_unit: str = "rad",
-           precision: int | None = None, limits: dict | None = None) -> str:
-    """A table -> text of the given format (FORMATS) in the given convention and angle unit.
-
-    ``model`` is a standard DHModel or a HayatiModel (the parallel-safe table).
-    Convention "standard" or "modified" writes a DHModel (a HayatiModel is first
-    converted to standard D-H, ill-conditioned where its axes are near-parallel).
-    Convention "hayati" writes a HayatiModel as it is; a DHModel is first turned
-    into the canonical hayati table of the same robot (through its POE model:
-    exact, as the D-H table is its own robot).  So ``export(table, "json",
-    "hayati")`` works for either; pass the HayatiModel built from the POE model
-    (``poe_to_hayati``) to avoid the standard table's ill-conditioning entirely.
-    """
-    from poe2dh.core.hayati import HayatiModel
-
-    expect(model, (DHModel, HayatiModel), "export")
-    f = REGISTRY.get(fmt) if isinstance(fmt, str) else None
-    if f is None:
-        raise InputError(f"unknown format {fmt!r} (expected one of {', '.join(FORMATS)})")
-    if convention not in TABLE_CONVENTIONS:
-        raise InputError(f"unknown convention {convention!r} (expected standard, modified or hayati)")
-    if convention == "hayati" and not f.hayati:
-        raise InputError(f"the {fmt} export writes standard or modified D-H tables only; pass --convention standard "
-                         "(the robot is the same, only the table's form differs)")
-    if convention == "hayati" and not isinstance(model, HayatiModel):
-        from poe2dh.conversion.hayati import hayati_from_dh
-
-        model = hayati_from_dh(model)
-    elif convention != "hayati" and isinstance(model, HayatiModel):
-        from poe2dh.conversion.hayati import hayati_to_dh
-
-        model = hayati_to_dh(model)
-    if precision is not None and (not isinstance(precision, int) or isinstance(precision, bool)
-                                  or not 1 <= precision <= 17):
-        raise InputError(f"--precision must be between 1 and 17 significant digits, got {precision}")
-    if f.readable and precision is None:
-        precision = 6
-    if f.limits:
-        return f.writer()(model, convention, angle_unit, precision, limits)
-    return f.writer()(model, convention, angle_unit, precision)
-
-
-@dataclass(frozen=True)
-class Source:
-    """What was read: the base-form POE model and the file's kind ('urdf', 'xacro', 'mjcf', 'poe-json', 'dh-json', 'matrix')."""
-
-    model: object
-    kind: str
-    path: str
-    chain: object = None  # URDFChain (URDF/xacro) or MJCFChain (MJCF): limits, the text for the oracle
-    dh: object = None  # the D-H table as read: D-H table input, or the table an MJCF written by poe2dh carries
-    hayati: object = None  # the HayatiModel as read, for a hayati table (same kinds; dh is then None)
-
-    @property
-    def _table(self):
-        """The table as read (D-H or hayati), or None for a model file."""
-        return self.dh if self.dh is not None else self.hayati
-
-    @property
-    def limits(self):
-        """(lower, upper) joint limits for the samplers: a URDF or MJCF chain's, or a table's (an unbounded
-        side at the samplers' default, pi or the length scale), else (None, None): the defaults."""
-        if self.chain is not None:
-            return self.chain.lower, self.chain.upper
-        table = self._table
-        if table is None or table.lower is None:
-            return None, None
-        from poe2dh.core.joints import PRISMATIC
-        from poe2dh.core.poe import length_scale
-
-        L = length_scale(self.model)
-        default = np.array([L if t == PRISMATIC else math.pi for t in table.types])
-        return (np.where(np.isfinite(table.lower), table.lower, -default),
-                np.where(np.isfinite(table.upper), table.upper, default))
-
-    def joint_limits(self) -> dict:
-        """{joint name: (lower, upper)} of the joints the source bounds (chain or table), in q's unit: what a
-        table of the same joints (a calibrated one) carries."""
-        if self.chain is not None:
-            return chain_limits(self.chain)
-        table = self._table
-        if table is None or table.lower is None:
-            return {}
-        return {nm: (float(lo), float(up)) for nm, lo, up in zip(table.names, table.lower, table.upper)
-                if math.isfinite(lo) or math.isfinite(up)}
-
-    def __repr__(self) -> str:  # the dataclass repr would dump the URDF chain and every array
-        return f"<Source {self.kind} {self.path!r}: {self.model!r}>"
-
-
-def load(path: str, types: str | None = None, unit: str | None = None, base: str | None = None,
-         tip: str | None = None, packages: dict | None = None, trust_xacro: bool = False, *, roots=(),
-         args: dict | None = None, input_format: str | None = None) -> Source:
-    """Read a model file -> Source with a base-form POEModel ("-": standard input).
-
-    trust_xacro lets xacro run its Python; roots: folders besides the model's own that its includes and
-    packages may come from; args: xacro arguments; input_format: one of sniff.INPUT_FORMATS, overriding the
-    extension (for "-", default: sniffed from the content).  See :mod:`poe2dh.io.sniff`.
-    """
-    if not isinstance(path, (str, os.PathLike)):
-        raise InputError(f"load: expected a file path, got {type(path).__name__}")
-    path = os.fspath(path)
-    if not isinstance(path, str):
-        raise InputError("load: expected a file path as text")
-    _check_options(types, unit, base, tip, packages, trust_xacro, "load")
-    from poe2dh.io import sniff
-
-    if sniff.looks_like_text(path):
-        raise InputError(f"load: expected a file path, got model text ({sniff.excerpt(path)}); "
-                         "read text with poe2dh.loads(text)")
-    text = None
-    if path == "-":
-        text = sniff.read_stdin()
-    label = sniff.STDIN if path == "-" else path
-    return _named(label, lambda: _load(label, types, unit, base, tip, packages, trust_xacro, roots, args,
-                                       sniff.kind(label, input_format, text), text))
-
-
-def loads(text: str, format: str | None = None, *, types: str | None = None, unit: str | None = None,
-          base: str | None = None, tip: str | None = None, packages: dict | None = None, trust_xacro: bool = False,
-          roots=(), args: dict | None = None, name: str = "<string>") -> Source:
-    """Read a model from its text -> Source; format one of sniff.INPUT_FORMATS (default: sniffed from the content).
-
-    Relative includes and packages are looked for from the current folder; name labels the text in messages.
-    """
-    from poe2dh.io import sniff
-
-    if not isinstance(text, str):
-        raise InputError(f"loads: expected the model's text as str, got {type(text).__name__}")
-    _check_options(types, unit, base, tip, packages, trust_xacro, "loads")
-    text = files.decode_text(text.encode("utf-8", "surrogatepass"), name)
-    return _named(name, lambda: _load(name, types, unit, base, tip, packages, trust_xacro, roots, args,
-                                      sniff.kind(name, format, text), text))
-
-
-def _check_options(types, unit, base, tip, packages, trust_xacro, where: str) -> None:
-    """load's and loads's options of the wrong type -> InputError naming the option (not numpy's error later)."""
-    for name, value in (("types", types), ("unit", unit), ("base", base), ("tip", tip)):
-        if value is not None and not isinstance(value, str):
-            raise InputError(f"{where}: {name} must be a string or None, got {type(value).__name__}")
-    if packages is not None and not (isinstance(packages, dict) and all(
-            isinstance(k, str) and isinstance(v, (str, os.PathLike)) for k, v in packages.items())):
-        raise InputError(f"{where}: packages must be a dict of package names to folders")
-    if not isinstance(trust_xacro, bool):
-        raise InputError(f"{where}: trust_xacro must be True or False, got {type(trust_xacro).__name__}")
-
-
-def _named(label: str, read) -> Source:
-    try:
-        return read()
-    except InputError as e:  # a model's own check (ModelError) does not know the file: name it
-        if str(e).startswith(label):
-            raise
-        raise type(e)(f"{label}: {e}") from None
-
-
-def _load(path, types, unit, base, tip, packages, trust_xacro, roots, args, ext, text) -> Source:
+def read_source(path, types, unit, base, tip, packages, trust_xacro, roots, args, ext, text) -> Source:
+    """The model text (or file, text None) at path, read by the reader of its kind ext (an extension) -> Source."""
     if ext in (".urdf", ".xacro"):
         if types:
             raise InputError("--types applies to POE matrix files only; a URDF declares its joint types")
@@ -337,17 +182,7 @@ def _load_mjcf(path: str, types, base, tip, roots=(), text=None) -> Source:
     chain = load_chain(path, base=base, tip=tip, roots=roots, text=text)
     src = Source(_checked(chain.model, path), "mjcf", path, chain)
     kept = kept_table(chain)  # the exact table a poe2dh-written MJCF carries; its joint ranges are the chain's
-    return src if kept is None else replace(src, dh=_with_chain_limits(kept, src))
-
-
-def chain_limits(chain) -> dict:
-    """{joint name: (lower, upper, effort, velocity)} of a URDF or MJCF chain, for the writers that keep limits."""
-    if hasattr(chain, "urdf_text"):
-        from poe2dh.formats.urdf.writer import urdf_limits
-
-        return urdf_limits(chain.urdf_text)
-    return {name: (float(lo), float(up), None, None)
-            for name, lo, up, on in zip(chain.model.names, chain.lower, chain.upper, chain.limited) if on}
+    return src if kept is None else replace(src, dh=with_chain_limits(kept, src))
 
 
 def _checked(model, path):
@@ -425,63 +260,6 @@ def _table_source(model, kind: str, path: str, table) -> Source:
     if isinstance(table, HayatiModel):
         return Source(model, kind, path, hayati=table)
     return Source(model, kind, path, dh=table)
-
-
-def hayati_source(src: Source):
-    """The hayati table of a source: the table as read (kept byte for byte), or the canonical one of its POE model."""
-    if src.hayati is not None:
-        return src.hayati
-    from poe2dh.conversion.hayati import poe_to_hayati
-
-    return _with_chain_limits(poe_to_hayati(src.model), src)
-
-
-def _with_chain_limits(table, src: Source):
-    """The table with the source chain's joint limits (URDF or MJCF), where every writer that can hold them finds them."""
-    if src.chain is None:
-        return table
-    from poe2dh.formats.table import with_limits
-
-    return with_limits(table, chain_limits(src.chain))
-
-
-def convert_source(src: Source, warn: bool = True, target: float | None = None):
-    """The D-H table of a source with its diagnostics: converted from the POE model, or the table as read.
-
-    A D-H table read from a file is kept as it is (re-deriving it through its
-    POE model would change its last digits, and a hand-written table need not
-    be the canonical one); it is still checked -- its POE model built and
-    normalised, and the conversion of that model run for the diagnostics and
-    the error bound, which then describe how far the table can be from its
-    POE model.
-    """
-
-    from poe2dh.conversion.standard import convert
-
-    conv = convert(src.model, **({} if target is None else {"target": target}), warn=warn and src.dh is None)
-    if src.dh is not None:
-        return replace(conv, dh=src.dh)
-    return replace(conv, dh=_with_chain_limits(conv.dh, src)) if src.chain is not None else conv
-
-
-def standard_table(table, what: str, warn: bool = True) -> DHModel:
-    """The standard D-H table of a DHModel, ModifiedDHModel, Conversion, POEModel or loaded Source (converted with
-    warn); anything else is an InputError: '<what> a D-H table, a Conversion, a POE model or a Source, got ...'."""
-    from poe2dh.conversion.standard import Conversion, convert
-    from poe2dh.core.dh import ModifiedDHModel, to_standard
-    from poe2dh.core.poe import POEModel
-
-    if isinstance(table, Source):
-        table = convert_source(table, warn=warn)
-    if isinstance(table, POEModel):
-        table = convert(table, warn=warn)
-    if isinstance(table, Conversion):
-        table = table.dh
-    if isinstance(table, ModifiedDHModel):
-        table = to_standard(table)
-    if not isinstance(table, DHModel):
-        raise InputError(f"{what} a D-H table, a Conversion, a POE model or a Source, got {type(table).__name__}")
-    return table
 
 
 def read_table(path: str) -> DHModel:

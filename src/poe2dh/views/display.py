@@ -1,7 +1,7 @@
 """How models show themselves in a terminal, a notebook and pandas: the renderers behind print(model).
 
-Registered into :mod:`poe2dh.core.render` when :mod:`poe2dh.formats` is imported (the core cannot
-import a writer itself).  Per class: "text" (the aligned table, as ``convert --format text``),
+Registered into :mod:`poe2dh.core.render` when :mod:`poe2dh.views` is imported, as any name of the package
+face (``poe2dh.load``, ``poe2dh.POEModel``, ...) does on first use (the core cannot import a writer itself).  Per class: "text" (the aligned table, as ``convert --format text``),
 "markdown" (the Markdown writer's table), "html" (the same table as HTML, for Jupyter) and "rows"
 (one dict per step, keys as in the JSON document, for ``to_dataframe``).  Tables at 6 significant
 digits, angles in rad; the exact numbers are in ``export(..., "json")``.

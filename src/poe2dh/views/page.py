@@ -96,13 +96,13 @@ FOOTER = ("<footer>Drawn by poe2dh with plotly; every frame is computed in this 
 def table_of(src, convention: str):
     """The table of a loaded source in a convention: standard or modified D-H, or the hayati table."""
     from poe2dh.core.dh import to_modified
-    from poe2dh.io.registry import convert_source, hayati_source
+    from poe2dh.io import convert, hayati_source
 
     if convention not in CONVENTIONS:
         raise InputError(f"unknown convention {convention!r} (expected {', '.join(CONVENTIONS)})")
     if convention == "hayati":
         return hayati_source(src)
-    dh = convert_source(src, warn=False).dh
+    dh = convert(src, warn=False).dh
     return to_modified(dh) if convention == "modified" else dh
 
 
@@ -135,11 +135,11 @@ def _verify_data(report) -> dict:
 
 def _warnings_of(src, convention: str) -> list[str]:
     """The standard D-H table's conditioning notes (near-parallel axes), as convert reports them."""
-    from poe2dh.io.registry import convert_source
+    from poe2dh.io import convert
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        notes = list(convert_source(src, warn=False).warnings())
+        notes = list(convert(src, warn=False).warnings())
     if convention == "hayati" and notes:  # the hayati rows are regular there: say whose notes these are
         return [f"standard D-H table: {n}" for n in notes] + ["the hayati rows are regular at these axes"]
     return notes
@@ -147,7 +147,7 @@ def _warnings_of(src, convention: str) -> list[str]:
 
 def robot_page(src, convention: str = "standard", angles: str = "rad", q=None, packages: dict | None = None,
                verify=None, meshes: bool = True) -> str:
-    """HTML text of the interactive page of a loaded source (formats.registry.load) in a convention.
+    """HTML text of the interactive page of a loaded source (poe2dh.io.load) in a convention.
 
     ``angles`` 'rad' or 'deg': the unit of the table's angles and of the revolute sliders; ``q``
     the configuration the page opens at, in those units (a ``#q=`` link overrides it);

@@ -150,7 +150,7 @@ def hayati_table(table):
     from poe2dh.core.dh import ModifiedDHModel, to_standard
     from poe2dh.core.hayati import HayatiModel
     from poe2dh.core.poe import POEModel
-    from poe2dh.io.registry import Source, hayati_source
+    from poe2dh.io import Source, hayati_source
 
     if isinstance(table, HayatiModel):
         return table
@@ -222,7 +222,7 @@ def figure(table, q=None, convention: str = "standard", title: str | None = None
         model = hayati_table(table)
         geo = _hayati_geometry(model, q)
     else:
-        from poe2dh.io.registry import standard_table
+        from poe2dh.io import standard_table
 
         model = standard_table(table, "plot: expected", warn=False)
         geo = _dh_geometry(model, q, convention)

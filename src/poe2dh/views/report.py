@@ -87,7 +87,7 @@ def _parameters(names, kinds, values, std, amplification, status, notes, nominal
 def _tables(res, convention: str, limits):
     """(actual table, nominal table) of the result in a convention, with the nominal's joint limits."""
     from poe2dh.conversion.hayati import poe_to_hayati
-    from poe2dh.conversion.standard import convert
+    from poe2dh.conversion.standard import poe_conversion
     from poe2dh.core.dh import to_modified
     from poe2dh.formats.table import with_limits
 
@@ -95,7 +95,7 @@ def _tables(res, convention: str, limits):
         actual = res.hayati if res.hayati is not None else poe_to_hayati(res.actual)
         nominal = poe_to_hayati(res.nominal)
     else:
-        actual, nominal = res.dh, convert(res.nominal, warn=False).dh
+        actual, nominal = res.dh, poe_conversion(res.nominal, warn=False).dh
         if convention == "modified":
             actual, nominal = to_modified(actual), to_modified(nominal)
     return with_limits(actual, limits), with_limits(nominal, limits)
@@ -105,7 +105,7 @@ def report_page(res, meas, convention: str = "standard", angles: str = "rad", li
     """HTML text of the calibration report of ``res`` (a Calibration) on ``meas`` (the measurements, in the
     nominal model's length unit); ``convention`` of the drawn frames and table, ``angles`` 'rad' or 'deg'
     for the table, the sliders and the plots; ``limits`` {joint: (lower, upper)} for the sliders."""
-    from poe2dh.conversion.standard import convert
+    from poe2dh.conversion.standard import poe_conversion
     from poe2dh.errors import InputError
 
     if convention not in CONVENTIONS:
@@ -126,7 +126,7 @@ def report_page(res, meas, convention: str = "standard", angles: str = "rad", li
                 "rotation_rms": None if r.rotation_rms is None else _finite(r.rotation_rms),
                 "rotation_max": None if r.rotation_max is None else _finite(r.rotation_max)}
 
-    nominal_dh = chain_data(convert(res.nominal, warn=False).dh, "standard", "nominal", "", "")
+    nominal_dh = chain_data(poe_conversion(res.nominal, warn=False).dh, "standard", "nominal", "", "")
     params = _parameters(res.dh_names, res.dh_kinds, res.dh_values, res.dh_std, res.dh_amplification,
                          res.dh_status, res.dh_notes, _nominal_values(nominal_dh, nominal_dh))
     hayati = []

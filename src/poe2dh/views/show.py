@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from poe2dh.conversion.standard import convert, joint_frames
+from poe2dh.conversion.standard import poe_conversion, joint_frames
 from poe2dh.core.joints import TYPE_NAMES
 from poe2dh.core.poe import length_scale, to_local, to_tool
 from poe2dh.textio.escape import visible
@@ -44,7 +44,7 @@ def _pose(T: np.ndarray, digits: int, unit: str) -> str:
 def show_text(src, convention: str = "standard", angle_unit: str = "rad", digits: int = 6) -> str:
     """Readable rendering of an inputs.Source: per joint the three POE forms and the D-H row, then the D-H table."""
     model = src.model
-    conv = convert(model, warn=False)  # its warnings go at the end of the text
+    conv = poe_conversion(model, warn=False)  # its warnings go at the end of the text
     dh = conv.dh
     chain = getattr(src, "chain", None)
     local = chain.local if chain is not None else to_local(model, joint_frames(model))
