@@ -183,6 +183,23 @@ def test_cli_round_trip_hayati_standard_hayati_is_the_same_robot(near_parallel, 
     assert capsys.readouterr().out.startswith("SAME")
 
 
+def test_length_unit_scales_every_length_of_a_hayati_table(near_parallel, tmp_path):
+    """convert --convention hayati --length-unit mm: a Hayati step's crossing point (x, y) is a length too.
+    The table written in mm, read back, has the FK of the metre model times 1000 (oracle: the POE model)."""
+    out = tmp_path / "mm.json"
+    assert cli.main(["convert", str(near_parallel), "--convention", "hayati", "--length-unit", "mm", "--format",
+                     "json", "-o", str(out)]) == 0
+    m, mm = load(str(near_parallel)), load(str(out))
+    assert "hayati" in mm.hayati.kinds and mm.model.length_unit == "mm"
+    Q = np.random.default_rng(3).uniform(-3, 3, (50, m.model.n))
+    Q[:, 3] *= 0.1 / 3  # the prismatic joint moves in m: in mm its variable is 1000 times larger
+    Qmm = Q.copy()
+    Qmm[:, 3] *= 1000.0
+    T, Tmm = poe_fk(m.model, Q), hayati.fk(mm.hayati, Qmm)
+    assert np.abs(Tmm[:, :3, 3] - 1000.0 * T[:, :3, 3]).max() < TOL * 1000.0 * length_scale(m.model)
+    assert np.abs(Tmm[:, :3, :3] - T[:, :3, :3]).max() < TOL
+
+
 def test_verify_reports_both_tables_on_a_near_parallel_robot(near_parallel, capsys):
     assert cli.main(["verify", str(near_parallel), "--samples", "200"]) == 0
     out = capsys.readouterr().out

@@ -81,9 +81,9 @@ def scale_dh(model, k: float, unit: str):
     joints = model.joints.copy()
     base, tool = model.base.copy(), model.tool.copy()
     kinds = getattr(model, "kinds", None)
-    if kinds is not None:  # a hayati table: a dh row's lengths are d and a, a hayati row's a only; tool theta, d
+    if kinds is not None:  # a hayati table: a dh row's lengths are d and a, a hayati row's x and y; tool theta, d
         for row, kind in zip([base, *joints], kinds):
-            row[[1, 3] if kind == "dh" else [1]] *= k
+            row[[1, 3] if kind == "dh" else [0, 1]] *= k
         tool[1] *= k
     elif base.shape == (4,):  # standard: base theta, d, alpha, a; tool theta, d
         joints[:, [1, 3]] *= k
