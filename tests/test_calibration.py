@@ -22,7 +22,9 @@ from poe2dh.core import lie, poe
 from poe2dh.core import dh as dhmod
 from poe2dh.calibration.measurements import (Measurements, matrix_to_quaternion, measurements_csv,
     parse_measurements, perturb, quaternion_to_matrix, read_measurements, simulate)
-from poe2dh.calibration.fit import _residual, calibrate, residual_jacobian
+from poe2dh.calibration.fit import calibrate
+from poe2dh.calibration.solve import residual
+from poe2dh.calibration.uncertainty import residual_jacobian
 from poe2dh.errors import InputError
 from poe2dh.calibration.jacobians import chart_point, poe_chart, poe_fk_jacobian
 from poe2dh.core.poe import sample_configurations
@@ -166,8 +168,8 @@ def test_residual_jacobian_against_finite_differences(position_only):
     for k in range(chart.size):
         e = np.zeros(chart.size)
         e[k] = 1e-6
-        rp = _residual(poe.fk(chart_point(chart, x + e), Q), meas, 200.0, position_only)
-        rm = _residual(poe.fk(chart_point(chart, x - e), Q), meas, 200.0, position_only)
+        rp = residual(poe.fk(chart_point(chart, x + e), Q), meas, 200.0, position_only)
+        rm = residual(poe.fk(chart_point(chart, x - e), Q), meas, 200.0, position_only)
         np.testing.assert_allclose(A[:, k], (rp - rm) / 2e-6, atol=1e-5 * np.abs(A).max(), err_msg=chart.names[k])
 
 

@@ -9,17 +9,15 @@ import time
 
 import numpy as np
 
-from poe2dh.calibration.identifiability import null_combinations, numerical_rank
-from poe2dh.calibration.jacobians import (ANGLE, LENGTH, PITCH, SCALE, chart_point, poe_chart,
-    poe_fk_jacobian, unit_scales)
+from poe2dh.calibration.jacobians import ANGLE, LENGTH, PITCH, SCALE, chart_point, poe_chart
 from poe2dh.calibration.measurements import Measurements, in_radians, in_unit
+from poe2dh.calibration.solve import OUTLIER_SIGMAS, Problem, residual, solve
 from poe2dh.calibration.uncertainty import (
     FRAGILE_AMPLIFICATION,
     ParameterTable,
     comparison,
     dh_uncertainty,
     hayati_uncertainty,
-    residual_jacobian,
     unit_free_covariance,
 )
 from poe2dh.core import lie
@@ -31,11 +29,6 @@ from poe2dh.errors import InputError, Poe2dhError
 from poe2dh.textio.escape import visible
 
 __all__ = ['Residuals', 'residual_stats', 'Calibration', 'calibrate', 'FRAGILE_AMPLIFICATION']
-
-
-#: Robust losses: a residual beyond this many robust standard deviations (1.4826 x the median absolute
-#: residual of the least-squares fit) is in the loss's outlier regime, and its pose is reported.
-OUTLIER_SIGMAS = 3.0
 
 
 LOSSES = ("linear", "soft_l1", "huber")
@@ -60,15 +53,6 @@ def residual_stats(model: POEModel, meas: Measurements, position_only: bool = Fa
     rot = np.linalg.norm(lie.log3(meas.R @ np.swapaxes(T[:, :3, :3], 1, 2)), axis=1)
     return Residuals(float(np.sqrt(np.mean(dp**2))), float(dp.max()), float(np.sqrt(np.mean(rot**2))),
                      float(rot.max()))
-
-
-def _residual(T, meas, weight, position_only):
-    """(N, 4, 4) model poses -> stacked residual (N * k,), length units (rotation rows times weight)."""
-    dp = meas.p - T[:, :3, 3]
-    if position_only:
-        return dp.ravel()
-    phi = lie.log3(meas.R @ np.swapaxes(T[:, :3, :3], 1, 2))
-    return np.hstack([weight * phi, dp]).ravel()
 
 
 @dataclass(eq=False)
@@ -256,16 +240,48 @@ class Calibration:
         return "\n".join(map(visible, lines)) + "\n"
 
 
-def _forward_differences(f, z: np.ndarray) -> np.ndarray:
-    """Forward-difference Jacobian of f at z, step sqrt(eps) (1 + |z_j|): the comparison for the analytic one."""
-    f0 = f(z)
-    J = np.empty((f0.size, z.size))
-    for j in range(z.size):
-        h = math.sqrt(np.finfo(float).eps) * (1.0 + abs(z[j]))
-        zj = z.copy()
-        zj[j] += h
-        J[:, j] = (f(zj) - f0) / h
-    return J
+def _check_options(jacobian: str, loss: str, holdout: float, noise, rotation_noise) -> None:
+    """InputError naming the option that calibrate cannot take."""
+    for label, v in (("--noise", noise), ("--rotation-noise", rotation_noise)):
+        if v is not None and not (v >= 0 and math.isfinite(v)):
+            raise InputError(f"{label} must be a non-negative number, got {v}")
+    if jacobian not in ("analytic", "finite-difference"):
+        raise InputError(f"unknown jacobian {jacobian!r} (expected analytic or finite-difference)")
+    if loss not in LOSSES:
+        raise InputError(f"unknown loss {loss!r} (expected {', '.join(LOSSES)})")
+    if not (0.0 <= holdout < 1.0):
+        raise InputError(f"--holdout must be a fraction in [0, 1), got {holdout}")
+
+
+def _split_holdout(meas: Measurements, holdout: float, seed: int):
+    """(poses fitted, poses held out or None, the fitted poses' indices in meas): a random holdout fraction."""
+    if holdout <= 0:
+        return meas, None, np.arange(len(meas))
+    k = int(round(holdout * len(meas)))
+    if k < 1 or k >= len(meas):
+        raise InputError(f"--holdout {holdout:g} of {len(meas)} poses keeps {k} out: need 1 .. {len(meas) - 1}")
+    perm = np.random.default_rng(seed).permutation(len(meas))
+    out_idx, in_idx = np.sort(perm[:k]), np.sort(perm[k:])
+    return _subset(meas, in_idx), _subset(meas, out_idx), in_idx
+
+
+def _actual_tables(actual: POEModel, fix_scale: bool, meas: Measurements, w: float, position_only: bool,
+                   sigma_u: float, L: float):
+    """(conversion, D-H table, its ParameterTable, hayati table, its ParameterTable) of the fitted model."""
+    from poe2dh.conversion.hayati import poe_to_hayati
+    from poe2dh.conversion.standard import poe_conversion
+
+    n = actual.n
+    conv = poe_conversion(actual, warn=False)
+    dh = conv.dh
+    if fix_scale:
+        dh = replace(dh, scale=np.ones(n))  # unit_scale_model made every |w| or |v| 1 to rounding
+    dh_params = dh_uncertainty(dh, actual, meas, w, position_only, sigma_u, L)
+    table = poe_to_hayati(actual)
+    if fix_scale:
+        table = replace(table, scale=np.ones(n))
+    hayati_params = hayati_uncertainty(table, actual, meas, w, position_only, sigma_u, L)
+    return conv, dh, dh_params, table, hayati_params
 
 
 def calibrate(nominal: POEModel, meas: Measurements, position_only: bool = False,
@@ -297,12 +313,9 @@ def calibrate(nominal: POEModel, meas: Measurements, position_only: bool = False
     revolute and helical joint values when the measurements do not state theirs.
     """
     try:
-        from scipy.linalg import qr
-        from scipy.optimize import least_squares
+        import scipy.optimize  # noqa: F401  (the solver, imported again where the fit runs)
     except ImportError:
         raise Poe2dhError("calibration needs scipy: pip install scipy") from None
-
-    from poe2dh.conversion.standard import poe_conversion
 
     n = nominal.n
     if meas.q.shape[1] != n:
@@ -311,15 +324,7 @@ def calibrate(nominal: POEModel, meas: Measurements, position_only: bool = False
     angles_stated = bool(meas.angle_unit)
     meas, angle_note = in_radians(meas, nominal.types, angles)
     unit_note = "; ".join(x for x in (unit_note, angle_note) if x)
-    for label, v in (("--noise", noise), ("--rotation-noise", rotation_noise)):
-        if v is not None and not (v >= 0 and math.isfinite(v)):
-            raise InputError(f"{label} must be a non-negative number, got {v}")
-    if jacobian not in ("analytic", "finite-difference"):
-        raise InputError(f"unknown jacobian {jacobian!r} (expected analytic or finite-difference)")
-    if loss not in LOSSES:
-        raise InputError(f"unknown loss {loss!r} (expected {', '.join(LOSSES)})")
-    if not (0.0 <= holdout < 1.0):
-        raise InputError(f"--holdout must be a fraction in [0, 1), got {holdout}")
+    _check_options(jacobian, loss, holdout, noise, rotation_noise)
     position_only = position_only or meas.position_only
     if helical:
         nominal = replace(nominal, types=tuple(HELICAL if t == REVOLUTE else t for t in nominal.types))
@@ -332,122 +337,50 @@ def calibrate(nominal: POEModel, meas: Measurements, position_only: bool = False
     chart = poe_chart(nominal, scale=not fix_scale)
     if fix_scale:
         chart = replace(chart, scale=np.ones(n))  # exactly 1, not |w| = 1 +- eps of the centre's twists
-    held_out, fit_index = None, np.arange(len(meas))
-    if holdout > 0:
-        k = int(round(holdout * len(meas)))
-        if k < 1 or k >= len(meas):
-            raise InputError(f"--holdout {holdout:g} of {len(meas)} poses keeps {k} out: need 1 .. {len(meas) - 1}")
-        perm = np.random.default_rng(seed).permutation(len(meas))
-        out_idx, in_idx = np.sort(perm[:k]), np.sort(perm[k:])
-        held_out, fit_index = _subset(meas, out_idx), in_idx
-        meas = _subset(meas, in_idx)
+    meas, held_out, fit_index = _split_holdout(meas, holdout, seed)
     per_pose = 3 if position_only else 6
     if len(meas) * per_pose < chart.size:
         # Fewer equations than parameters would hold most of them at nominal for want of data, not geometry.
         raise InputError(f"{meas.source or 'measurements'}: {len(meas)} poses give {len(meas) * per_pose} "
                          f"equations for {chart.size} parameters; need at least "
                          f"{-(-chart.size // per_pose)} poses")
-    D = unit_scales(chart.kinds, L)
-    Q = meas.q
-
-    def full_x(z, free, x0):
-        x = x0.copy()
-        x[free] = z * D[free]
-        return x
-
-    def res_u(x):
-        if progress is not None:
-            progress(1)
-        return _residual(fk(chart_point(chart, x), Q), meas, w, position_only) / L
-
-    def jac_u(x):
-        """Unit-free residual Jacobian (all coordinates) at chart point x."""
-        T, J = poe_fk_jacobian(chart, Q, x)
-        return residual_jacobian(T, J, meas, w, position_only) * (D / L)
-
-    def identifiable(A):
-        """(free mask, combinations held) of the unit-free Jacobian A: pivoted QR keeps rank-many columns."""
-        rank, _, _ = numerical_rank(A)
-        if rank == chart.size:
-            return np.ones(chart.size, dtype=bool), []
-        _, piv = qr(A, mode="r", pivoting=True)
-        mask = np.zeros(chart.size, dtype=bool)
-        mask[piv[:rank]] = True
-        return mask, null_combinations(A, rank, chart.names, chart.kinds, L)
-
+    problem = Problem(chart, meas, w, position_only, L, progress)
     before = residual_stats(nominal, meas, position_only)
-    x = np.zeros(chart.size)
-    r0 = res_u(x).reshape(len(meas), -1)
+    r0 = problem.residuals(np.zeros(chart.size)).reshape(len(meas), -1)
     if not np.all(np.isfinite(r0)):
         k = int(np.argwhere(~np.all(np.isfinite(r0), axis=1))[0][0])
         raise InputError(f"{meas.source or 'measurements'}: pose {int(fit_index[k]) + 1}: its residual is not "
                          "finite (joint values or pose out of range)")
-    free, held_combos = identifiable(jac_u(x))
-    iterations = evaluations = 0
+    free, held_combos = problem.identifiable(problem.jacobian(np.zeros(chart.size)))
     t0 = time.perf_counter()
-    # A direction singular at the nominal model (a tool point exactly on a wrist axis, seen by
-    # positions only) may be identifiable at the actual one: fit, re-rank there, refit if it grew.
-    for attempt in range(3):
-        x0 = x
-        fun = lambda z: res_u(full_x(z, free, x0))  # noqa: E731
-        jac = (lambda z: jac_u(full_x(z, free, x0))[:, free]) if jacobian == "analytic" else \
-            (lambda z: _forward_differences(fun, z))
-        sol = least_squares(fun, x0[free] / D[free], jac=jac, method="lm", xtol=1e-12, ftol=1e-12, gtol=1e-12,
-                            max_nfev=max_evaluations)
-        iterations += int(sol.njev)
-        evaluations += int(sol.nfev)
-        if loss != "linear":
-            # LM has no robust loss: refit by trust region from the least-squares solution, with the
-            # inlier scale from that solution's residuals (median absolute deviation, robust to outliers).
-            f_scale = OUTLIER_SIGMAS * 1.4826 * float(np.median(np.abs(sol.fun))) or 1e-300
-            sol = least_squares(fun, sol.x, jac=jac, method="trf", loss=loss, f_scale=f_scale, xtol=1e-12,
-                                ftol=1e-12, gtol=1e-12, max_nfev=max_evaluations)
-            iterations += int(sol.njev)
-            evaluations += int(sol.nfev)
-        x = full_x(sol.x, free, x0)
-        A_all = jac_u(x)
-        grown, combos = identifiable(A_all)
-        if grown.sum() <= free.sum() or attempt == 2:
-            break
-        free, held_combos = grown, combos
+    fit = solve(problem, free, held_combos, jacobian, loss, max_evaluations)
     seconds = time.perf_counter() - t0
+    x, free, sol = fit["x"], fit["free"], fit["sol"]
     actual = chart_point(chart, x)
     if fix_scale:
         actual = unit_scale_model(actual)
     after = residual_stats(actual, meas, position_only)
     outliers, robust = [], []
     if loss != "linear":
-        r = np.abs(res_u(x)).reshape(len(meas), -1).max(axis=1)
-        robust = list(np.flatnonzero(r > f_scale))
+        r = np.abs(problem.residuals(x)).reshape(len(meas), -1).max(axis=1)
+        robust = list(np.flatnonzero(r > fit["f_scale"]))
         outliers = [int(fit_index[i]) + 1 for i in robust]
-    A = A_all[:, free]
+    A = fit["A_all"][:, free]
     dof = max(A.shape[0] - int(free.sum()), 1)
     sigma_u = float(np.sqrt(2 * sol.cost / dof))  # unit-free; times L is length
     std_free, _ = unit_free_covariance(A, sigma_u)
     std = np.full(chart.size, np.nan)
-    std[free] = std_free * D[free]
-
-    conv = poe_conversion(actual, warn=False)
-    dh = conv.dh
-    if fix_scale:
-        dh = replace(dh, scale=np.ones(n))  # unit_scale_model made every |w| or |v| 1 to rounding
-    dh_params = dh_uncertainty(dh, actual, meas, w, position_only, sigma_u, L)
-    from poe2dh.conversion.hayati import poe_to_hayati
-
-    table = poe_to_hayati(actual)
-    if fix_scale:
-        table = replace(table, scale=np.ones(n))
-    hayati_params = hayati_uncertainty(table, actual, meas, w, position_only, sigma_u, L)
-    dh_diag = dh_params.astuple()
+    std[free] = std_free * problem.D[free]
+    conv, dh, dh_params, table, hayati_params = _actual_tables(actual, fix_scale, meas, w, position_only, sigma_u, L)
     from poe2dh.calibration.verdict import judge
 
-    verdict = judge(actual, meas, _residual(fk(actual, Q), meas, w, position_only), int(free.sum()), w,
+    verdict = judge(actual, meas, residual(fk(actual, meas.q), meas, w, position_only), int(free.sum()), w,
                     position_only, L, helical, fix_scale, noise, rotation_noise, lower, upper, loss, robust,
                     angles_stated, fit_index + 1)
     return Calibration(
         nominal, actual, chart.names, chart.kinds, x, std, tuple(nm for nm, f in zip(chart.names, free) if not f),
-        held_combos, before, after, iterations, evaluations, int(sol.status), str(sol.message),
-        bool(sol.status > 0), seconds, sigma_u * L, w, position_only, len(meas), dh, *dh_diag,
+        fit["held_combos"], before, after, fit["iterations"], fit["evaluations"], int(sol.status), str(sol.message),
+        bool(sol.status > 0), seconds, sigma_u * L, w, position_only, len(meas), dh, *dh_params.astuple(),
         conditioning=conv.warnings(), jacobian=jacobian, fix_scale=fix_scale, helical=helical, loss=loss,
         outliers=outliers, holdout=None if held_out is None else residual_stats(actual, held_out, position_only),
         holdout_count=0 if held_out is None else len(held_out), unit_note=unit_note, hayati=table, hayati_params=hayati_params,

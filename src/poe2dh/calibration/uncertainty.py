@@ -48,7 +48,7 @@ def _so3_right_jacobian_inverse(phi: np.ndarray) -> np.ndarray:
 
 
 def residual_jacobian(T, J, meas, weight, position_only):
-    """Spatial-twist Jacobian (N, 6, p) -> Jacobian of :func:`_residual` (N * k, p).
+    """Spatial-twist Jacobian (N, 6, p) -> Jacobian of :func:`poe2dh.calibration.solve.residual` (N * k, p).
 
     A spatial twist (w, v) moves the tool point by v + w x p and its rotation by
     exp([w]) R, so d(p_k - p) = -(v - [p] w) and d(w log3(R_k R^T)) = -w Jr^-1(phi) w.

@@ -132,7 +132,7 @@ def judge(actual: POEModel, meas: Measurements, r: np.ndarray, free_count: int, 
     """The verdict on a fit (see the module docstring).
 
     r: the fit's residual at ``actual`` (length units, rotation rows times ``weight``; as the fit's
-    ``_residual``), over the fitted poses; free_count: the number of parameters identified.
+    ``solve.residual``), over the fitted poses; free_count: the number of parameters identified.
     lower/upper: the nominal model's joint limits (None, or NaN per joint: none stated).  robust_outliers:
     the fitted poses (0-based) a robust loss already treats as outliers, left out of the tests.
     row_numbers: each fitted pose's row number in the measurements (default 1..N), for the report.

@@ -168,13 +168,8 @@ class _Version(argparse.Action):
         parser.exit()
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog=PROG, description="Exact POE <-> general D-H conversion, verified against Pinocchio.")
-    p.add_argument("--version", action=_Version, nargs=0,
-                   help="print the installed version and exit")
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser,
-                           help="what to do (poe2dh COMMAND --help for its options)")
-
+def _add_convert(sub) -> None:
+    """poe2dh convert: model -> general D-H table."""
     c = sub.add_parser("convert", help="model -> general D-H table")
     _add_input(c, many=True)
     c.add_argument("--format", choices=CONVERT_FORMATS, default=None,
@@ -211,6 +206,9 @@ def build_parser() -> argparse.ArgumentParser:
                    "name ending in /): one file per input, its name's stem + the format's extension")
     c.add_argument("--force", action="store_true", help="replace an existing output file")
 
+
+def _add_dh2poe(sub) -> None:
+    """poe2dh dh2poe: D-H table -> POE model."""
     d = sub.add_parser("dh2poe", help="D-H table (JSON, CSV or YAML) -> POE model")
     d.add_argument("input", help="D-H table: JSON (poe2dh/general-dh/v1), CSV or YAML")
     d.add_argument("--form", choices=["base", "tool", "local"], default="base",
@@ -222,6 +220,9 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("-o", "--output", help="output file (default: stdout); written atomically")
     d.add_argument("--force", action="store_true", help="replace an existing output file")
 
+
+def _add_verify(sub) -> None:
+    """poe2dh verify: FK of the table and the POE model vs an oracle."""
     v = sub.add_parser("verify", help="FK of the converted D-H table (and POE model) vs Pinocchio")
     _add_input(v, many=True)
     v.add_argument("--samples", type=integer, default=1000, help="random configurations checked (default 1000)")
@@ -230,6 +231,9 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--format", choices=["text", "json"], default=None, help=FILE_REPORT_HELP)
     _add_report_output(v)
 
+
+def _add_compare(sub) -> None:
+    """poe2dh compare: are two models the same robot."""
     m = sub.add_parser("compare", help="are two models the same robot? FK of A vs B; exit 1 when they differ")
     m.add_argument("a", help="model A: URDF, POE (matrix/JSON/YAML) or D-H table (JSON/CSV/YAML)")
     m.add_argument("b", help="model B, the same kinds; joints are matched in chain order")
@@ -249,12 +253,18 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--format", choices=["text", "json"], default="text", help=REPORT_HELP)
     _add_model_sources(m)
 
+
+def _add_show(sub) -> None:
+    """poe2dh show: the POE forms and the D-H table side by side."""
     s = sub.add_parser("show", help="the three POE forms and the D-H table, side by side per joint")
     _add_input(s)
     s.add_argument("--convention", choices=["standard", "modified"], default="standard", help=CONVENTION_HELP)
     s.add_argument("--angles", choices=["rad", "deg"], default="rad", help=ANGLES_HELP)
     s.add_argument("--precision", type=integer, default=None, help="significant digits (default 6)")
 
+
+def _add_plot(sub) -> None:
+    """poe2dh plot: an image or an interactive page of the frames."""
     g = sub.add_parser("plot", help="picture of the frames: an image (png/svg/pdf), or an interactive HTML page "
                                     "with joint sliders and the table (needs the plot extra)")
     _add_input(g)
@@ -279,6 +289,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="resolution of a .png in dots per inch (default 110; 1 to 1200)")
     g.add_argument("--force", action="store_true", help="replace an existing output file")
 
+
+def _add_identifiability(sub) -> None:
+    """poe2dh identifiability: ranks of the identification Jacobians."""
     i = sub.add_parser("identifiability", help="ranks of the POE and D-H identification Jacobians vs 5h+4r+2t+n+6")
     _add_input(i, many=True)
     i.add_argument("--samples", type=integer, default=100, help="random configurations (default 100)")
@@ -286,6 +299,9 @@ def build_parser() -> argparse.ArgumentParser:
     i.add_argument("--format", choices=["text", "json"], default=None, help=FILE_REPORT_HELP)
     _add_report_output(i)
 
+
+def _add_simulate(sub) -> None:
+    """poe2dh simulate: perturbed robot and measured poses."""
     sm = sub.add_parser("simulate", help="perturb a nominal model at random and write measured poses (CSV)")
     _add_input(sm)
     sm.add_argument("--perturb", type=decimal, required=True, metavar="SIGMA",
@@ -307,6 +323,9 @@ def build_parser() -> argparse.ArgumentParser:
     sm.add_argument("--truth", help="also write the perturbed robot as a D-H JSON table (poe2dh/general-dh/v1)")
     sm.add_argument("--force", action="store_true", help="replace existing output files")
 
+
+def _add_calibrate(sub) -> None:
+    """poe2dh calibrate: the actual POE model from measured poses."""
     cb = sub.add_parser("calibrate", help="identify the actual POE model from measured poses; write its D-H table")
     _add_input(cb)
     cb.add_argument("--measurements", required=True,
@@ -350,6 +369,23 @@ def build_parser() -> argparse.ArgumentParser:
     cb.add_argument("--format", choices=["text", "json"], default="text", help="format of the report on stdout")
     cb.add_argument("--force", action="store_true", help="replace existing output files")
     _add_quiet(cb)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog=PROG, description="Exact POE <-> general D-H conversion, verified against Pinocchio.")
+    p.add_argument("--version", action=_Version, nargs=0,
+                   help="print the installed version and exit")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser,
+                           help="what to do (poe2dh COMMAND --help for its options)")
+    _add_convert(sub)
+    _add_dh2poe(sub)
+    _add_verify(sub)
+    _add_compare(sub)
+    _add_show(sub)
+    _add_plot(sub)
+    _add_identifiability(sub)
+    _add_simulate(sub)
+    _add_calibrate(sub)
     return p
 
 

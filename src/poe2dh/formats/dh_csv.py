@@ -171,23 +171,10 @@ def _metadata(text: str, where: str) -> dict:
     return meta
 
 
-def dh_from_csv(text: str, where: str):
-    """D-H CSV table -> standard DHModel (HayatiModel for convention hayati); InputError naming file and line.
-
-    In a hayati table a row's step is its 'step' cell, or without that column
-    'hayati' exactly when its beta cell is filled.  A hayati row with theta, a
-    and no x, y is Hayati's polar form: rewritten as the same transforms, with a note.
-    """
-    meta = _metadata(text, where)
-    if "schema" in meta and meta["schema"] != DH_SCHEMA:
-        raise InputError(f"{where}: unknown schema {meta['schema']!r} (expected {DH_SCHEMA!r})")
-    lines = list(_content_lines(text))
-    if not lines:
-        raise InputError(f"{where}: no table found")
-    head_no, head_line = lines[0]
-    raw_head = next(csv.reader([head_line]))
+def _columns(head_no: int, head_line: str, where: str) -> tuple[list, dict]:
+    """(column names, {column: unit in its [brackets]}) of the header line; InputError on an unknown or repeated one."""
     cols, units = [], {}
-    for c in raw_head:
+    for c in next(csv.reader([head_line])):
         m = _HEAD.match(c)
         name = m.group(1).lower() if m else c.strip().lower()
         if name not in COLUMNS:
@@ -200,7 +187,11 @@ def dh_from_csv(text: str, where: str):
     for need in ("theta", "d", "alpha", "a"):
         if need not in cols:
             raise InputError(f"{where}:{head_no}: no {need!r} column (a D-H table needs theta, d, alpha and a)")
+    return cols, units
 
+
+def _convention(meta: dict, cols: list, head_no: int, where: str) -> str:
+    """The '# convention:' line's, checked against the columns (only a hayati table has step, x, y, beta)."""
     convention = meta.get("convention")
     if convention is None:
         raise InputError(f"{where}: no '# convention: standard' (or modified) line; a D-H table is ambiguous "
@@ -211,6 +202,11 @@ def dh_from_csv(text: str, where: str):
     if convention != "hayati" and extra:
         raise InputError(f"{where}:{head_no}: a {convention} D-H table has no "
                          f"{extra[0]} column (it belongs to the hayati convention)")
+    return convention
+
+
+def _table_units(meta: dict, units: dict, where: str) -> tuple[str, str]:
+    """(angle unit, length unit) the header's [units] and the metadata lines agree on; InputError otherwise."""
     angle_units = {units[k].lower() for k in ("theta", "alpha", "beta") if k in units}
     if meta.get("angle_unit"):
         angle_units.add(meta["angle_unit"])
@@ -229,15 +225,19 @@ def dh_from_csv(text: str, where: str):
     lu = length_units.pop() if length_units else ""
     if meta.get("length_unit") and lu and meta["length_unit"] != lu:
         raise InputError(f"{where}: length unit {lu!r} in the header but {meta['length_unit']!r} in the metadata")
-    lu = check_unit(lu or meta.get("length_unit", ""), where)
+    return au, check_unit(lu or meta.get("length_unit", ""), where)
 
-    f = dict(FIELDS[convention])
-    kinds, polar = [], []
 
-    def step_fields(cell, lw, label):
+class _Steps:
+    """Which fields each row holds: the convention's, or in a hayati table its step's (kinds and polar, in row order)."""
+
+    def __init__(self, convention: str):
+        self.convention, self.fields, self.kinds, self.polar = convention, dict(FIELDS[convention]), [], []
+
+    def of(self, cell: dict, lw: str, label: str):
         """A hayati table's row fields (its step's), the kind appended to kinds; the convention's otherwise."""
-        if convention != "hayati":
-            return f[label]
+        if self.convention != "hayati":
+            return self.fields[label]
         kind = (cell.get("step") or ("hayati" if cell.get("beta") else "dh")).lower()
         if kind not in ("dh", "hayati"):
             raise InputError(f"{lw}: unknown step {cell['step']!r} (expected dh or hayati)")
@@ -249,41 +249,107 @@ def dh_from_csv(text: str, where: str):
         # a hayati row's filled cells decide between x, y and Hayati's polar theta, a
         keys = {k for k in ("theta", "a", "x", "y") if cell.get(k)} | {"beta"} if kind == "hayati" else ()
         names, _, is_polar = hayati_fields(keys, lw)
-        kinds.append(kind)
-        polar.append(is_polar)
+        self.kinds.append(kind)
+        self.polar.append(is_polar)
         return names
 
+
+def _cells(line: str, cols: list, lw: str) -> dict:
+    """{column: its stripped cell} of a body line (a name's escapes read back)."""
+    cells = next(csv.reader([line]))
+    if len(cells) > len(cols) and any(c.strip() for c in cells[len(cols):]):
+        raise InputError(f"{lw}: {len(cells)} cells for {len(cols)} columns")
+    cells = [c.strip() for c in cells] + [""] * (len(cols) - len(cells))
+    cell = dict(zip(cols, cells))
+    if "name" in cell:
+        cell["name"] = check_text(escape.csv_name_read(cell["name"]), f"{lw}: name")
+    return cell
+
+
+def _end_row(cell: dict, lw: str, label: str, fields, convention: str) -> list:
+    """The base or tool row's values in its fields (empty cells 0); InputError for a non-zero cell it has not."""
+    values = {}
+    for k in STEP_CELLS:
+        if k not in cell:
+            continue
+        if k in fields:
+            values[k] = _number(cell[k], f"{lw}: {k}", k in ANGLES) if cell[k] else 0.0
+        elif cell[k] and _number(cell[k], f"{lw}: {k}", k in ANGLES) != 0:
+            owner = "joint 1's row" if label == "base" else "the tool row of the other convention"
+            raise InputError(f"{lw}: the {convention} {label} row has no {k} (it belongs to {owner})")
+    return [values[k] for k in fields]
+
+
+def _joint_type(cell: dict, lw: str) -> str:
+    """R, P or H: the type cell (a name or a letter), else what the variable cell says it moves."""
+    t = cell.get("type", "").lower()
+    if t in TYPE_FROM_NAME:
+        return TYPE_FROM_NAME[t]
+    if t in _TYPE_LETTER:
+        return _TYPE_LETTER[t]
+    if t == "":
+        var = cell.get("variable", "").lower()
+        return PRISMATIC if var == "d" else HELICAL if var in ("theta+d", "theta, d") else REVOLUTE
+    raise InputError(f"{lw}: unknown joint type {cell['type']!r} (expected revolute, prismatic or helical)")
+
+
+def _joint_row(cell: dict, lw: str, i: int, steps: _Steps, au: str) -> dict:
+    """Joint i's row: its values (radians), type, pitch, scale, limits and name; InputError naming the line."""
+    t = _joint_type(cell, lw)
+    jfields = steps.of(cell, lw, "joint")
+    vals = []
+    for k in jfields:
+        if not cell.get(k):
+            raise InputError(f"{lw}: joint {i} has no {k}")
+        vals.append(_number(cell[k], f"{lw}: {k}", k in ANGLES))
+    if t == HELICAL and not cell.get("pitch"):
+        raise InputError(f"{lw}: helical joint {i} needs a pitch")
+    p = _number(cell["pitch"], f"{lw}: pitch", False) if cell.get("pitch") else 0.0
+    if t != HELICAL and p != 0:
+        raise InputError(f"{lw}: joint {i} is {'revolute' if t == REVOLUTE else 'prismatic'} but has pitch {p}")
+    sc = _number(cell["scale"], f"{lw}: scale", False) if cell.get("scale") else 1.0
+    if au == "deg":
+        vals = [rad_from_deg(v) if k in ANGLES else v for k, v in zip(jfields, vals)]
+    deg = au == "deg" and t != PRISMATIC  # a prismatic joint's limits are lengths
+    return dict(values=vals, type=t, pitch=p, scale=sc, name=cell.get("name") or f"joint{i}",
+                lower=_limit(cell.get("lower"), f"{lw}: lower", t != PRISMATIC, deg),
+                upper=_limit(cell.get("upper"), f"{lw}: upper", t != PRISMATIC, deg))
+
+
+def dh_from_csv(text: str, where: str):
+    """D-H CSV table -> standard DHModel (HayatiModel for convention hayati); InputError naming file and line.
+
+    In a hayati table a row's step is its 'step' cell, or without that column
+    'hayati' exactly when its beta cell is filled.  A hayati row with theta, a
+    and no x, y is Hayati's polar form: rewritten as the same transforms, with a note.
+    """
+    meta = _metadata(text, where)
+    if "schema" in meta and meta["schema"] != DH_SCHEMA:
+        raise InputError(f"{where}: unknown schema {meta['schema']!r} (expected {DH_SCHEMA!r})")
+    lines = list(_content_lines(text))
+    if not lines:
+        raise InputError(f"{where}: no table found")
+    head_no, head_line = lines[0]
+    cols, units = _columns(head_no, head_line, where)
+    convention = _convention(meta, cols, head_no, where)
+    au, lu = _table_units(meta, units, where)
+    steps = _Steps(convention)
+    f = steps.fields
     base = tool = None
     base_fields = f["base"]
-    end_names = {}
-    rows, types, pitch, scale, names, lows, ups = [], [], [], [], [], [], []
+    end_names, joints = {}, []
     for lineno, line in lines[1:]:
-        cells = next(csv.reader([line]))
         lw = f"{where}:{lineno}"
-        if len(cells) > len(cols) and any(c.strip() for c in cells[len(cols):]):
-            raise InputError(f"{lw}: {len(cells)} cells for {len(cols)} columns")
-        cells = [c.strip() for c in cells] + [""] * (len(cols) - len(cells))
-        cell = dict(zip(cols, cells))
-        if "name" in cell:
-            cell["name"] = check_text(escape.csv_name_read(cell["name"]), f"{lw}: name")
+        cell = _cells(line, cols, lw)
         label = cell.get("row", "").lower()
         if label in ("base", "tool"):
-            fields = step_fields(cell, lw, label) if label == "base" else f[label]
+            fields = steps.of(cell, lw, label) if label == "base" else f[label]
             base_fields = fields if label == "base" else base_fields
-            values = {}
-            for k in STEP_CELLS:
-                if k not in cell:
-                    continue
-                if k in fields:
-                    values[k] = _number(cell[k], f"{lw}: {k}", k in ANGLES) if cell[k] else 0.0
-                elif cell[k] and _number(cell[k], f"{lw}: {k}", k in ANGLES) != 0:
-                    owner = "joint 1's row" if label == "base" else "the tool row of the other convention"
-                    raise InputError(f"{lw}: the {convention} {label} row has no {k} (it belongs to {owner})")
-            vec = [values[k] for k in fields]
+            vec = _end_row(cell, lw, label, fields, convention)
             if cell.get("name"):
                 end_names[label] = cell["name"]
             if label == "base":
-                if base is not None or rows:
+                if base is not None or joints:
                     raise InputError(f"{lw}: the base row must come once, before the joints")
                 base = vec
             else:
@@ -293,43 +359,19 @@ def dh_from_csv(text: str, where: str):
             continue
         if tool is not None:
             raise InputError(f"{lw}: a joint row after the tool row")
-        i = len(rows) + 1
+        i = len(joints) + 1
         if label and label != str(i):
             raise InputError(f"{lw}: row {label!r} where row {i} (or base/tool) was expected")
-        t = cell.get("type", "").lower()
-        if t in TYPE_FROM_NAME:
-            t = TYPE_FROM_NAME[t]
-        elif t in _TYPE_LETTER:
-            t = _TYPE_LETTER[t]
-        elif t == "":
-            var = cell.get("variable", "").lower()
-            t = PRISMATIC if var == "d" else HELICAL if var in ("theta+d", "theta, d") else REVOLUTE
-        else:
-            raise InputError(f"{lw}: unknown joint type {cell['type']!r} (expected revolute, prismatic or helical)")
-        vals = []
-        jfields = step_fields(cell, lw, "joint")
-        for k in jfields:
-            if not cell.get(k):
-                raise InputError(f"{lw}: joint {i} has no {k}")
-            vals.append(_number(cell[k], f"{lw}: {k}", k in ANGLES))
-        if t == HELICAL and not cell.get("pitch"):
-            raise InputError(f"{lw}: helical joint {i} needs a pitch")
-        p = _number(cell["pitch"], f"{lw}: pitch", False) if cell.get("pitch") else 0.0
-        if t != HELICAL and p != 0:
-            raise InputError(f"{lw}: joint {i} is {'revolute' if t == REVOLUTE else 'prismatic'} but has pitch {p}")
-        sc = _number(cell["scale"], f"{lw}: scale", False) if cell.get("scale") else 1.0
-        if au == "deg":
-            vals = [rad_from_deg(v) if k in ANGLES else v for k, v in zip(jfields, vals)]
-        rows.append(vals)
-        deg = au == "deg" and t != PRISMATIC  # a prismatic joint's limits are lengths
-        lows.append(_limit(cell.get("lower"), f"{lw}: lower", t != PRISMATIC, deg))
-        ups.append(_limit(cell.get("upper"), f"{lw}: upper", t != PRISMATIC, deg))
-        types.append(t)
-        pitch.append(p)
-        scale.append(sc)
-        names.append(cell.get("name") or f"joint{i}")
-    if not rows:
+        joints.append(_joint_row(cell, lw, i, steps, au))
+    return _assembled(joints, base, tool, base_fields, steps, meta, end_names, au, lu, where)
+
+
+def _assembled(joints: list, base, tool, base_fields, steps: _Steps, meta: dict, end_names: dict, au: str, lu: str,
+               where: str):
+    """The rows read -> the model (:func:`~poe2dh.formats.table.build`): absent base and tool rows are the identity."""
+    if not joints:
         raise InputError(f"{where}: the table has no joint rows")
+    names = [j["name"] for j in joints]
     if len(set(names)) != len(names):
         dup = sorted({x for x in names if names.count(x) > 1})[0]
         raise InputError(f"{where}: duplicate joint name {dup!r}")
@@ -337,16 +379,19 @@ def dh_from_csv(text: str, where: str):
     def radians(vec, keys):
         return [rad_from_deg(v) if au == "deg" and k in ANGLES else v for k, v in zip(keys, vec)]
 
-    if convention == "hayati":
+    f = steps.fields
+    if steps.convention == "hayati":
         if base is None:  # no base row: the identity, a dh step of zeros
-            kinds.insert(0, "dh")
-            polar.insert(0, False)
+            steps.kinds.insert(0, "dh")
+            steps.polar.insert(0, False)
             base_fields = FIELDS["standard"]["base"]
         f["base"] = base_fields
     base = radians(base, f["base"]) if base is not None else [0.0] * len(f["base"])
     tool = radians(tool, f["tool"]) if tool is not None else [0.0] * len(f["tool"])
-    kw = dict(types=tuple(types), pitch=np.array(pitch), scale=np.array(scale), names=tuple(names),
+    kw = dict(types=tuple(j["type"] for j in joints), pitch=np.array([j["pitch"] for j in joints]),
+              scale=np.array([j["scale"] for j in joints]), names=tuple(names),
               robot=meta.get("robot", ""), base_link=meta.get("base_link") or end_names.get("base", "base"),
               tip_link=meta.get("tip_link") or end_names.get("tool", "tool"), length_unit=lu)
-    kw["lower"], kw["upper"] = limits_from_fields(lows, ups)
-    return build(convention, base, rows, tool, kw, where, tuple(kinds), tuple(polar))
+    kw["lower"], kw["upper"] = limits_from_fields([j["lower"] for j in joints], [j["upper"] for j in joints])
+    return build(steps.convention, base, [j["values"] for j in joints], tool, kw, where, tuple(steps.kinds),
+                 tuple(steps.polar))

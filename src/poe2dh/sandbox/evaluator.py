@@ -25,6 +25,8 @@ import re
 from contextlib import contextmanager
 
 from poe2dh.errors import InputError
+from poe2dh.textio.files import read_text, refuse_entities
+from poe2dh.textio.roots import inside
 from poe2dh.sandbox.limits import (
     BOUNDED,
     Budget,
@@ -310,11 +312,6 @@ def evaluate(expr: str, names: dict | None = None, functions: dict | None = None
     return Evaluator(lookup, functions, namespaces=(_Namespace,))(expr)
 
 
-def _inside(path: str, roots) -> bool:
-    real = os.path.realpath(path)
-    return any(real == r or real.startswith(r.rstrip(os.sep) + os.sep) for r in roots)
-
-
 def _package_root(folder: str) -> str | None:
     """The nearest folder at or above folder holding a package.xml (the input's own package), if any."""
     d = folder
@@ -331,6 +328,131 @@ def _excerpt(s: str, limit: int = 80) -> str:
     return repr(s if len(s) <= limit else s[:limit] + "...")
 
 
+class _Confinement:
+    """The hooks guard puts into xacro for one expansion: each refusal is remembered, the first one reported.
+
+    Bounded whether trusted or not: macro calls and the text the substitutions produce (time and
+    memory, not code).  Unless trusted: expressions through :class:`Evaluator`, no ``$(env)``, files
+    only from the roots.
+    """
+
+    def __init__(self, xacro, sa, path: str, roots: list, trusted: bool):
+        self.xacro, self.sa, self.path, self.roots, self.trusted = xacro, sa, path, roots, trusted
+        self.refused: list[str] = []
+        self.calls = 0
+        self.budget = Budget()
+        self.orig = {"safe_eval": xacro.safe_eval, "get_include_files": xacro.get_include_files,
+                     "eval_extension": xacro.eval_extension, "_eval": sa._eval,
+                     "handle_macro_call": xacro.handle_macro_call, "eval_text": xacro.eval_text,
+                     "load_yaml": xacro.load_yaml}
+        gsyms = xacro._global_symbols
+        ns = dict.get(gsyms, "xacro")
+        # What an expression may call: load_yaml (confined), and xacro's own pure helpers.
+        self.swaps = {self.orig["load_yaml"]: self.load_yaml}
+        for owner in (gsyms, ns):
+            f = dict.get(owner, "load_yaml") if owner is not None else None
+            if f is not None:
+                self.swaps[f] = self.load_yaml
+        for k in ("arg", "tokenize", "dotify", "fatal", "abs_filename"):
+            f = dict.get(ns, k) if ns is not None else None
+            if f is not None:
+                self.swaps[f] = f
+
+    def refuse(self, msg):
+        stack = self.xacro.filestack
+        where = stack[-1] if stack and stack[-1] else None
+        if where and os.path.realpath(where) != os.path.realpath(self.path):
+            msg = f"in {where}: {msg}"
+        if not self.refused:
+            self.refused.append(msg)
+        raise Refused(msg)
+
+    def confined(self, filename, what):
+        if not self.trusted and not inside(filename, self.roots):
+            self.refuse(f"{what} {_excerpt(filename)} is outside the model's folder and the --package and --root "
+                        "folders (pass --root DIR or --package NAME=DIR for it, or --trust-xacro)")
+
+    def eval_text(self, text, symbols):
+        # Every attribute and text of the output passes here.
+        out = self.orig["eval_text"](text, symbols)
+        try:
+            self.budget.charge_text(out)
+        except Refused as e:
+            self.refuse(str(e))
+        return out
+
+    def handle_macro_call(self, node, macros, symbols):
+        self.calls += 1
+        if self.calls > MAX_MACRO_CALLS:
+            self.refuse(f"more than {MAX_MACRO_CALLS} macro calls (a macro expanding into copies of itself?)")
+        return self.orig["handle_macro_call"](node, macros, symbols)
+
+    def load_yaml(self, filename):
+        full = self.xacro.abs_filename_spec(str(filename))
+        self.confined(full, "load_yaml of")
+        read_text(full)  # the size limit, UTF-8
+        return self.orig["load_yaml"](full)
+
+    def include_files(self, spec, symbols):
+        for filename in self.orig["get_include_files"](spec, symbols):
+            self.confined(filename, "include of")
+            if os.path.isfile(filename):
+                try:
+                    refuse_entities(read_text(filename), filename)
+                except InputError as e:
+                    self.refused.append(f"in an included file: {e}")
+                    raise
+            yield filename
+
+    def safe_eval(self, expr, globals, locals=None):
+        def lookup(k):
+            if locals is not None and k in locals:
+                return locals[k]
+            return globals[k]
+
+        try:
+            return Evaluator(lookup, self.swaps, namespaces=(self.xacro.NameSpace,), budget=self.budget)(expr)
+        except Refused as e:
+            if self.refused and str(e) == self.refused[-1]:
+                raise
+            self.refuse(f"xacro expression {_excerpt(expr)} uses {e}; poe2dh evaluates only numbers, strings, "
+                        "properties, arithmetic, comparisons and math unless --trust-xacro")
+
+    def eval_extension(self, s):
+        for a in self.sa._collect_args(s):
+            cmd = (a.split() or [""])[0]
+            if cmd in ("env", "optenv"):
+                self.refuse(f"xacro substitution {_excerpt(s)} reads the environment; refused unless --trust-xacro")
+        return self.orig["eval_extension"](s)
+
+    def eval_subst(self, s, context):
+        sa = self.sa
+        args = context.get("arg", {})
+
+        def arg(name):
+            return sa.convert_value(args[name], "auto")
+
+        names = {k: sa.convert_value(v, "auto") for k, v in args.items()}
+        names["arg"] = arg
+        try:
+            return str(evaluate(s, names, {arg: arg}))
+        except Refused as e:
+            self.refuse(f"xacro substitution '$(eval {s})' uses {e}; refused unless --trust-xacro")
+
+    def install(self) -> None:
+        x = self.xacro
+        x.get_include_files, x.handle_macro_call, x.eval_text = self.include_files, self.handle_macro_call, \
+            self.eval_text
+        if not self.trusted:
+            x.safe_eval, x.eval_extension, self.sa._eval = self.safe_eval, self.eval_extension, self.eval_subst
+
+    def remove(self) -> None:
+        x, orig = self.xacro, self.orig
+        x.safe_eval, x.get_include_files = orig["safe_eval"], orig["get_include_files"]
+        x.eval_extension, self.sa._eval = orig["eval_extension"], orig["_eval"]
+        x.handle_macro_call, x.eval_text = orig["handle_macro_call"], orig["eval_text"]
+
+
 @contextmanager
 def guard(path: str, packages: dict | None = None, trusted: bool = False, label: str | None = None, roots=()):
     """While xacrodoc expands path: safe evaluation and confined file access (unless trusted).
@@ -343,127 +465,19 @@ def guard(path: str, packages: dict | None = None, trusted: bool = False, label:
     import xacro
     from xacro import substitution_args as sa
 
-    from poe2dh.textio.files import read_text, refuse_entities
-
     folder = os.path.realpath(os.path.dirname(os.path.abspath(path)))
-    extra = roots
-    roots = [folder] + [os.path.realpath(d) for d in (packages or {}).values()]
-    roots += [os.path.realpath(d) for d in extra]
+    allowed = [folder] + [os.path.realpath(d) for d in (packages or {}).values()]
+    allowed += [os.path.realpath(d) for d in roots]
     pkg = _package_root(folder)
     if pkg:
-        roots.append(pkg)
-    refused: list[str] = []
-
-    def refuse(msg):
-        where = xacro.filestack[-1] if xacro.filestack and xacro.filestack[-1] else None
-        if where and os.path.realpath(where) != os.path.realpath(path):
-            msg = f"in {where}: {msg}"
-        if not refused:
-            refused.append(msg)
-        raise Refused(msg)
-
-    def confined(filename, what):
-        if not trusted and not _inside(filename, roots):
-            refuse(f"{what} {_excerpt(filename)} is outside the model's folder and the --package and --root "
-                   "folders (pass --root DIR or --package NAME=DIR for it, or --trust-xacro)")
-
-    orig = {"safe_eval": xacro.safe_eval, "get_include_files": xacro.get_include_files,
-            "eval_extension": xacro.eval_extension, "_eval": sa._eval, "handle_macro_call": xacro.handle_macro_call,
-            "eval_text": xacro.eval_text}
-    calls = [0]
-    budget = Budget()
-
-    def eval_text(text, symbols):
-        # Bounded whether trusted or not, as macro calls: every attribute and text of the output passes here.
-        out = orig["eval_text"](text, symbols)
-        try:
-            budget.charge_text(out)
-        except Refused as e:
-            refuse(str(e))
-        return out
-
-    def handle_macro_call(node, macros, symbols):
-        # Bounded whether trusted or not: this is about time and memory, not code.
-        calls[0] += 1
-        if calls[0] > MAX_MACRO_CALLS:
-            refuse(f"more than {MAX_MACRO_CALLS} macro calls (a macro expanding into copies of itself?)")
-        return orig["handle_macro_call"](node, macros, symbols)
-    gsyms = xacro._global_symbols
-    orig_load_yaml = xacro.load_yaml
-
-    def load_yaml(filename):
-        full = xacro.abs_filename_spec(str(filename))
-        confined(full, "load_yaml of")
-        read_text(full)  # the size limit, UTF-8
-        return orig_load_yaml(full)
-
-    def include_files(spec, symbols):
-        for filename in orig["get_include_files"](spec, symbols):
-            confined(filename, "include of")
-            if os.path.isfile(filename):
-                try:
-                    refuse_entities(read_text(filename), filename)
-                except InputError as e:
-                    refused.append(f"in an included file: {e}")
-                    raise
-            yield filename
-
-    ns = dict.get(gsyms, "xacro")
-    swaps = {orig_load_yaml: load_yaml}
-    for k in ("load_yaml",):
-        for owner in (gsyms, ns):
-            f = dict.get(owner, k) if owner is not None else None
-            if f is not None:
-                swaps[f] = load_yaml
-    for k in ("arg", "tokenize", "dotify", "fatal", "abs_filename"):
-        f = dict.get(ns, k) if ns is not None else None
-        if f is not None:
-            swaps[f] = f
-
-    def safe_eval(expr, globals, locals=None):
-        def lookup(k):
-            if locals is not None and k in locals:
-                return locals[k]
-            return globals[k]
-
-        try:
-            return Evaluator(lookup, swaps, namespaces=(xacro.NameSpace,), budget=budget)(expr)
-        except Refused as e:
-            if refused and str(e) == refused[-1]:
-                raise
-            refuse(f"xacro expression {_excerpt(expr)} uses {e}; poe2dh evaluates only numbers, strings, "
-                   "properties, arithmetic, comparisons and math unless --trust-xacro")
-
-    def eval_extension(s):
-        for a in sa._collect_args(s):
-            cmd = (a.split() or [""])[0]
-            if cmd in ("env", "optenv"):
-                refuse(f"xacro substitution {_excerpt(s)} reads the environment; refused unless --trust-xacro")
-        return orig["eval_extension"](s)
-
-    def eval_subst(s, context):
-        args = context.get("arg", {})
-
-        def arg(name):
-            return sa.convert_value(args[name], "auto")
-
-        names = {k: sa.convert_value(v, "auto") for k, v in args.items()}
-        names["arg"] = arg
-        try:
-            return str(evaluate(s, names, {arg: arg}))
-        except Refused as e:
-            refuse(f"xacro substitution '$(eval {s})' uses {e}; refused unless --trust-xacro")
-
-    xacro.get_include_files, xacro.handle_macro_call, xacro.eval_text = include_files, handle_macro_call, eval_text
-    if not trusted:
-        xacro.safe_eval, xacro.eval_extension, sa._eval = safe_eval, eval_extension, eval_subst
+        allowed.append(pkg)
+    hooks = _Confinement(xacro, sa, path, allowed, trusted)
+    hooks.install()
     try:
         yield
     except Exception:
-        if refused:
-            raise InputError(f"{label or path}: {refused[0]}") from None
+        if hooks.refused:
+            raise InputError(f"{label or path}: {hooks.refused[0]}") from None
         raise
     finally:
-        xacro.safe_eval, xacro.get_include_files = orig["safe_eval"], orig["get_include_files"]
-        xacro.eval_extension, sa._eval = orig["eval_extension"], orig["_eval"]
-        xacro.handle_macro_call, xacro.eval_text = orig["handle_macro_call"], orig["eval_text"]
+        hooks.remove()
