@@ -8,6 +8,7 @@ from __future__ import annotations
 import json
 import math
 import re
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -17,7 +18,8 @@ from conftest import ROBOTS, cli_run
 from poe2dh.core import dh as dhmod
 from poe2dh.core import hayati as hymod
 from poe2dh.core.poe import length_scale
-from poe2dh.io import convert, hayati_source, load
+from poe2dh.errors import InputNote
+from poe2dh.io import convert, hayati_source, load, loads
 from poe2dh.views.ops import chain_ops, frames, hayati_step_ops, walk
 
 pytest.importorskip("plotly")
@@ -62,20 +64,28 @@ def _trans(axis, d):
 
 
 def test_hayati_step_in_both_forms(rng):
-    """The one function for hayati rows reads the polar form (theta, a, alpha, beta) and the Cartesian form
-    (x, y, alpha, beta) by their fields; each is the product its definition states, written out here."""
+    """A hayati row's ops are the product its definition states, written out here: the Cartesian form
+    (x, y, alpha, beta) as the ops of its row, Hayati's polar form (theta, a, alpha, beta) as the ops of
+    the table a reader makes of it (rewritten Cartesian when read, so the page never sees a polar row)."""
     for _ in range(20):
         th, a, x, y, al, be, qv, h = rng.uniform(-2, 2, 8)
-        polar = {"kind": "hayati", "theta": th, "a": a, "alpha": al, "beta": be}
+        # a helical joint's motion Rz(q) Tz(h q) comes first, on the incoming z-axis
+        joint = _rot("z", qv) @ _trans("z", h * qv)
         cart = {"kind": "hayati", "x": x, "y": y, "alpha": al, "beta": be}
-        for row, want in ((polar, _rot("z", th) @ _trans("x", a) @ _rot("x", al) @ _rot("y", be)),
-                          (cart, _trans("x", x) @ _trans("y", y) @ _rot("x", al) @ _rot("y", be))):
-            chain = {"joints": [{"scale": 1.0}], "steps": [{"ops": hayati_step_ops(row, (0, 1.0, h))}]}
-            # a helical joint's motion Rz(q) Tz(h q) comes first, on the incoming z-axis
-            joint = _rot("z", qv) @ _trans("z", h * qv)
-            assert np.allclose(frames(chain, [qv])[0], joint @ want, atol=1e-14)
-            base = {"joints": [], "steps": [{"ops": hayati_step_ops(row)}]}
-            assert np.allclose(frames(base, [])[0], want, atol=1e-14)
+        want = _trans("x", x) @ _trans("y", y) @ _rot("x", al) @ _rot("y", be)
+        chain = {"joints": [{"scale": 1.0}], "steps": [{"ops": hayati_step_ops(cart, (0, 1.0, h))}]}
+        assert np.allclose(frames(chain, [qv])[0], joint @ want, atol=1e-14)
+        base = {"joints": [], "steps": [{"ops": hayati_step_ops(cart)}]}
+        assert np.allclose(frames(base, [])[0], want, atol=1e-14)
+        doc = {"schema": "poe2dh/general-dh/v1", "convention": "hayati", "length_unit": "m", "angle_unit": "rad",
+               "base": {"theta": 0.0, "d": 0.0, "alpha": 0.0, "a": 0.0}, "tool": {"theta": 0.0, "d": 0.0},
+               "joints": [{"name": "j1", "type": "helical", "pitch": h, "scale": 1.0, "theta": th, "a": a,
+                           "alpha": al, "beta": be}]}
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", InputNote)  # the note that the polar row was rewritten
+            table = hayati_source(loads(json.dumps(doc), "json"))
+        polar = _rot("z", th) @ _trans("x", a) @ _rot("x", al) @ _rot("y", be)
+        assert np.allclose(frames(chain_ops(table, "hayati"), [qv])[-1], joint @ polar, atol=1e-14)
 
 
 def test_walk_axes_are_the_joint_axes():

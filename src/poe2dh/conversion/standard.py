@@ -25,7 +25,8 @@ import warnings
 import numpy as np
 
 from poe2dh.core.render import Shown
-from poe2dh.core.floats import cos_sin, cross3, dot3, norm3
+from poe2dh.core.floats import IDENTITY, cross3, dot3, inv_apply, inv_rows, mul_dh, mul_rows, norm3
+from poe2dh.core.trig import cos_sin_float
 from poe2dh.core.dh import DHModel
 from poe2dh.core.joints import EPS, HELICAL, PRISMATIC
 from poe2dh.core.poe import POEModel, length_scale, normalised_rows
@@ -203,68 +204,14 @@ def tool_step(G, L: float, origin: float, tol_len: float):
         return (t1, bz, alpha, l1), (tt, 0.0), (delta, d_keep, True, cost_snap)
     # The angles as the table will hold them (snapped as convert snaps them), then the rest from those.
     t1, alpha = clean_angle(t1), clean_angle(math.atan2(delta, g33))  # alpha in [0, pi]
-    c1, s1 = cos_sin(t1)
-    ca, sa = cos_sin(alpha)
+    c1, s1 = cos_sin_float(t1)
+    ca, sa = cos_sin_float(alpha)
     # (Rz(t1) Rx(alpha))^T G: its first column gives tt; its translation l1, dt and d1.
     tt = math.atan2((-s1 * ca * G[0][0] + c1 * ca * G[1][0]) + sa * G[2][0], c1 * G[0][0] + s1 * G[1][0])
     l1 = c1 * bx + s1 * by
     dt = (s1 * bx - c1 * by) / sa
     d1 = bz - dt * ca
     return (t1, d1, alpha, l1), (tt, dt), (delta, d_keep, False, cost_keep)
-
-
-def _inv_apply(F, x):
-    """(w, v) = Ad(F^-1) x, with F^-1 = [[R^T, -R^T p], [0, 1]] (as ``lie.adjoint_apply(lie.inv(F), x)``)."""
-    (r00, r01, r02, p0), (r10, r11, r12, p1), (r20, r21, r22, p2) = F
-    # Sums start from +0, so an exact zero is never -0.0 (whose atan2 would be -pi, not pi).
-    q0 = -((0.0 + r00 * p0 + r10 * p1) + r20 * p2)
-    q1 = -((0.0 + r01 * p0 + r11 * p1) + r21 * p2)
-    q2 = -((0.0 + r02 * p0 + r12 * p1) + r22 * p2)
-    x0, x1, x2, x3, x4, x5 = x
-    w0 = (0.0 + r00 * x0 + r20 * x2) + r10 * x1
-    w1 = (0.0 + r01 * x0 + r21 * x2) + r11 * x1
-    w2 = (0.0 + r02 * x0 + r22 * x2) + r12 * x1
-    v0 = ((0.0 + r00 * x3 + r20 * x5) + r10 * x4) + (q1 * w2 - q2 * w1)  # + q x w
-    v1 = ((0.0 + r01 * x3 + r21 * x5) + r11 * x4) + (q2 * w0 - q0 * w2)
-    v2 = ((0.0 + r02 * x3 + r22 * x5) + r12 * x4) + (q0 * w1 - q1 * w0)
-    return (w0, w1, w2), (v0, v1, v2)
-
-
-def _dh_rows(theta, d, alpha, a):
-    """The 3x4 top of ``dh_matrix(theta, d, alpha, a)``, entry for entry."""
-    ct, st = cos_sin(theta)
-    ca, sa = cos_sin(alpha)
-    return ((ct, -st * ca, st * sa, a * ct), (st, ct * ca, -ct * sa, a * st), (0.0, sa, ca, d))
-
-
-def _mul_rows(F, B):
-    """Top 3x4 of [F; 0 0 0 1] @ [B; 0 0 0 1], both given as their top 3x4 rows."""
-    (b00, b01, b02, b03), (b10, b11, b12, b13), (b20, b21, b22, b23) = B
-    # Each sum starts from +0 (as a BLAS product does), so an exact zero is never -0.0.
-    return tuple((0.0 + f0 * b00 + f1 * b10 + f2 * b20, 0.0 + f0 * b01 + f1 * b11 + f2 * b21,
-                  0.0 + f0 * b02 + f1 * b12 + f2 * b22, 0.0 + f0 * b03 + f1 * b13 + f2 * b23 + f3)
-                 for f0, f1, f2, f3 in F)
-
-
-def _mul_dh(F, theta, d, alpha, a):
-    """Top 3x4 of F @ dh_matrix(theta, d, alpha, a), F as its top 3x4 rows: Rz, Tz, Rx, Tx applied to F's columns."""
-    ct, st = cos_sin(theta)
-    ca, sa = cos_sin(alpha)
-    (f00, f01, f02, f03), (f10, f11, f12, f13), (f20, f21, f22, f23) = F
-    # Sums start from +0, so an exact zero is never -0.0 (written out: this runs once per joint).
-    x0, x1, x2 = 0.0 + ct * f00 + st * f01, 0.0 + ct * f10 + st * f11, 0.0 + ct * f20 + st * f21
-    y0, y1, y2 = 0.0 + ct * f01 - st * f00, 0.0 + ct * f11 - st * f10, 0.0 + ct * f21 - st * f20
-    return ((x0, 0.0 + ca * y0 + sa * f02, 0.0 + ca * f02 - sa * y0, f03 + d * f02 + a * x0),
-            (x1, 0.0 + ca * y1 + sa * f12, 0.0 + ca * f12 - sa * y1, f13 + d * f12 + a * x1),
-            (x2, 0.0 + ca * y2 + sa * f22, 0.0 + ca * f22 - sa * y2, f23 + d * f22 + a * x2))
-
-
-def _inv_rows(F):
-    """Top 3x4 of ``lie.inv(F)``."""
-    (r00, r01, r02, p0), (r10, r11, r12, p1), (r20, r21, r22, p2) = F
-    return ((r00, r10, r20, -((0.0 + r00 * p0 + r10 * p1) + r20 * p2)),
-            (r01, r11, r21, -((0.0 + r01 * p0 + r11 * p1) + r21 * p2)),
-            (r02, r12, r22, -((0.0 + r02 * p0 + r12 * p1) + r22 * p2)))
 
 
 def poe_conversion(model: POEModel, target: float = DEFAULT_TARGET, warn: bool = True) -> Conversion:
@@ -279,11 +226,11 @@ def poe_conversion(model: POEModel, target: float = DEFAULT_TARGET, warn: bool =
     L = length_scale(model)
     tol_len = LENGTH_SNAP * L
     xb, scale, pitch = normalised_rows(model, L)
-    F = ((1.0, 0.0, 0.0, 0.0), (0.0, 1.0, 0.0, 0.0), (0.0, 0.0, 1.0, 0.0))
+    F = IDENTITY
     params, steps = [], []
     snap_angle, snap_length, sqrt = clean_angle, clean_length, math.sqrt  # local names: looked up once per joint
     for i, (x, t) in enumerate(zip(xb, model.types)):
-        w, v = _inv_apply(F, x)
+        w, v = inv_apply(F, x)
         p0, p1, p2 = F[0][3], F[1][3], F[2][3]
         origin = sqrt(p0 * p0 + p1 * p1 + p2 * p2)
         if t == PRISMATIC:
@@ -293,8 +240,8 @@ def poe_conversion(model: POEModel, target: float = DEFAULT_TARGET, warn: bool =
         p = (snap_angle(p[0]), snap_length(p[1], tol_len), snap_angle(p[2]), snap_length(p[3], tol_len))
         steps.append(Step(i, *info, origin))
         params.append(p)
-        F = _mul_dh(F, *p)
-    G = _mul_rows(_inv_rows(F), model.M[:3].tolist())
+        F = mul_dh(F, *p)
+    G = mul_rows(inv_rows(F), model.M[:3].tolist())
     origin = norm3(F[0][3], F[1][3], F[2][3])
     ln, ht, info = tool_step(G, L, origin, tol_len)
     params.append((clean_angle(ln[0]), clean_length(ln[1], tol_len), clean_angle(ln[2]),
@@ -330,13 +277,13 @@ def joint_frames(model: POEModel) -> np.ndarray:
 
 def _frame_rows(dh: DHModel) -> list:
     """Top 3x4 rows of F_1 = Hb, F_(i+1) = F_i L_i, and the last the tool's F_n L_n Ht: n + 1 frames."""
-    F = _dh_rows(*dh.base.tolist())
+    F = mul_dh(IDENTITY, *dh.base.tolist())
     out = []
     for row in dh.joints.tolist():
         out.append(F)
-        F = _mul_dh(F, *row)
+        F = mul_dh(F, *row)
     tt, dt = dh.tool.tolist()
-    out.append(_mul_dh(F, tt, dt, 0.0, 0.0))
+    out.append(mul_dh(F, tt, dt, 0.0, 0.0))
     return out
 
 

@@ -10,20 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-
-def cos_sin(x: np.ndarray):
-    """(cos x, sin x) of an array from one tangent of the half angle.
-
-    With t = tan(x/2): cos = (1 - t^2)/(1 + t^2), sin = 2t/(1 + t^2), both to
-    ~1 ulp over the whole range (t never overflows: no double is exactly
-    pi/2).  One vectorised tan is several times cheaper than np.cos + np.sin
-    on float64 arrays, which dominate batched FK otherwise (measured 13x for
-    the pair on this machine's numpy).
-    """
-    t = np.tan(0.5 * x)
-    t2 = t * t
-    inv = 1.0 / (1.0 + t2)
-    return (1.0 - t2) * inv, 2.0 * t * inv
+from poe2dh.core.trig import cos_sin, cos_sin_fast
 
 
 def from_matrix(T: np.ndarray) -> list:
@@ -75,7 +62,7 @@ def mul_screw(F: list, w: np.ndarray, r: np.ndarray, h: float, t) -> list:
 
     exp = [R, (1 - cos t) r - sin t (w x r) + h t w], R = cos t I + sin t [w] + (1 - cos t) w w^T.
     """
-    c, s = cos_sin(t)
+    c, s = cos_sin_fast(t)
     c1 = 1.0 - c
     wr = np.cross(w, r)
     Rrows = [F[0:3], F[3:6], F[6:9]]
@@ -104,3 +91,38 @@ def mul_translation(F: list, v: np.ndarray, t) -> list:
     for i in range(3):
         out[9 + i] = F[9 + i] + t * (F[3 * i] * v[0] + F[3 * i + 1] * v[1] + F[3 * i + 2] * v[2])
     return out
+
+
+def mul_ry(F: list, cb: float, sb: float) -> list:
+    """F @ Ry(beta) with (cos, sin) of beta given: x <- cb x - sb z, z <- sb x + cb z (columns)."""
+    out = list(F)
+    for r in range(3):
+        x, z = F[3 * r], F[3 * r + 2]
+        out[3 * r] = cb * x - sb * z
+        out[3 * r + 2] = sb * x + cb * z
+    return out
+
+
+def chain(first: np.ndarray, steps, tool, Q: np.ndarray) -> np.ndarray:
+    """FK of a D-H or hayati table, (N, 4, 4): ``first . prod_i [Rz(theta_i + j_i x_i) Tz(d_i + k_i x_i) Tx(a_i)
+    Ty(b_i) Rx(alpha_i) Ry(beta_i)] . Rz(tt) Tz(dt)`` with x_i = s_i Q[:, i].
+
+    ``first`` is the base step's 4x4, ``steps`` per joint (j, k, s, theta, d, alpha, a, b, beta) (a D-H
+    row has b = beta = 0, a Hayati row theta = d = 0), ``tool`` (tt, dt).  Constant angles take the
+    exact :func:`~poe2dh.core.trig.cos_sin`, a joint's moving angle the fast one.
+    """
+    F = from_matrix(first)
+    for i, (j, k, s, theta, d, alpha, a, b, beta) in enumerate(steps):
+        x = s * Q[:, i]
+        th = theta + j * x if j else theta
+        dd = d + k * x if k else d
+        ca, sa = cos_sin(alpha)
+        ct, st = cos_sin_fast(th) if np.ndim(th) else cos_sin(th)
+        F = mul_dh(F, ct, st, dd, float(ca), float(sa), a, b)
+        if beta != 0.0:
+            cb, sb = cos_sin(beta)
+            F = mul_ry(F, float(cb), float(sb))
+    tt, dt = tool
+    ct, st = cos_sin(tt)
+    F = mul_dh(F, float(ct), float(st), dt, 1.0, 0.0, 0.0)
+    return to_matrix(F, Q.shape[0])

@@ -17,6 +17,7 @@ from poe2dh.core import _soa
 from poe2dh.core.render import Shown
 from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE, SCALE_SNAP, TYPES, as_floats, as_tuple, check_text_fields, exact_scale
 from poe2dh.core.poe import check_q
+from poe2dh.core.trig import cos_sin
 from poe2dh.core.units import check_unit
 from poe2dh.errors import ModelError, expect
 
@@ -178,22 +179,6 @@ def jk(jtype: str, pitch: float) -> tuple[float, float]:
     return 1.0, float(pitch)
 
 
-def cos_sin(x):
-    """(cos x, sin x), exact at the doubles nearest 0, +-pi/2 and +-pi.
-
-    A table's pi/2 is the double nearest pi/2, whose cosine is 6.1e-17: the
-    table means a right angle, and the 6e-17 rad difference is far below
-    rounding, so the exact values give exact zeros in the frames and twists.
-    """
-    x = np.asarray(x, dtype=float)
-    c, s = np.cos(x), np.sin(x)
-    half = np.abs(x) == np.pi / 2
-    full = np.abs(x) == np.pi
-    c = np.where(half, 0.0, np.where(full, -1.0, c))
-    s = np.where(half, np.sign(x), np.where(full, 0.0, s))
-    return c, s
-
-
 def dh_matrix(theta, d, alpha, a) -> np.ndarray:
     """Rz(theta) Tz(d) Rx(alpha) Tx(a) as a 4x4 matrix (scalars) or (..., 4, 4) (arrays)."""
     theta, d, alpha, a = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (theta, d, alpha, a)))
@@ -212,19 +197,7 @@ def fk(model: DHModel | ModifiedDHModel, q) -> np.ndarray:
     if isinstance(model, ModifiedDHModel):
         model = to_standard(model)
     Q, batched = check_q(q, model.n)
-    tb, db, ab, aab = model.base
-    F = _soa.from_matrix(dh_matrix(tb, db, ab, aab))
-    for i in range(model.n):
-        theta, d, alpha, a = model.joints[i]
-        j, k = jk(model.types[i], model.pitch[i])
-        x = model.scale[i] * Q[:, i]
-        th = theta + j * x if j else theta
-        dd = d + k * x if k else d
-        ca, sa = cos_sin(alpha)
-        ct, st = _soa.cos_sin(th) if np.ndim(th) else cos_sin(th)
-        F = _soa.mul_dh(F, ct, st, dd, float(ca), float(sa), a)
-    tt, dt = model.tool
-    ct, st = cos_sin(tt)
-    F = _soa.mul_dh(F, float(ct), float(st), dt, 1.0, 0.0, 0.0)
-    T = _soa.to_matrix(F, Q.shape[0])
+    steps = [(*jk(t, h), s, theta, d, alpha, a, 0.0, 0.0)
+             for (theta, d, alpha, a), t, h, s in zip(model.joints, model.types, model.pitch, model.scale)]
+    T = _soa.chain(dh_matrix(*model.base), steps, model.tool, Q)
     return T if batched else T[0]

@@ -36,8 +36,9 @@ import numpy as np
 
 from poe2dh.core import _soa
 from poe2dh.core.render import Shown
-from poe2dh.core.dh import check_table, cos_sin, dh_matrix, jk
+from poe2dh.core.dh import check_table, dh_matrix, jk
 from poe2dh.core.poe import check_q
+from poe2dh.core.trig import cos_sin
 from poe2dh.errors import InputNote, ModelError
 
 __all__ = ['HayatiModel', 'DH_STEP', 'HAYATI_STEP', 'STEP_KINDS', 'PARAMETERS', 'POLAR_PARAMETERS', 'step_matrix',
@@ -197,38 +198,18 @@ def frames(table: HayatiModel) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------- FK
-def _mul_ry(F: list, cb: float, sb: float) -> list:
-    """F @ Ry(beta): x <- cb x - sb z, z <- sb x + cb z (columns)."""
-    out = list(F)
-    for r in range(3):
-        x, z = F[3 * r], F[3 * r + 2]
-        out[3 * r] = cb * x - sb * z
-        out[3 * r + 2] = sb * x + cb * z
-    return out
-
-
 def fk(table: HayatiModel, q) -> np.ndarray:
     """Mixed-table FK: q (n,) -> (4, 4) or (N, n) -> (N, 4, 4), tool pose in the base frame."""
     Q, batched = check_q(q, table.n)
-    F = _soa.from_matrix(step_matrix(*table.step(0)))
+    steps = []
     for i in range(table.n):
         kind, (p0, p1, p2, p3) = table.step(i + 1)
         j, k = jk(table.types[i], table.pitch[i])
-        x = table.scale[i] * Q[:, i]
         # Q_i L_i = Rz(j x + theta) Tz(k x + d) Rx(alpha) Tx(a) for a D-H step; for a Hayati step
         # Rz(j x) Tz(k x) Tx(x) Ty(y) Rx(alpha) Ry(beta) (theta = d = 0; Tx and Rx commute).
-        theta, d, a, b = (p0, p1, p3, 0.0) if kind == DH_STEP else (0.0, 0.0, p0, p1)
-        th = theta + j * x if j else theta
-        dd = d + k * x if k else d
-        ca, sa = cos_sin(p2)
-        ct, st = _soa.cos_sin(th) if np.ndim(th) else cos_sin(th)
-        F = _soa.mul_dh(F, ct, st, dd, float(ca), float(sa), a, b)
-        if kind == HAYATI_STEP and p3 != 0.0:
-            cb, sb = cos_sin(p3)
-            F = _mul_ry(F, float(cb), float(sb))
-    ct, st = cos_sin(table.tool[0])
-    F = _soa.mul_dh(F, float(ct), float(st), table.tool[1], 1.0, 0.0, 0.0)
-    T = _soa.to_matrix(F, Q.shape[0])
+        steps.append((j, k, table.scale[i], p0, p1, p2, p3, 0.0, 0.0) if kind == DH_STEP else
+                     (j, k, table.scale[i], 0.0, 0.0, p2, p0, p1, p3))
+    T = _soa.chain(step_matrix(*table.step(0)), steps, table.tool, Q)
     return T if batched else T[0]
 
 

@@ -22,8 +22,9 @@ import math
 
 import numpy as np
 
-from poe2dh.core.dh import DHModel, ModifiedDHModel, cos_sin, jk
+from poe2dh.core.dh import DHModel, ModifiedDHModel, jk
 from poe2dh.core.hayati import HayatiModel, rows as hayati_rows
+from poe2dh.core.trig import cos_sin
 from poe2dh.errors import InputError
 
 __all__ = ['CONVENTIONS', 'hayati_step_ops', 'chain_ops', 'walk', 'frames']
@@ -39,22 +40,18 @@ def _op(op, name, value, slot=None, factor=0.0):
 def hayati_step_ops(row: dict, joint=None) -> list:
     """Ops of one step of a hayati table, from its named parameters (a row of core.hayati.rows).
 
-    A D-H row (theta, d, alpha, a): ``Rz Tz Rx Tx``.  A Hayati row in the polar form
-    (theta, a, alpha, beta): ``Rz(theta) Tx(a) Rx(alpha) Ry(beta)``; in the Cartesian form
-    (x, y, alpha, beta): ``Tx(x) Ty(y) Rx(alpha) Ry(beta)``.  ``joint`` = (slot, j, k) puts
-    the joint's motion Q = Rz(j x) Tz(k x) in front (on the step's incoming z-axis).
+    A D-H row (theta, d, alpha, a): ``Rz Tz Rx Tx``; a Hayati row (x, y, alpha, beta):
+    ``Tx(x) Ty(y) Rx(alpha) Ry(beta)`` (Hayati's polar rows are rewritten as these when read).
+    ``joint`` = (slot, j, k) puts the joint's motion Q = Rz(j x) Tz(k x) in front (on the step's
+    incoming z-axis).
     """
     slot, j, k = joint if joint is not None else (None, 0.0, 0.0)
-    motion = [] if joint is None else [_op("Rz", "q", 0.0, slot, j), _op("Tz", "q", 0.0, slot, k)]
     if row["kind"] == "dh":
         return [_op("Rz", "theta", row["theta"], slot, j), _op("Tz", "d", row["d"], slot, k),
                 _op("Rx", "alpha", row["alpha"]), _op("Tx", "a", row["a"])]
-    if "x" in row and "y" in row:  # Cartesian crossing point
-        return motion + [_op("Tx", "x", row["x"]), _op("Ty", "y", row["y"]), _op("Rx", "alpha", row["alpha"]),
-                      _op("Ry", "beta", row["beta"])]
-    # polar crossing point: Rz(theta) commutes with the joint's Tz, so it joins the joint's Rz
-    return [_op("Rz", "theta", row["theta"], slot, j)] + motion[1:] + [
-        _op("Tx", "a", row["a"]), _op("Rx", "alpha", row["alpha"]), _op("Ry", "beta", row["beta"])]
+    motion = [] if joint is None else [_op("Rz", "q", 0.0, slot, j), _op("Tz", "q", 0.0, slot, k)]
+    return motion + [_op("Tx", "x", row["x"]), _op("Ty", "y", row["y"]), _op("Rx", "alpha", row["alpha"]),
+                     _op("Ry", "beta", row["beta"])]
 
 
 def _meta(table) -> list[dict]:
@@ -111,8 +108,7 @@ def chain_ops(table, convention: str) -> dict:
     else:
         rows = hayati_rows(table)
         for i, r in enumerate(rows[:-1]):
-            names = ("theta", "d", "alpha", "a") if r["kind"] == "dh" else \
-                [k for k in ("theta", "a", "x", "y", "alpha", "beta") if k in r]  # polar or Cartesian
+            names = ("theta", "d", "alpha", "a") if r["kind"] == "dh" else ("x", "y", "alpha", "beta")
             add(r["row"], r["kind"], {k: r[k] for k in names}, hayati_step_ops(r, joints[i - 1] if i else None))
         t = rows[-1]
         add("tool", "tool", dict(theta=t["theta"], d=t["d"]), [_op("Rz", "theta", t["theta"]), _op("Tz", "d", t["d"])])

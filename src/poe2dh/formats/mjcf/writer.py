@@ -34,7 +34,7 @@ def _elementary(axis, c, s) -> np.ndarray:
 
 
 def _elementary_quat(axis: str, angle: float) -> np.ndarray:
-    from poe2dh.core.dh import cos_sin
+    from poe2dh.core.trig import cos_sin
 
     c, s = (float(v) for v in cos_sin(angle / 2))
     q = np.array([c, 0.0, 0.0, 0.0])
@@ -51,7 +51,7 @@ def _qmul(a, b) -> np.ndarray:
 
 def _compose(ops) -> tuple[np.ndarray, np.ndarray]:
     """(pos, quat w x y z) of a product of Rz/Rx rotations and Tz/Tx translations, in order."""
-    from poe2dh.core.dh import cos_sin
+    from poe2dh.core.trig import cos_sin
 
     q = np.array([1.0, 0.0, 0.0, 0.0])
     T = np.eye(4)
