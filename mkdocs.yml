@@ -24,7 +24,7 @@ plugins:
         python:
           paths: [src]
           options:
-            docstring_style: null
+            docstring_style: numpy
             show_source: false
             show_root_heading: true
             heading_level: 2
@@ -42,9 +42,13 @@ nav:
   - Commands: commands.md
   - Architecture: architecture.md
   - Python API:
+      - poe2dh: api/index.md
       - core: api/core.md
       - conversion: api/conversion.md
+      - textio: api/textio.md
+      - sandbox: api/sandbox.md
       - formats: api/formats.md
+      - io: api/io.md
       - checks: api/checks.md
       - calibration: api/calibration.md
       - views: api/views.md

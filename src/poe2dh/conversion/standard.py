@@ -82,7 +82,20 @@ class Step(NamedTuple):
 
 @dataclass(frozen=True, eq=False, repr=False)
 class Conversion(Shown):
-    """Result of :func:`poe_conversion` (and of ``poe2dh.convert``): the D-H table and the diagnostics of each step."""
+    """What :func:`poe_conversion` (and ``poe2dh.convert``) returns: the D-H table and each step's diagnostics.
+
+    Parameters
+    ----------
+    dh : DHModel
+        The standard general D-H table (n joints).
+    steps : tuple of Step, length n + 1
+        The base step, one per joint, and the tool step: each step's sine of the angle between its two
+        axes, whether it was snapped to parallel, and its estimated FK cost (length unit).
+    length_scale : float
+        The model's length scale L (length unit): every tolerance is relative to it.
+    target : float
+        The warning threshold, relative to L.
+    """
 
     dh: DHModel
     steps: tuple
@@ -215,10 +228,20 @@ def tool_step(G, L: float, origin: float, tol_len: float):
 
 
 def poe_conversion(model: POEModel, target: float = DEFAULT_TARGET, warn: bool = True) -> Conversion:
-    """Base-form POE -> standard general D-H (Lemmas 1-4 with the canonical rules), with diagnostics.
+    """The standard general D-H table of a base-form POE model (Lemmas 1-4 with the canonical rules), with
+    each step's diagnostics: what ``poe2dh.convert`` does for a POE model.
 
-    Emits a :class:`ConditioningWarning` per step whose estimated FK cost
-    exceeds ``target`` times the model's length scale (when ``warn``).
+    Parameters
+    ----------
+    model : POEModel
+    target : float, default DEFAULT_TARGET (1e-14)
+        Relative to the length scale: a step whose estimated FK cost exceeds ``target * L`` warns.
+    warn : bool, default True
+        Emit a :class:`~poe2dh.errors.ConditioningWarning` per such step.
+
+    Returns
+    -------
+    Conversion
     """
     expect(model, POEModel, "convert")
     if not (isinstance(target, (int, float)) and target > 0):
@@ -265,7 +288,21 @@ def poe_conversion(model: POEModel, target: float = DEFAULT_TARGET, warn: bool =
 
 
 def poe_to_dh(model: POEModel, target: float = DEFAULT_TARGET, warn: bool = True) -> DHModel:
-    """Base-form POE -> standard general D-H table (see :func:`poe_conversion`)."""
+    """The standard general D-H table of a base-form POE model (the table of :func:`poe_conversion`).
+
+    Parameters
+    ----------
+    model : POEModel
+    target : float, default DEFAULT_TARGET (1e-14)
+        As for :func:`poe_conversion`.
+    warn : bool, default True
+        As for :func:`poe_conversion`.
+
+    Returns
+    -------
+    DHModel
+        n joints; FK equal to the model's to rounding (see :func:`error_bound`).
+    """
     return poe_conversion(model, target, warn).dh
 
 
@@ -296,7 +333,18 @@ def _frames(dh: DHModel) -> np.ndarray:
 
 
 def dh_to_poe(dh: DHModel) -> POEModel:
-    """Standard general D-H -> base-form POE: xi_i = s_i Ad(F_i) (e_z, h_i e_z) or s_i Ad(F_i) (0, e_z); M = F_n L_n Ht."""
+    """The base-form POE model of a D-H table: xi_i = s_i Ad(F_i) (e_z, h_i e_z) or s_i Ad(F_i) (0, e_z);
+    M = F_n L_n Ht, F_i the frame of joint i at q = 0.
+
+    Parameters
+    ----------
+    dh : DHModel or ModifiedDHModel
+
+    Returns
+    -------
+    POEModel
+        Twists shape (n, 6), M shape (4, 4), in the table's length unit.
+    """
     if not isinstance(dh, DHModel):
         from poe2dh.core.dh import ModifiedDHModel, to_standard
 
@@ -326,7 +374,7 @@ def dh_to_poe(dh: DHModel) -> POEModel:
 
 
 def error_bound(conv: Conversion) -> float:
-    """Documented bound on max |p_DH(q) - p_POE(q)| over q with |s_i q_i| <= pi (length).
+    """Documented bound on max |p_DH(q) - p_POE(q)| over q with |s_i q_i| <= pi, in the length unit.
 
     With R = sum of |d| and |a| over all rows plus the travel pi (P) or pi |h|
     (H) of each joint -- a bound on the distance of any frame origin from the
@@ -336,6 +384,15 @@ def error_bound(conv: Conversion) -> float:
     rotation about an axis tilted by delta moves a point at distance <= 2 (L + R)
     from the pivot by <= 2 delta times that); plus, per kept step, twice its
     estimated cost KEEP_COST eps |d|.
+
+    Parameters
+    ----------
+    conv : Conversion
+
+    Returns
+    -------
+    float
+        A length (the table's unit); divide by ``conv.length_scale`` for the relative bound.
     """
     expect(conv, Conversion, "error_bound")
     dh = conv.dh

@@ -125,7 +125,46 @@ class _Rows(Shown):
 
 @dataclass(frozen=True, eq=False, repr=False)
 class DHModel(_Rows):
-    """Standard general D-H: base (4,) = theta, d, alpha, a; joints (n, 4) = theta, d, alpha, a; tool (2,) = theta, d."""
+    """A serial robot as a standard general D-H table: ``T(q) = Hb . prod_i [Q_i(s_i q_i) L_i] . Ht``.
+
+    ``Hb = Rz(theta_b) Tz(d_b) Rx(alpha_b) Tx(a_b)``, ``L_i = Rz(theta_i) Tz(d_i) Rx(alpha_i) Tx(a_i)``,
+    ``Q_i(x) = Rz(j x) Tz(k x)`` ((j, k) = (1, 0) revolute, (0, 1) prismatic, (1, h_i) helical) and
+    ``Ht = Rz(theta_t) Tz(d_t)``.  Angles in rad, lengths in the length unit.
+
+    Parameters
+    ----------
+    base : array-like, shape (4,)
+        Hb's (theta, d, alpha, a).
+    joints : array-like, shape (n, 4)
+        Row i's (theta, d, alpha, a).
+    tool : array-like, shape (2,)
+        Ht's (theta, d).
+    types : str or sequence of str
+        One per joint: ``"R"``, ``"P"`` or ``"H"``.
+    pitch : array-like, shape (n,), optional
+        Helical pitches h_i (length unit per rad; 0 for R and P; default 0).
+    scale : array-like, shape (n,), optional
+        Joint scales s_i (> 0; default 1): the joint moves by s_i q_i.
+    names : sequence of str, optional
+        The joint names (default ``joint1`` ... ``jointn``).
+    robot : str, optional
+        The robot's name.
+    base_link : str, optional
+        The link the chain starts at.
+    tip_link : str, optional
+        The link the chain ends at (the tool).
+    length_unit : str, optional
+        The unit of every length (``"m"``, ``"mm"``, ...; ``""`` unspecified).
+    lower : array-like, shape (n,), optional
+        Lower joint limits in q's unit (rad, or the length unit for P), -inf where unbounded.
+    upper : array-like, shape (n,), optional
+        Upper joint limits, +inf where unbounded; both limits or none.
+
+    Raises
+    ------
+    poe2dh.errors.ModelError
+        Naming the field: a shape, a NaN, a pitch on a non-helical joint, a scale <= 0, lower > upper.
+    """
 
     def __post_init__(self):
         check_table(self, (4,), (2,), "D-H model")
@@ -133,7 +172,41 @@ class DHModel(_Rows):
 
 @dataclass(frozen=True, eq=False, repr=False)
 class ModifiedDHModel(_Rows):
-    """Modified (Craig) D-H: base (2,) = theta, d; joints (n, 4) = alpha, a, theta, d; tool (4,) = alpha, a, theta, d."""
+    """A serial robot as a modified (Craig) D-H table: each row ``Rx(alpha) Tx(a) Rz(theta) Tz(d)``.
+
+    The same product as :class:`DHModel`'s regrouped: ``Rz(theta_b) Tz(d_b) . prod_i [Rx(alpha'_i)
+    Tx(a'_i) Rz(theta_i + j x) Tz(d_i + k x)] . Rx(alpha'_t) Tx(a'_t) Rz(theta_t) Tz(d_t)``, with
+    alpha'_(i+1) = alpha_i and a'_(i+1) = a_i of the standard table (:func:`to_modified`).
+
+    Parameters
+    ----------
+    base : array-like, shape (2,)
+        (theta, d) of the base.
+    joints : array-like, shape (n, 4)
+        Row i's (alpha, a, theta, d).
+    tool : array-like, shape (4,)
+        The tool's (alpha, a, theta, d).
+    types : str or sequence of str
+        One per joint: ``"R"``, ``"P"`` or ``"H"``.
+    pitch : array-like, shape (n,), optional
+        Helical pitches (length unit per rad; default 0).
+    scale : array-like, shape (n,), optional
+        Joint scales (> 0; default 1).
+    names : sequence of str, optional
+        The joint names.
+    robot : str, optional
+        The robot's name.
+    base_link : str, optional
+        The link the chain starts at.
+    tip_link : str, optional
+        The link the chain ends at (the tool).
+    length_unit : str, optional
+        The unit of every length.
+    lower : array-like, shape (n,), optional
+        Lower joint limits in q's unit, -inf where unbounded.
+    upper : array-like, shape (n,), optional
+        Upper joint limits, +inf where unbounded.
+    """
 
     def __post_init__(self):
         check_table(self, (2,), (4,), "modified D-H model")
@@ -146,7 +219,17 @@ def _meta(m) -> dict:
 
 
 def to_modified(m: DHModel) -> ModifiedDHModel:
-    """Standard -> modified: the same product regrouped (alpha'_(i+1) = alpha_i, a'_(i+1) = a_i)."""
+    """The modified table of a standard one: the same product regrouped (alpha'_(i+1) = alpha_i, a'_(i+1) = a_i).
+
+    Parameters
+    ----------
+    m : DHModel
+
+    Returns
+    -------
+    ModifiedDHModel
+        The same robot (the same FK, exactly: no number is recomputed).
+    """
     expect(m, DHModel, "to_modified")
     tb, db, ab, aab = m.base
     joints = np.empty((m.n, 4))
@@ -161,7 +244,16 @@ def to_modified(m: DHModel) -> ModifiedDHModel:
 
 
 def to_standard(m: ModifiedDHModel) -> DHModel:
-    """Modified -> standard: the inverse regrouping of :func:`to_modified`."""
+    """The standard table of a modified one: the inverse regrouping of :func:`to_modified`.
+
+    Parameters
+    ----------
+    m : ModifiedDHModel
+
+    Returns
+    -------
+    DHModel
+    """
     expect(m, ModifiedDHModel, "to_standard")
     alphas = np.concatenate([m.joints[:, 0], [m.tool[0]]])
     lengths = np.concatenate([m.joints[:, 1], [m.tool[1]]])
@@ -180,7 +272,16 @@ def jk(jtype: str, pitch: float) -> tuple[float, float]:
 
 
 def dh_matrix(theta, d, alpha, a) -> np.ndarray:
-    """Rz(theta) Tz(d) Rx(alpha) Tx(a) as a 4x4 matrix (scalars) or (..., 4, 4) (arrays)."""
+    """The D-H step Rz(theta) Tz(d) Rx(alpha) Tx(a) (angles in rad).
+
+    Parameters
+    ----------
+    theta, d, alpha, a : float or array-like, broadcastable to one shape S
+
+    Returns
+    -------
+    ndarray, shape S + (4, 4)
+    """
     theta, d, alpha, a = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (theta, d, alpha, a)))
     (ct, st), (ca, sa) = cos_sin(theta), cos_sin(alpha)
     T = np.zeros(theta.shape + (4, 4))
@@ -192,7 +293,18 @@ def dh_matrix(theta, d, alpha, a) -> np.ndarray:
 
 
 def fk(model: DHModel | ModifiedDHModel, q) -> np.ndarray:
-    """D-H FK: q (n,) -> (4, 4) or (N, n) -> (N, 4, 4), tool pose in the base frame."""
+    """Forward kinematics of a D-H table: the tool pose in the base frame.
+
+    Parameters
+    ----------
+    model : DHModel or ModifiedDHModel
+    q : array-like, shape (n,) or (N, n)
+        Joint values: rad (revolute, helical) or the length unit (prismatic).
+
+    Returns
+    -------
+    ndarray, shape (4, 4) or (N, 4, 4)
+    """
     expect(model, (DHModel, ModifiedDHModel), "fk")
     if isinstance(model, ModifiedDHModel):
         model = to_standard(model)

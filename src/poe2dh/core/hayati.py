@@ -64,11 +64,41 @@ TOOL_PARAMETERS = ("theta", "d")
 
 @dataclass(frozen=True, eq=False, repr=False)
 class HayatiModel(Shown):
-    """Mixed table: base (4,), joints (n, 4), tool (2,) = theta, d; kinds[0] is Hb's kind, kinds[i] L_i's.
+    """The parallel-safe table: a D-H table whose steps are D-H steps or Hayati steps (see the module).
 
     A row's four numbers are (theta, d, alpha, a) for a ``"dh"`` step and
-    (x, y, alpha, beta) for a ``"hayati"`` step.  Joint metadata (types,
-    pitch, scale, names) and the link/unit fields are as in the D-H model.
+    (x, y, alpha, beta) for a ``"hayati"`` step ``Tx(x) Ty(y) Rx(alpha) Ry(beta)``.
+
+    Parameters
+    ----------
+    base : array-like, shape (4,)
+        Hb's four numbers, of the kind ``kinds[0]``.
+    joints : array-like, shape (n, 4)
+        Row i's four numbers, of the kind ``kinds[i]``.
+    tool : array-like, shape (2,)
+        Ht's (theta, d).
+    kinds : sequence of {"dh", "hayati"}, length n + 1
+        The kind of Hb, then of each row.
+    types : str or sequence of str
+        One per joint: ``"R"``, ``"P"`` or ``"H"``.
+    pitch : array-like, shape (n,), optional
+        Helical pitches (length unit per rad; default 0).
+    scale : array-like, shape (n,), optional
+        Joint scales (> 0; default 1).
+    names : sequence of str, optional
+        The joint names.
+    robot : str, optional
+        The robot's name.
+    base_link : str, optional
+        The link the chain starts at.
+    tip_link : str, optional
+        The link the chain ends at (the tool).
+    length_unit : str, optional
+        The unit of every length.
+    lower : array-like, shape (n,), optional
+        Lower joint limits in q's unit, -inf where unbounded.
+    upper : array-like, shape (n,), optional
+        Upper joint limits, +inf where unbounded.
     """
 
     base: np.ndarray
@@ -199,7 +229,18 @@ def frames(table: HayatiModel) -> np.ndarray:
 
 # --------------------------------------------------------------------------- FK
 def fk(table: HayatiModel, q) -> np.ndarray:
-    """Mixed-table FK: q (n,) -> (4, 4) or (N, n) -> (N, 4, 4), tool pose in the base frame."""
+    """Forward kinematics of a parallel-safe table: the tool pose in the base frame.
+
+    Parameters
+    ----------
+    table : HayatiModel
+    q : array-like, shape (n,) or (N, n)
+        Joint values: rad (revolute, helical) or the length unit (prismatic).
+
+    Returns
+    -------
+    ndarray, shape (4, 4) or (N, 4, 4)
+    """
     Q, batched = check_q(q, table.n)
     steps = []
     for i in range(table.n):

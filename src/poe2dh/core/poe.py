@@ -77,7 +77,34 @@ def _set_chain(m, label) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False, repr=False)
 class POEModel(Shown):
-    """Base (space) form: T(q) = exp([xi_1] q_1) ... exp([xi_n] q_n) M; twists (n, 6) in the base frame."""
+    """A serial robot in the base (space) POE form: ``T(q) = exp([xi_1] q_1) ... exp([xi_n] q_n) M``.
+
+    Parameters
+    ----------
+    twists : array-like, shape (n, 6)
+        The joint twists xi_i = (w, v) in the base frame at q = 0, angular part first, unnormalised:
+        a revolute or helical joint's |w| is its scale (1 when it reads its angle), a prismatic
+        joint's w is 0 and |v| its scale; v in the length unit.
+    M : array-like, shape (4, 4)
+        The tool pose at q = 0 (a rigid transform; translation in the length unit).
+    types : str or sequence of str
+        One per joint: ``"R"`` revolute, ``"P"`` prismatic, ``"H"`` helical.
+    names : sequence of str, optional
+        The joint names (default ``joint1`` ... ``jointn``; no two alike).
+    robot : str, optional
+        The robot's name.
+    base_link : str, optional
+        The link the chain starts at.
+    tip_link : str, optional
+        The link the chain ends at (the tool).
+    length_unit : str, optional
+        The unit of every length (``"m"``, ``"mm"``, ...; ``""`` unspecified).
+
+    Raises
+    ------
+    poe2dh.errors.ModelError
+        Naming the field: a shape, a NaN, a zero twist, an improper rotation, an unknown type.
+    """
 
     twists: np.ndarray
     M: np.ndarray
@@ -101,7 +128,19 @@ class POEModel(Shown):
 
 @dataclass(frozen=True, eq=False)
 class ToolPOE:
-    """Tool (body) form: T(q) = M exp([B_1] q_1) ... exp([B_n] q_n); B (n, 6) in the tool frame at q = 0."""
+    """A serial robot in the tool (body) form: ``T(q) = M exp([B_1] q_1) ... exp([B_n] q_n)``.
+
+    Parameters
+    ----------
+    twists : array-like, shape (n, 6)
+        The body twists B_i = Ad(M^-1) xi_i, in the tool frame at q = 0, (w, v).
+    M : array-like, shape (4, 4)
+        The tool pose at q = 0.
+    types : str or sequence of str
+        One per joint: ``"R"``, ``"P"`` or ``"H"``.
+    names : sequence of str, optional
+        The joint names.
+    """
 
     twists: np.ndarray
     M: np.ndarray
@@ -115,7 +154,20 @@ class ToolPOE:
 
 @dataclass(frozen=True, eq=False)
 class LocalPOE:
-    """Local form: T(q) = H_1 exp([eta_1] q_1) ... H_n exp([eta_n] q_n) H_(n+1); H (n+1, 4, 4), eta (n, 6)."""
+    """A serial robot in the local form: ``T(q) = H_1 exp([eta_1] q_1) ... H_n exp([eta_n] q_n) H_(n+1)``.
+
+    Parameters
+    ----------
+    H : array-like, shape (n + 1, 4, 4)
+        The fixed transforms: H_i from frame i-1 to joint i's frame at q = 0 (a URDF's joint origins),
+        H_(n+1) from the last joint's frame to the tool.
+    twists : array-like, shape (n, 6)
+        Each joint's twist eta_i = (w, v) in its own frame.
+    types : str or sequence of str
+        One per joint: ``"R"``, ``"P"`` or ``"H"``.
+    names : sequence of str, optional
+        The joint names.
+    """
 
     H: np.ndarray
     twists: np.ndarray
@@ -239,7 +291,18 @@ def _clip_limits(model: POEModel, lo: np.ndarray, hi: np.ndarray, L: float):
 
 
 def fk(model: POEModel, q) -> np.ndarray:
-    """Base-form FK: q (n,) -> (4, 4) or (N, n) -> (N, 4, 4), tool pose in the base frame."""
+    """Forward kinematics of the base form: the tool pose in the base frame.
+
+    Parameters
+    ----------
+    model : POEModel
+    q : array-like, shape (n,) or (N, n)
+        Joint values: rad (revolute, helical) or the length unit (prismatic).
+
+    Returns
+    -------
+    ndarray, shape (4, 4) or (N, 4, 4)
+    """
     expect(model, POEModel, "fk")
     Q, batched = check_q(q, model.n)
     xb, s, h = normalised(model)
@@ -257,21 +320,53 @@ def fk(model: POEModel, q) -> np.ndarray:
 
 
 def to_tool(model: POEModel) -> ToolPOE:
-    """Base form -> tool form: B_i = Ad(M^-1) xi_i."""
+    """The tool (body) form of a base-form model: B_i = Ad(M^-1) xi_i.
+
+    Parameters
+    ----------
+    model : POEModel
+
+    Returns
+    -------
+    ToolPOE
+        Twists shape (n, 6), in the tool frame at q = 0.
+    """
     expect(model, POEModel, "to_tool")
     B = lie.adjoint_apply(lie.inv(model.M)[None], model.twists)
     return ToolPOE(B, model.M.copy(), model.types, model.names)
 
 
 def from_tool(tool: ToolPOE, **meta) -> POEModel:
-    """Tool form -> base form: xi_i = Ad(M) B_i."""
+    """The base form of a tool-form model: xi_i = Ad(M) B_i.
+
+    Parameters
+    ----------
+    tool : ToolPOE
+    **meta
+        ``robot``, ``base_link``, ``tip_link``, ``length_unit`` of the model made.
+
+    Returns
+    -------
+    POEModel
+    """
     expect(tool, ToolPOE, "from_tool")
     xi = lie.adjoint_apply(tool.M[None], tool.twists)
     return POEModel(xi, tool.M.copy(), tool.types, tool.names, **meta)
 
 
 def from_local(local: LocalPOE, **meta) -> POEModel:
-    """Local form -> base form: xi_i = Ad(H_1 ... H_i) eta_i, M = H_1 ... H_(n+1)."""
+    """The base form of a local-form model: xi_i = Ad(H_1 ... H_i) eta_i, M = H_1 ... H_(n+1).
+
+    Parameters
+    ----------
+    local : LocalPOE
+    **meta
+        ``robot``, ``base_link``, ``tip_link``, ``length_unit`` of the model made.
+
+    Returns
+    -------
+    POEModel
+    """
     expect(local, LocalPOE, "from_local")
     F = np.eye(4)
     xi = np.empty_like(local.twists)
@@ -283,10 +378,21 @@ def from_local(local: LocalPOE, **meta) -> POEModel:
 
 
 def to_local(model: POEModel, frames: np.ndarray) -> LocalPOE:
-    """Base form -> local form with joint i's frame at ``frames[i]`` (base frame, q = 0).
+    """The local form of a base-form model, with joint i's frame at ``frames[i]``.
 
     With the D-H frames of :func:`poe2dh.conversion.joint_frames` (z along each
     axis), eta_i = s_i (e_z, h_i e_z) or s_i (0, e_z): the canonical local form.
+
+    Parameters
+    ----------
+    model : POEModel
+    frames : array-like, shape (n, 4, 4)
+        Each joint's frame in the base frame at q = 0.
+
+    Returns
+    -------
+    LocalPOE
+        H shape (n + 1, 4, 4), twists shape (n, 6).
     """
     expect(model, POEModel, "to_local")
     frames = np.asarray(frames, dtype=float)

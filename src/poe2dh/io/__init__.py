@@ -32,8 +32,10 @@ def load(path, base: str | None = None, tip: str | None = None, types: str | Non
     path : str or os.PathLike
         The file; ``"-"`` reads standard input (its format from ``input_format``, else from the content).
         A model's text goes to :func:`loads` instead.
-    base, tip : str, optional
-        URDF or MJCF: the links the chain runs between (default: the root link, and the one leaf of the tree).
+    base : str, optional
+        URDF or MJCF: the link (body) the chain starts at (default: the root).
+    tip : str, optional
+        URDF or MJCF: the link the chain ends at (default: the end of the longest chain of movable joints).
     types : str, optional
         POE matrix only: the joint types, one letter each (``"RRPH"``: revolute, prismatic, helical).
     unit : str, optional
@@ -89,9 +91,23 @@ def loads(text: str, format: str | None = None, *, base: str | None = None, tip:
     format : {"urdf", "xacro", "mjcf", "json", "yaml", "csv", "txt"}, optional
         Its format; default from the content: ``<robot>`` URDF or xacro, ``<mujoco>`` MJCF, JSON, YAML (a
         ``schema:`` line), a D-H CSV (its header), else a POE matrix.
-    base, tip, types, unit, packages, trust_xacro, roots, args
-        As for :func:`load`.  Relative includes (xacro, MJCF) and packages are looked for from the
+    base : str, optional
+        As for :func:`load`.
+    tip : str, optional
+        As for :func:`load`.
+    types : str, optional
+        As for :func:`load`.
+    unit : str, optional
+        As for :func:`load`.
+    packages : dict of str to str, optional
+        As for :func:`load`; relative includes (xacro, MJCF) and packages are looked for from the
         current folder.
+    trust_xacro : bool, default False
+        As for :func:`load`.
+    roots : sequence of str, optional
+        As for :func:`load`.
+    args : dict of str to str, optional
+        As for :func:`load`.
     name : str, default "<string>"
         What messages call the text.
 

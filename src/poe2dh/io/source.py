@@ -13,7 +13,24 @@ __all__ = ["Source", "chain_limits", "hayati_source", "with_chain_limits"]
 
 @dataclass(frozen=True)
 class Source:
-    """What was read: the base-form POE model and the file's kind ('urdf', 'xacro', 'mjcf', 'poe-json', 'dh-json', 'matrix')."""
+    """What :func:`poe2dh.io.load` read: the robot as a base-form POE model, and what the file holds besides.
+
+    Parameters
+    ----------
+    model : POEModel
+        The robot, n joints.
+    kind : str
+        The file's kind: ``"urdf"``, ``"xacro"``, ``"mjcf"``, ``"poe-json"``, ``"poe-yaml"``, ``"matrix"``,
+        ``"dh-json"``, ``"dh-csv"``, ``"dh-yaml"``.
+    path : str
+        The file (``"<stdin>"``, or loads's name, for text).
+    chain : URDFChain or MJCFChain, optional
+        A URDF's or MJCF's chain: joint limits, the text the oracle parses.
+    dh : DHModel, optional
+        The D-H table as read (table input, or the table an MJCF written by poe2dh carries).
+    hayati : HayatiModel, optional
+        The parallel-safe table as read (``dh`` is then None).
+    """
 
     model: object
     kind: str
