@@ -2,8 +2,9 @@
 god module, no god package, no god function, and no private name used outside the module that owns it.
 Function-level imports count too: a lazy import is still a dependency.
 
-Layers, bottom up: errors -> core, textio -> sandbox, conversion -> formats -> io -> checks,
-calibration, views -> cli (and the package face over all but cli).
+Layers, bottom up: errors -> core, textio -> conversion, sandbox -> formats -> io -> checks, views;
+calibration (on conversion, core and textio alone) -> cli; the package face over all but cli.
+``python tests/test_architecture.py`` prints each layer's lines, share and imports as the code has them.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ ALLOWED = {
     "formats": {"core", "conversion", "textio", "sandbox"},
     "io": {"core", "conversion", "textio", "formats"},
     "checks": {"core", "conversion", "textio", "formats", "io"},
-    "calibration": {"core", "conversion", "textio", "formats", "io", "checks"},
+    "calibration": {"core", "conversion", "textio"},
     "views": {"core", "conversion", "textio", "formats", "io"},
     "cli": {"core", "conversion", "textio", "formats", "io", "checks", "calibration", "views"},
     "__main__": {"cli"},
@@ -124,6 +125,7 @@ def test_the_checks_can_fail():
     assert cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
     assert cycle({"a": {"b"}, "b": set()}) is None
     assert "formats" not in ALLOWED["core"] and layer("poe2dh.formats.urdf.reader") == "formats"
+    assert not ALLOWED["textio"] and "core" not in ALLOWED["sandbox"]  # neither knows a robot
 
 
 def test_no_module_is_a_god_module():
@@ -235,3 +237,21 @@ def test_the_size_and_privacy_checks_can_fail():
     body = "\n".join(["def f():"] + ["    x = 1"] * MAX_FUNCTION_LINES)
     assert long_functions(body) == {"f": MAX_FUNCTION_LINES + 1}
     assert long_functions("def f():\n    return 1\n") == {}
+
+
+def layer_arrows() -> dict:
+    """{layer: the layers it imports}, from the code (what test_imports_follow_the_layers holds to ALLOWED)."""
+    out = {}
+    for mod, deps in GRAPH.items():
+        mine = layer(mod)
+        out.setdefault(mine, set()).update(layer(m) for m in deps if m != "poe2dh" and layer(m) != mine)
+    return out
+
+
+if __name__ == "__main__":  # python tests/test_architecture.py: the layers as the code has them
+    size = {n: len(p.read_text().splitlines()) for n, p in modules()}
+    total = sum(size.values())
+    arrows = layer_arrows()
+    for name in ALLOWED:
+        lines = sum(k for n, k in size.items() if layer(n) == name)
+        print(f"{name:12} {lines:6} lines {lines / total:4.0%}  imports {', '.join(sorted(arrows.get(name, ()))) or '-'}")
