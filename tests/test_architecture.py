@@ -48,6 +48,14 @@ def modules():
         yield ".".join(["poe2dh", *parts]), p
 
 
+def imported_module(node: ast.ImportFrom, pkg: str) -> str:
+    """The module a from-import names, a relative one resolved against the importing module's package."""
+    if not node.level:
+        return node.module or ""
+    base = pkg.split(".")[: len(pkg.split(".")) - (node.level - 1)]
+    return ".".join(base + ([node.module] if node.module else []))
+
+
 def imports_of(name: str, path: Path) -> set[str]:
     """Every poe2dh module this one imports (absolute or relative, at any depth of the code)."""
     tree = ast.parse(path.read_text())
@@ -57,11 +65,7 @@ def imports_of(name: str, path: Path) -> set[str]:
         if isinstance(node, ast.Import):
             out.update(a.name for a in node.names if a.name.split(".")[0] == "poe2dh")
         elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = pkg.split(".")[: len(pkg.split(".")) - (node.level - 1)]
-                mod = ".".join(base + ([node.module] if node.module else []))
-            else:
-                mod = node.module or ""
+            mod = imported_module(node, pkg)
             if mod.split(".")[0] != "poe2dh":
                 continue
             out.add(mod)
@@ -172,11 +176,7 @@ def private_uses(name: str, source: str, is_package: bool = False, is_module=_is
                     if a.asname:
                         aliases[a.asname] = a.name
         elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = pkg.split(".")[: len(pkg.split(".")) - (node.level - 1)]
-                mod = ".".join(base + ([node.module] if node.module else []))
-            else:
-                mod = node.module or ""
+            mod = imported_module(node, pkg)
             if mod.split(".")[0] != "poe2dh":
                 continue
             for a in node.names:

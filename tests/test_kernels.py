@@ -4,7 +4,7 @@ The D-H step Rz(theta) Tz(d) Rx(alpha) Tx(a) is computed as a numpy matrix (``co
 shape), on batches of frames in structure-of-arrays form (``core._soa.mul_dh``, batched FK) and on
 plain-float 3x4 rows (``core.floats.mul_dh``, the conversion's walk); (cos, sin) by ``core.trig`` three
 ways.  Each is held to the others here, on random rows that include exact multiples of pi/2, and to
-an independent product of elementary rotations and translations written out below (the oracle).
+an independent product of elementary rotations and translations (the oracle, test_hayati.plain_step).
 
 Tolerances are a few eps of the entries' scale (the implementations round in different orders, and
 numpy's and libm's cos may differ in the last bit); exactness is asserted only where the rule makes an
@@ -19,6 +19,7 @@ import numpy as np
 from hypothesis import given, settings, strategies as st
 
 from poe2dh.core import _soa, dh as dhmod, floats, hayati, trig
+from test_hayati import plain_step
 
 EPS = np.finfo(float).eps
 #: The angles the rule makes exact, and the ones beyond it (3 pi/2, 2 pi: libm's values, not exact).
@@ -28,23 +29,9 @@ lengths = st.one_of(st.just(0.0), st.floats(-2.0, 2.0))
 rows = st.tuples(angles, lengths, angles, lengths)
 
 
-def rot(axis: str, t: float) -> np.ndarray:
-    c, s = math.cos(t), math.sin(t)
-    a, b = {"x": (1, 2), "y": (2, 0), "z": (0, 1)}[axis]
-    R = np.eye(4)
-    R[a, a], R[a, b], R[b, a], R[b, b] = c, -s, s, c
-    return R
-
-
-def trans(x=0.0, y=0.0, z=0.0) -> np.ndarray:
-    T = np.eye(4)
-    T[:3, 3] = x, y, z
-    return T
-
-
 def oracle(theta, d, alpha, a) -> np.ndarray:
     """The step as its definition reads: four elementary transforms multiplied out."""
-    return rot("z", theta) @ trans(z=d) @ rot("x", alpha) @ trans(x=a)
+    return plain_step("dh", (theta, d, alpha, a))
 
 
 def frame(seed: int) -> np.ndarray:

@@ -131,6 +131,9 @@ class DHModel(_Rows):
     ``Q_i(x) = Rz(j x) Tz(k x)`` ((j, k) = (1, 0) revolute, (0, 1) prismatic, (1, h_i) helical) and
     ``Ht = Rz(theta_t) Tz(d_t)``.  Angles in rad, lengths in the length unit.
 
+    The fields robot, base_link, tip_link and length_unit are
+    :class:`~poe2dh.core.poe.POEModel`'s.
+
     Parameters
     ----------
     base : array-like, shape (4,)
@@ -147,14 +150,6 @@ class DHModel(_Rows):
         Joint scales s_i (> 0; default 1): the joint moves by s_i q_i.
     names : sequence of str, optional
         The joint names (default ``joint1`` ... ``jointn``).
-    robot : str, optional
-        The robot's name.
-    base_link : str, optional
-        The link the chain starts at.
-    tip_link : str, optional
-        The link the chain ends at (the tool).
-    length_unit : str, optional
-        The unit of every length (``"m"``, ``"mm"``, ...; ``""`` unspecified).
     lower : array-like, shape (n,), optional
         Lower joint limits in q's unit (rad, or the length unit for P), -inf where unbounded.
     upper : array-like, shape (n,), optional
@@ -178,6 +173,9 @@ class ModifiedDHModel(_Rows):
     Tx(a'_i) Rz(theta_i + j x) Tz(d_i + k x)] . Rx(alpha'_t) Tx(a'_t) Rz(theta_t) Tz(d_t)``, with
     alpha'_(i+1) = alpha_i and a'_(i+1) = a_i of the standard table (:func:`to_modified`).
 
+    The joint fields (types, pitch, scale, names), the link and unit fields and the joint limits are
+    :class:`DHModel`'s.
+
     Parameters
     ----------
     base : array-like, shape (2,)
@@ -186,26 +184,6 @@ class ModifiedDHModel(_Rows):
         Row i's (alpha, a, theta, d).
     tool : array-like, shape (4,)
         The tool's (alpha, a, theta, d).
-    types : str or sequence of str
-        One per joint: ``"R"``, ``"P"`` or ``"H"``.
-    pitch : array-like, shape (n,), optional
-        Helical pitches (length unit per rad; default 0).
-    scale : array-like, shape (n,), optional
-        Joint scales (> 0; default 1).
-    names : sequence of str, optional
-        The joint names.
-    robot : str, optional
-        The robot's name.
-    base_link : str, optional
-        The link the chain starts at.
-    tip_link : str, optional
-        The link the chain ends at (the tool).
-    length_unit : str, optional
-        The unit of every length.
-    lower : array-like, shape (n,), optional
-        Lower joint limits in q's unit, -inf where unbounded.
-    upper : array-like, shape (n,), optional
-        Upper joint limits, +inf where unbounded.
     """
 
     def __post_init__(self):

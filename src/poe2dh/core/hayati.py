@@ -69,6 +69,9 @@ class HayatiModel(Shown):
     A row's four numbers are (theta, d, alpha, a) for a ``"dh"`` step and
     (x, y, alpha, beta) for a ``"hayati"`` step ``Tx(x) Ty(y) Rx(alpha) Ry(beta)``.
 
+    The joint fields (types, pitch, scale, names), the link and unit fields and the joint limits are
+    :class:`~poe2dh.core.dh.DHModel`'s (angles in rad, lengths in the length unit).
+
     Parameters
     ----------
     base : array-like, shape (4,)
@@ -79,26 +82,6 @@ class HayatiModel(Shown):
         Ht's (theta, d).
     kinds : sequence of {"dh", "hayati"}, length n + 1
         The kind of Hb, then of each row.
-    types : str or sequence of str
-        One per joint: ``"R"``, ``"P"`` or ``"H"``.
-    pitch : array-like, shape (n,), optional
-        Helical pitches (length unit per rad; default 0).
-    scale : array-like, shape (n,), optional
-        Joint scales (> 0; default 1).
-    names : sequence of str, optional
-        The joint names.
-    robot : str, optional
-        The robot's name.
-    base_link : str, optional
-        The link the chain starts at.
-    tip_link : str, optional
-        The link the chain ends at (the tool).
-    length_unit : str, optional
-        The unit of every length.
-    lower : array-like, shape (n,), optional
-        Lower joint limits in q's unit, -inf where unbounded.
-    upper : array-like, shape (n,), optional
-        Upper joint limits, +inf where unbounded.
     """
 
     base: np.ndarray
@@ -229,18 +212,8 @@ def frames(table: HayatiModel) -> np.ndarray:
 
 # --------------------------------------------------------------------------- FK
 def fk(table: HayatiModel, q) -> np.ndarray:
-    """Forward kinematics of a parallel-safe table: the tool pose in the base frame.
-
-    Parameters
-    ----------
-    table : HayatiModel
-    q : array-like, shape (n,) or (N, n)
-        Joint values: rad (revolute, helical) or the length unit (prismatic).
-
-    Returns
-    -------
-    ndarray, shape (4, 4) or (N, 4, 4)
-    """
+    """Forward kinematics of a parallel-safe table, as :func:`poe2dh.core.dh.fk` of a D-H table: q of shape
+    (n,) or (N, n) (rad, or the length unit for P) -> the tool pose in the base frame, (4, 4) or (N, 4, 4)."""
     Q, batched = check_q(q, table.n)
     steps = []
     for i in range(table.n):

@@ -360,8 +360,9 @@ def from_local(local: LocalPOE, **meta) -> POEModel:
     Parameters
     ----------
     local : LocalPOE
+        H of shape (n + 1, 4, 4), twists (n, 6).
     **meta
-        ``robot``, ``base_link``, ``tip_link``, ``length_unit`` of the model made.
+        As for :func:`from_tool`.
 
     Returns
     -------
