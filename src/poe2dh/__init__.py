@@ -43,7 +43,8 @@ def __getattr__(name):
         raise AttributeError(f"module 'poe2dh' has no attribute {name!r}")
     import importlib
 
-    import poe2dh.views.display  # noqa: F401  (fills the core's renderer table: print(model) shows the table)
+    if mod != "poe2dh.errors":  # a model or a function that makes one: print(model) shows the table
+        import poe2dh.views.display  # noqa: F401  (fills the core's renderer table)
 
     value = getattr(importlib.import_module(mod), name)
     globals()[name] = value
