@@ -1,7 +1,7 @@
 """The front door: a model file in, a table out, as ``poe2dh.load``, ``loads``, ``convert`` and ``export``.
 
 :func:`load` reads any model file (URDF, xacro, MJCF, POE matrix or JSON, D-H JSON/CSV/YAML; :func:`loads` its
-text) into a :class:`~poe2dh.io.source.Source`; :func:`convert` gives its D-H table with the diagnostics;
+text) into a :class:`~poe2dh.io.registry.Source`; :func:`convert` gives its D-H table with the diagnostics;
 :func:`export` writes a table in any format of :data:`~poe2dh.io.registry.REGISTRY`.  Which reader a file
 gets and which writer a format name is: :mod:`poe2dh.io.registry` (the content of text input:
 :mod:`poe2dh.io.sniff`).  Every read and write below goes through :mod:`poe2dh.textio`.
@@ -14,8 +14,8 @@ from dataclasses import replace
 
 from poe2dh.errors import InputError
 from poe2dh.io import sniff
-from poe2dh.io.registry import EXTENSIONS, FORMATS, REGISTRY, Format, read_source, read_table
-from poe2dh.io.source import Source, chain_limits, hayati_source, with_chain_limits
+from poe2dh.io.registry import (EXTENSIONS, FORMATS, REGISTRY, Format, Source, chain_limits, hayati_source, read_source,
+                                read_table, with_chain_limits)
 from poe2dh.textio import files
 
 __all__ = ["EXTENSIONS", "FORMATS", "Format", "REGISTRY", "Source", "chain_limits", "convert", "export",
