@@ -20,12 +20,12 @@ import pytest
 
 from poe2dh import cli
 from poe2dh.conversion.hayati import hayati_from_dh, poe_to_hayati
-from poe2dh.conversion.standard import convert
+from poe2dh.io import convert
 from poe2dh.core import hayati
 from poe2dh.core.poe import fk as poe_fk, length_scale
 from poe2dh.errors import InputError
-from poe2dh.formats import registry
-from poe2dh.formats.registry import hayati_source, load
+import poe2dh.io as registry
+from poe2dh.io import hayati_source, load
 from test_exporters import (
     PINOCCHIO_READABLE,
     _rtb_python,
@@ -68,7 +68,7 @@ def _sources(near_parallel):
 
 
 def _read_text(text: str, name: str):
-    with mock.patch("poe2dh.formats._io.read_text", lambda p: text):
+    with mock.patch("poe2dh.textio.files.read_text", lambda p: text):
         return load(name)
 
 
@@ -181,6 +181,23 @@ def test_cli_round_trip_hayati_standard_hayati_is_the_same_robot(near_parallel, 
     assert capsys.readouterr().out.startswith("SAME")
     assert cli.main(["compare", str(near_parallel), h1]) == 0
     assert capsys.readouterr().out.startswith("SAME")
+
+
+def test_length_unit_scales_every_length_of_a_hayati_table(near_parallel, tmp_path):
+    """convert --convention hayati --length-unit mm: a Hayati step's crossing point (x, y) is a length too.
+    The table written in mm, read back, has the FK of the metre model times 1000 (oracle: the POE model)."""
+    out = tmp_path / "mm.json"
+    assert cli.main(["convert", str(near_parallel), "--convention", "hayati", "--length-unit", "mm", "--format",
+                     "json", "-o", str(out)]) == 0
+    m, mm = load(str(near_parallel)), load(str(out))
+    assert "hayati" in mm.hayati.kinds and mm.model.length_unit == "mm"
+    Q = np.random.default_rng(3).uniform(-3, 3, (50, m.model.n))
+    Q[:, 3] *= 0.1 / 3  # the prismatic joint moves in m: in mm its variable is 1000 times larger
+    Qmm = Q.copy()
+    Qmm[:, 3] *= 1000.0
+    T, Tmm = poe_fk(m.model, Q), hayati.fk(mm.hayati, Qmm)
+    assert np.abs(Tmm[:, :3, 3] - 1000.0 * T[:, :3, 3]).max() < TOL * 1000.0 * length_scale(m.model)
+    assert np.abs(Tmm[:, :3, :3] - T[:, :3, :3]).max() < TOL
 
 
 def test_verify_reports_both_tables_on_a_near_parallel_robot(near_parallel, capsys):

@@ -21,7 +21,7 @@ from poe2dh.core.joints import PRISMATIC
 from poe2dh.core.poe import POEModel, length_scale, normalised
 from poe2dh.core.units import METRES_PER, scale_poe
 from poe2dh.errors import InputError
-from poe2dh.formats._escape import visible
+from poe2dh.textio.escape import visible
 from poe2dh.formats.urdf.reader import rpy_of
 
 __all__ = ['Comparison', 'compare_models', 'compare_sources', 'DEFAULT_TOLERANCE']
@@ -338,9 +338,9 @@ def compare_models(A: POEModel, B: POEModel, lower=None, upper=None, free_base: 
 def _hold_to_bound(res: Comparison, model: POEModel, side: str) -> None:
     """Fill res.dh_*: the documented bound of model's standard D-H conversion, where near-parallel steps
     put res.tolerance out of reach of any standard D-H table (verify's rule)."""
-    from poe2dh.conversion.standard import convert, error_bound, limiting_steps, rotation_bound
+    from poe2dh.conversion.standard import poe_conversion, error_bound, limiting_steps, rotation_bound
 
-    conv = convert(model, warn=False)
+    conv = poe_conversion(model, warn=False)
     limits = limiting_steps(conv, res.tolerance)
     if limits:
         res.dh_table, res.dh_limits = side, limits

@@ -33,8 +33,8 @@ from poe2dh.core import dh as dh_mod, lie, poe as poe_mod
 from poe2dh.core.joints import HELICAL, PRISMATIC
 from poe2dh.core.poe import POEModel, length_scale, normalised, sample_configurations
 from poe2dh.errors import InputError, VerificationError
-from poe2dh.checks._pinocchio import _link_frame, _quiet_stderr
-from poe2dh.formats._escape import visible
+from poe2dh.checks._pinocchio import link_frame, quiet_stderr
+from poe2dh.textio.escape import visible
 from poe2dh.formats.mjcf.reader import MJCFChain
 
 
@@ -267,7 +267,7 @@ def _parse_urdf(text: str):
 
     def run():
         try:
-            with _quiet_stderr():
+            with quiet_stderr():
                 result["model"] = pin.buildModelFromXML(text)
         except Exception as e:  # Pinocchio raises ValueError/RuntimeError on what it cannot parse
             result["error"] = e
@@ -289,7 +289,7 @@ def _oracle_urdf(chain):
         e = parsed["error"]
         raise VerificationError(f"{chain.path}: Pinocchio cannot parse this URDF: {(str(e).splitlines() or [''])[0]}")
     pm = parsed["model"]
-    fb, ft = (_link_frame(pm, link, chain.path) for link in (chain.base_link, chain.tip_link))
+    fb, ft = (link_frame(pm, link, chain.path) for link in (chain.base_link, chain.tip_link))
     slots = []
     for name in chain.model.names:
         if not pm.existJointName(name):
@@ -354,7 +354,7 @@ def verify_source(src, conv, samples: int = 1000, seed: int = 0, tolerance: floa
     """
     from poe2dh.conversion.standard import error_bound, limiting_steps, rotation_bound
     from poe2dh.core import hayati as hayati_mod
-    from poe2dh.formats.registry import hayati_source
+    from poe2dh.io import hayati_source
 
     check_sampling(samples, seed)
     if tolerance is not None and (isinstance(tolerance, bool) or not isinstance(tolerance, (int, float))):
@@ -404,3 +404,37 @@ def verify_source(src, conv, samples: int = 1000, seed: int = 0, tolerance: floa
                   samples, seed, reach, model.length_unit, tol, e_dh, e_poe,
                   error_bound(conv) / reach, conv.warnings(), rotation_bound(conv), limiting_steps(conv, tol),
                   e_hayati, _near_parallel(conv), cross)
+
+
+def verify(path, samples: int = 1000, seed: int = 0, tolerance: float | None = None, **load_options) -> Report:
+    """Load a model file, convert it, and check its FK against the most independent oracle (``poe2dh verify``).
+
+    Parameters
+    ----------
+    path : str, os.PathLike or Source
+        A model file (as :func:`poe2dh.io.load` reads it), or a source already loaded.
+    samples : int, default 1000
+        Random configurations, uniform within the joint limits (default ``[-pi, pi]`` rad and ``[-L, L]``
+        for prismatic joints, L the length scale).
+    seed : int, default 0
+        The random generator's seed: the same seed draws the same configurations.
+    tolerance : float, optional
+        The pass threshold on the position error, relative to the reach (default 1e-9).
+    **load_options
+        ``base``, ``tip``, ``types``, ``unit``, ``packages``, ``trust_xacro``, as for :func:`poe2dh.io.load`.
+
+    Returns
+    -------
+    Report
+        ``report.ok``: the POE model within tolerance of the oracle, and the D-H table within it or its
+        documented bound; ``print(report)`` gives the text ``poe2dh verify`` prints.
+    """
+    from poe2dh.io import Source, convert, load
+
+    check_sampling(samples, seed)
+    unknown = sorted(set(load_options) - {"base", "tip", "types", "unit", "packages", "trust_xacro"})
+    if unknown:
+        raise InputError(f"verify: unknown option {unknown[0]!r} (load options: base, tip, types, unit, "
+                         "packages, trust_xacro)")
+    src = path if isinstance(path, Source) else load(path, **load_options)
+    return verify_source(src, convert(src, warn=False), samples=samples, seed=seed, tolerance=tolerance)

@@ -7,17 +7,17 @@ import sys
 import warnings
 
 from poe2dh.cli import batch
-from poe2dh.cli.parser import PROG, _packages, _trust
-from poe2dh.formats._escape import visible
-from poe2dh.formats._io import _stdout, check_distinct, check_output, write_output
+from poe2dh.cli.parser import PROG, announce_trust, packages_of
+from poe2dh.textio.escape import visible
+from poe2dh.textio.files import check_distinct, check_output, write_output, write_stdout
 
 
 def _load(args):
-    from poe2dh.formats.registry import load
+    from poe2dh.io import load
 
     src = load(args.input, types=args.types, unit=args.unit, base=getattr(args, "base", None),
-               tip=getattr(args, "tip", None), packages=_packages(getattr(args, "package", None)),
-               trust_xacro=_trust(args, args.input), **_sources(args))
+               tip=getattr(args, "tip", None), packages=packages_of(getattr(args, "package", None)),
+               trust_xacro=announce_trust(args, args.input), **_sources(args))
     batch.note(joints=src.model.n, types="".join(src.model.types))
     return src
 
@@ -29,7 +29,7 @@ def _sources(args) -> dict:
 
 
 def cmd_convert(args) -> int:
-    from poe2dh.formats.registry import REGISTRY, chain_limits, convert_source, export
+    from poe2dh.io import REGISTRY, chain_limits, convert, export
 
     src = orig = _load(args)
     if args.max_pitch is not None:  # a pitch bound only means something for the nearest R/P model
@@ -42,10 +42,10 @@ def cmd_convert(args) -> int:
 
         raise InputError("--like matches signs of a standard or modified D-H table; drop it with --convention hayati")
     # a table read in is written out as it is, not re-derived; the hayati table comes from the POE model
-    conv = convert_source(src, warn=not hayati)
+    conv = convert(src, warn=not hayati)
     table = None
     if hayati:
-        from poe2dh.formats.registry import hayati_source
+        from poe2dh.io import hayati_source
 
         table = hayati_source(src)
     if args.verify:
@@ -62,7 +62,7 @@ def cmd_convert(args) -> int:
     if args.like:
         from poe2dh.core.poe import length_scale
         from poe2dh.conversion.signs import like
-        from poe2dh.formats.registry import read_table
+        from poe2dh.io import read_table
 
         dh = like(dh, read_table(args.like), length_scale(src.model), where=f"--like {args.like}", seed=args.seed)
     if args.length_unit:
@@ -108,7 +108,7 @@ def _nearest(src, args):
 
 def cmd_dh2poe(args) -> int:
     from poe2dh.errors import InputError
-    from poe2dh.formats.registry import load
+    from poe2dh.io import load
     from poe2dh.formats.poe_matrix import matrix_text
     from poe2dh.formats.poe_json import poe_json_text
 
@@ -132,11 +132,11 @@ def cmd_dh2poe(args) -> int:
 
 
 def cmd_verify(args) -> int:
-    from poe2dh.conversion.standard import convert
+    from poe2dh.conversion.standard import poe_conversion
     from poe2dh.checks.verify import verify_source
 
     src = _load(args)
-    conv = convert(src.model)
+    conv = poe_conversion(src.model)
     with batch.progress(args, args.samples, "verify", "sample") as bar:
         report = verify_source(src, conv, samples=args.samples, seed=args.seed, tolerance=args.tolerance,
                                progress=bar.update)
@@ -148,11 +148,11 @@ def cmd_verify(args) -> int:
 
 def cmd_compare(args) -> int:
     from poe2dh.checks.compare import compare_sources
-    from poe2dh.formats.registry import load
+    from poe2dh.io import load
 
     from poe2dh.errors import InputError
 
-    packages = _packages(args.package)
+    packages = packages_of(args.package)
     # A chain file (URDF, xacro, MJCF) holds a tree the chain is chosen from; a table or POE file is one chain.
     tree = [os.path.splitext(p)[1].lower() in (".urdf", ".xacro", ".xml") or p == "-"
             or args.input_format in ("urdf", "xacro", "mjcf") for p in (args.a, args.b)]
@@ -162,7 +162,7 @@ def cmd_compare(args) -> int:
         raise InputError(f"--base-b/--tip-b apply to a URDF or MJCF B only; {args.b} is not one")
     chain_a = dict(base=args.base, tip=args.tip, packages=packages) if tree[0] else {}
     chain_b = dict(base=args.base_b or args.base, tip=args.tip_b or args.tip, packages=packages) if tree[1] else {}
-    trust = _trust(args, args.a, args.b)
+    trust = announce_trust(args, args.a, args.b)
     sa = load(args.a, unit=args.unit_a, trust_xacro=trust, **chain_a, **_sources(args))
     sb = load(args.b, unit=args.unit_b, trust_xacro=trust, **chain_b, **_sources(args))
     res = compare_sources(sa, sb, free_base=args.free_base, free_tool=args.free_tool, samples=args.samples,
@@ -170,9 +170,9 @@ def cmd_compare(args) -> int:
     if args.format == "json":
         import json
 
-        _stdout(json.dumps(res.to_dict(), indent=2) + "\n")
+        write_stdout(json.dumps(res.to_dict(), indent=2) + "\n")
     else:
-        _stdout(res.to_text())
+        write_stdout(res.to_text())
     return 0 if res.same else 1
 
 
@@ -180,7 +180,7 @@ def cmd_show(args) -> int:
     from poe2dh.views.show import show_text
 
     src = _load(args)
-    _stdout(show_text(src, args.convention, args.angles, 6 if args.precision is None else args.precision))
+    write_stdout(show_text(src, args.convention, args.angles, 6 if args.precision is None else args.precision))
     return 0
 
 
@@ -192,10 +192,10 @@ def cmd_plot(args) -> int:
     report = None
     if args.verify:
         from poe2dh.checks.verify import verify_source
-        from poe2dh.formats.registry import convert_source
+        from poe2dh.io import convert
 
         with batch.progress(args, 1000, "verify", "sample") as bar:
-            report = verify_source(src, convert_source(src), progress=bar.update)
+            report = verify_source(src, convert(src), progress=bar.update)
     failed = report is not None and not report.ok
     if failed:
         sys.stderr.write(f"{PROG}: verification failed: {args.input}: {report.summary()}\n")
@@ -203,7 +203,7 @@ def cmd_plot(args) -> int:
         from poe2dh.views.page import robot_page
 
         # the page is written either way: it shows verify's figures, a failure included
-        page = robot_page(src, args.convention, args.angles, q, _packages(args.package), report,
+        page = robot_page(src, args.convention, args.angles, q, packages_of(args.package), report,
                           meshes=not args.no_meshes)
         write_output(args.output, page, inputs=(args.input,), force=args.force)
         return 1 if failed else 0
@@ -214,13 +214,13 @@ def cmd_plot(args) -> int:
     if q is not None and args.angles == "deg":
         q = _radians(q, src.model.types)
     if args.convention == "hayati":
-        from poe2dh.formats.registry import hayati_source
+        from poe2dh.io import hayati_source
 
         table = hayati_source(src)
     else:
-        from poe2dh.conversion.standard import convert
+        from poe2dh.conversion.standard import poe_conversion
 
-        table = convert(src.model).dh
+        table = poe_conversion(src.model).dh
     image = render(table, args.output, q, args.convention, view=args.view, dpi=args.dpi)
     write_output(args.output, image, inputs=(args.input,), force=args.force)
     return 0
@@ -282,7 +282,7 @@ def cmd_simulate(args) -> int:
                                                     f"--noise {args.noise:g} --seed {args.seed}"))]
     if args.truth:
         from poe2dh.conversion.standard import poe_to_dh
-        from poe2dh.formats.registry import export
+        from poe2dh.io import export
 
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
@@ -306,7 +306,7 @@ def cmd_simulate(args) -> int:
 def _table_output_format(path: str) -> str:
     """json, csv or yaml from -o's extension (json for stdout or another name); an export's extension is refused."""
     from poe2dh.errors import InputError
-    from poe2dh.formats.registry import EXTENSIONS
+    from poe2dh.io import EXTENSIONS
 
     from poe2dh.cli.outputs import TABLES  # the machine table formats: they read back whatever the joint scales
 
@@ -376,8 +376,8 @@ def cmd_calibrate(args) -> int:
         # the residuals per pose in the nominal model's unit, as the fit saw them
         page = report_page(res, in_unit(meas, src.model.length_unit, src.model.types)[0], args.convention,
                            args.angles, limits=src.joint_limits())
-    from poe2dh.formats._table import with_limits
-    from poe2dh.formats.registry import export
+    from poe2dh.formats.table import with_limits
+    from poe2dh.io import export
 
     limits = src.joint_limits()  # calibration moves the axes, not the joint readings: the nominal's limits hold
     table = res.hayati if args.convention == "hayati" else res.dh
@@ -393,7 +393,7 @@ def cmd_calibrate(args) -> int:
         write_output(args.urdf_output, urdf_text, inputs=inputs, force=args.force)
     if page is not None:
         write_output(args.report, page, inputs=inputs, force=args.force)
-    from poe2dh.formats._escape import terminal
+    from poe2dh.textio.escape import terminal
 
     report = sys.stderr if "-" in (args.output, args.poe_output) else sys.stdout
     report.write(terminal(res.to_json() if args.format == "json" else res.to_text(args.angles)))

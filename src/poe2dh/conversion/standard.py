@@ -24,14 +24,15 @@ import warnings
 
 import numpy as np
 
-from poe2dh.core._render import Shown
-from poe2dh.core._scalar import cos_sin, cross3, dot3, norm3
+from poe2dh.core.render import Shown
+from poe2dh.core.floats import IDENTITY, cross3, dot3, inv_apply, inv_rows, mul_dh, mul_rows, norm3
+from poe2dh.core.trig import cos_sin_float
 from poe2dh.core.dh import DHModel
 from poe2dh.core.joints import EPS, HELICAL, PRISMATIC
-from poe2dh.core.poe import POEModel, _normalised_rows, length_scale
+from poe2dh.core.poe import POEModel, length_scale, normalised_rows
 from poe2dh.errors import ConditioningWarning, InputError, expect
 
-__all__ = ['Step', 'Conversion', 'convert', 'poe_to_dh', 'dh_to_poe', 'joint_frames', 'error_bound', 'rotation_bound', 'limiting_steps', 'DEFAULT_TARGET']
+__all__ = ['Step', 'Conversion', 'poe_conversion', 'poe_to_dh', 'dh_to_poe', 'joint_frames', 'error_bound', 'rotation_bound', 'limiting_steps', 'DEFAULT_TARGET']
 
 
 #: The accuracy target, relative to the model's length scale: a pair whose
@@ -81,7 +82,20 @@ class Step(NamedTuple):
 
 @dataclass(frozen=True, eq=False, repr=False)
 class Conversion(Shown):
-    """Result of :func:`convert`: the D-H table and the diagnostics of each step."""
+    """What :func:`poe_conversion` (and ``poe2dh.convert``) returns: the D-H table and each step's diagnostics.
+
+    Parameters
+    ----------
+    dh : DHModel
+        The standard general D-H table (n joints).
+    steps : tuple of Step, length n + 1
+        The base step, one per joint, and the tool step: each step's sine of the angle between its two
+        axes, whether it was snapped to parallel, and its estimated FK cost (length unit).
+    length_scale : float
+        The model's length scale L (length unit): every tolerance is relative to it.
+    target : float
+        The warning threshold, relative to L.
+    """
 
     dh: DHModel
     steps: tuple
@@ -115,7 +129,7 @@ def _describe(conv: Conversion, s: Step) -> str:
     return f"{pair} are near-parallel (angle {angle:.3g} rad): {what} {rel}"
 
 
-def _clean_angle(x: float) -> float:
+def clean_angle(x: float) -> float:
     """Wrap to (-pi, pi]; exact 0 or pi within ANGLE_SNAP; never -0.0."""
     x = math.remainder(x, 2 * math.pi)
     if abs(x) <= ANGLE_SNAP:
@@ -125,11 +139,11 @@ def _clean_angle(x: float) -> float:
     return x + 0.0
 
 
-def _clean_length(x: float, tol: float) -> float:
+def clean_length(x: float, tol: float) -> float:
     return 0.0 if abs(x) <= tol else x + 0.0
 
 
-def _screw_step(w, v, L: float, origin: float, tol_len: float):
+def screw_step(w, v, L: float, origin: float, tol_len: float):
     """Lemmas 1-2: (theta, d, alpha, a) putting F's z on the line of unit w with twist (w, v); plus a Step."""
     nw = norm3(*w)
     wx, wy, wz = w[0] / nw, w[1] / nw, w[2] / nw
@@ -165,7 +179,7 @@ def _screw_step(w, v, L: float, origin: float, tol_len: float):
     return (theta, d, sign * alpha0, a), (delta, d_keep, False, cost_keep)
 
 
-def _prismatic_step(v):
+def prismatic_step(v):
     """Lemma 3: the axis has no position, so it goes through F's origin (a = d = 0)."""
     nv = norm3(*v)
     vx, vy, vz = v[0] / nv, v[1] / nv, v[2] / nv
@@ -175,7 +189,7 @@ def _prismatic_step(v):
     return (math.atan2(vx, -vy), 0.0, math.atan2(delta, vz), 0.0), (delta, 0.0, False, 0.0)
 
 
-def _tool_step(G, L: float, origin: float, tol_len: float):
+def tool_step(G, L: float, origin: float, tol_len: float):
     """Lemma 4: G = Rz(t1) Tz(d1) Rx(a1) Tx(l1) . Rz(tt) Tz(dt); returns ((t1, d1, a1, l1), (tt, dt), info).
 
     G is the 3x4 top of the transform, as rows of floats.  t1 and a1 put z on the tool z-axis; tt is
@@ -197,14 +211,14 @@ def _tool_step(G, L: float, origin: float, tol_len: float):
     if delta <= ANGLE_SNAP or cost_snap <= cost_keep:
         alpha = 0.0 if g33 > 0 else math.pi
         l1 = math.hypot(bx, by)
-        t1 = _clean_angle(math.atan2(by, bx)) if l1 > tol_len else 0.0
+        t1 = clean_angle(math.atan2(by, bx)) if l1 > tol_len else 0.0
         rest = math.atan2(G[1][0], G[0][0])
         tt = rest - t1 if alpha == 0.0 else t1 - rest
         return (t1, bz, alpha, l1), (tt, 0.0), (delta, d_keep, True, cost_snap)
     # The angles as the table will hold them (snapped as convert snaps them), then the rest from those.
-    t1, alpha = _clean_angle(t1), _clean_angle(math.atan2(delta, g33))  # alpha in [0, pi]
-    c1, s1 = cos_sin(t1)
-    ca, sa = cos_sin(alpha)
+    t1, alpha = clean_angle(t1), clean_angle(math.atan2(delta, g33))  # alpha in [0, pi]
+    c1, s1 = cos_sin_float(t1)
+    ca, sa = cos_sin_float(alpha)
     # (Rz(t1) Rx(alpha))^T G: its first column gives tt; its translation l1, dt and d1.
     tt = math.atan2((-s1 * ca * G[0][0] + c1 * ca * G[1][0]) + sa * G[2][0], c1 * G[0][0] + s1 * G[1][0])
     l1 = c1 * bx + s1 * by
@@ -213,94 +227,50 @@ def _tool_step(G, L: float, origin: float, tol_len: float):
     return (t1, d1, alpha, l1), (tt, dt), (delta, d_keep, False, cost_keep)
 
 
-def _inv_apply(F, x):
-    """(w, v) = Ad(F^-1) x, with F^-1 = [[R^T, -R^T p], [0, 1]] (as ``lie.adjoint_apply(lie.inv(F), x)``)."""
-    (r00, r01, r02, p0), (r10, r11, r12, p1), (r20, r21, r22, p2) = F
-    # Sums start from +0, so an exact zero is never -0.0 (whose atan2 would be -pi, not pi).
-    q0 = -((0.0 + r00 * p0 + r10 * p1) + r20 * p2)
-    q1 = -((0.0 + r01 * p0 + r11 * p1) + r21 * p2)
-    q2 = -((0.0 + r02 * p0 + r12 * p1) + r22 * p2)
-    x0, x1, x2, x3, x4, x5 = x
-    w0 = (0.0 + r00 * x0 + r20 * x2) + r10 * x1
-    w1 = (0.0 + r01 * x0 + r21 * x2) + r11 * x1
-    w2 = (0.0 + r02 * x0 + r22 * x2) + r12 * x1
-    v0 = ((0.0 + r00 * x3 + r20 * x5) + r10 * x4) + (q1 * w2 - q2 * w1)  # + q x w
-    v1 = ((0.0 + r01 * x3 + r21 * x5) + r11 * x4) + (q2 * w0 - q0 * w2)
-    v2 = ((0.0 + r02 * x3 + r22 * x5) + r12 * x4) + (q0 * w1 - q1 * w0)
-    return (w0, w1, w2), (v0, v1, v2)
+def poe_conversion(model: POEModel, target: float = DEFAULT_TARGET, warn: bool = True) -> Conversion:
+    """The standard general D-H table of a base-form POE model (Lemmas 1-4 with the canonical rules), with
+    each step's diagnostics: what ``poe2dh.convert`` does for a POE model.
 
+    Parameters
+    ----------
+    model : POEModel
+    target : float, default DEFAULT_TARGET (1e-14)
+        Relative to the length scale: a step whose estimated FK cost exceeds ``target * L`` warns.
+    warn : bool, default True
+        Emit a :class:`~poe2dh.errors.ConditioningWarning` per such step.
 
-def _dh_rows(theta, d, alpha, a):
-    """The 3x4 top of ``dh_matrix(theta, d, alpha, a)``, entry for entry."""
-    ct, st = cos_sin(theta)
-    ca, sa = cos_sin(alpha)
-    return ((ct, -st * ca, st * sa, a * ct), (st, ct * ca, -ct * sa, a * st), (0.0, sa, ca, d))
-
-
-def _mul_rows(F, B):
-    """Top 3x4 of [F; 0 0 0 1] @ [B; 0 0 0 1], both given as their top 3x4 rows."""
-    (b00, b01, b02, b03), (b10, b11, b12, b13), (b20, b21, b22, b23) = B
-    # Each sum starts from +0 (as a BLAS product does), so an exact zero is never -0.0.
-    return tuple((0.0 + f0 * b00 + f1 * b10 + f2 * b20, 0.0 + f0 * b01 + f1 * b11 + f2 * b21,
-                  0.0 + f0 * b02 + f1 * b12 + f2 * b22, 0.0 + f0 * b03 + f1 * b13 + f2 * b23 + f3)
-                 for f0, f1, f2, f3 in F)
-
-
-def _mul_dh(F, theta, d, alpha, a):
-    """Top 3x4 of F @ dh_matrix(theta, d, alpha, a), F as its top 3x4 rows: Rz, Tz, Rx, Tx applied to F's columns."""
-    ct, st = cos_sin(theta)
-    ca, sa = cos_sin(alpha)
-    (f00, f01, f02, f03), (f10, f11, f12, f13), (f20, f21, f22, f23) = F
-    # Sums start from +0, so an exact zero is never -0.0 (written out: this runs once per joint).
-    x0, x1, x2 = 0.0 + ct * f00 + st * f01, 0.0 + ct * f10 + st * f11, 0.0 + ct * f20 + st * f21
-    y0, y1, y2 = 0.0 + ct * f01 - st * f00, 0.0 + ct * f11 - st * f10, 0.0 + ct * f21 - st * f20
-    return ((x0, 0.0 + ca * y0 + sa * f02, 0.0 + ca * f02 - sa * y0, f03 + d * f02 + a * x0),
-            (x1, 0.0 + ca * y1 + sa * f12, 0.0 + ca * f12 - sa * y1, f13 + d * f12 + a * x1),
-            (x2, 0.0 + ca * y2 + sa * f22, 0.0 + ca * f22 - sa * y2, f23 + d * f22 + a * x2))
-
-
-def _inv_rows(F):
-    """Top 3x4 of ``lie.inv(F)``."""
-    (r00, r01, r02, p0), (r10, r11, r12, p1), (r20, r21, r22, p2) = F
-    return ((r00, r10, r20, -((0.0 + r00 * p0 + r10 * p1) + r20 * p2)),
-            (r01, r11, r21, -((0.0 + r01 * p0 + r11 * p1) + r21 * p2)),
-            (r02, r12, r22, -((0.0 + r02 * p0 + r12 * p1) + r22 * p2)))
-
-
-def convert(model: POEModel, target: float = DEFAULT_TARGET, warn: bool = True) -> Conversion:
-    """Base-form POE -> standard general D-H (Lemmas 1-4 with the canonical rules), with diagnostics.
-
-    Emits a :class:`ConditioningWarning` per step whose estimated FK cost
-    exceeds ``target`` times the model's length scale (when ``warn``).
+    Returns
+    -------
+    Conversion
     """
     expect(model, POEModel, "convert")
     if not (isinstance(target, (int, float)) and target > 0):
         raise InputError(f"convert: target must be a positive number, got {target!r}")
     L = length_scale(model)
     tol_len = LENGTH_SNAP * L
-    xb, scale, pitch = _normalised_rows(model, L)
-    F = ((1.0, 0.0, 0.0, 0.0), (0.0, 1.0, 0.0, 0.0), (0.0, 0.0, 1.0, 0.0))
+    xb, scale, pitch = normalised_rows(model, L)
+    F = IDENTITY
     params, steps = [], []
-    clean_angle, clean_length, sqrt = _clean_angle, _clean_length, math.sqrt
+    snap_angle, snap_length, sqrt = clean_angle, clean_length, math.sqrt  # local names: looked up once per joint
     for i, (x, t) in enumerate(zip(xb, model.types)):
-        w, v = _inv_apply(F, x)
+        w, v = inv_apply(F, x)
         p0, p1, p2 = F[0][3], F[1][3], F[2][3]
         origin = sqrt(p0 * p0 + p1 * p1 + p2 * p2)
         if t == PRISMATIC:
-            p, info = _prismatic_step(v)
+            p, info = prismatic_step(v)
         else:
-            p, info = _screw_step(w, v, L, origin, tol_len)
-        p = (clean_angle(p[0]), clean_length(p[1], tol_len), clean_angle(p[2]), clean_length(p[3], tol_len))
+            p, info = screw_step(w, v, L, origin, tol_len)
+        p = (snap_angle(p[0]), snap_length(p[1], tol_len), snap_angle(p[2]), snap_length(p[3], tol_len))
         steps.append(Step(i, *info, origin))
         params.append(p)
-        F = _mul_dh(F, *p)
-    G = _mul_rows(_inv_rows(F), model.M[:3].tolist())
+        F = mul_dh(F, *p)
+    G = mul_rows(inv_rows(F), model.M[:3].tolist())
     origin = norm3(F[0][3], F[1][3], F[2][3])
-    ln, ht, info = _tool_step(G, L, origin, tol_len)
-    params.append((_clean_angle(ln[0]), _clean_length(ln[1], tol_len), _clean_angle(ln[2]),
-                   _clean_length(ln[3], tol_len)))
+    ln, ht, info = tool_step(G, L, origin, tol_len)
+    params.append((clean_angle(ln[0]), clean_length(ln[1], tol_len), clean_angle(ln[2]),
+                   clean_length(ln[3], tol_len)))
     steps.append(Step(model.n, *info, origin))
-    tool = (_clean_angle(ht[0]), _clean_length(ht[1], tol_len))
+    tool = (clean_angle(ht[0]), clean_length(ht[1], tol_len))
     # |w| (or |v|) of a unit axis carried through a few rotations is 1 +- a few eps: a scale that close
     # to 1 is 1, so a unit-scale table read back (D-H -> POE -> D-H) keeps exactly 1.
     scale = [1.0 if abs(s - 1.0) <= ANGLE_SNAP else s for s in scale]
@@ -318,8 +288,22 @@ def convert(model: POEModel, target: float = DEFAULT_TARGET, warn: bool = True) 
 
 
 def poe_to_dh(model: POEModel, target: float = DEFAULT_TARGET, warn: bool = True) -> DHModel:
-    """Base-form POE -> standard general D-H table (see :func:`convert`)."""
-    return convert(model, target, warn).dh
+    """The standard general D-H table of a base-form POE model (the table of :func:`poe_conversion`).
+
+    Parameters
+    ----------
+    model : POEModel
+    target : float, default DEFAULT_TARGET (1e-14)
+        As for :func:`poe_conversion`.
+    warn : bool, default True
+        As for :func:`poe_conversion`.
+
+    Returns
+    -------
+    DHModel
+        n joints; FK equal to the model's to rounding (see :func:`error_bound`).
+    """
+    return poe_conversion(model, target, warn).dh
 
 
 def joint_frames(model: POEModel) -> np.ndarray:
@@ -330,13 +314,13 @@ def joint_frames(model: POEModel) -> np.ndarray:
 
 def _frame_rows(dh: DHModel) -> list:
     """Top 3x4 rows of F_1 = Hb, F_(i+1) = F_i L_i, and the last the tool's F_n L_n Ht: n + 1 frames."""
-    F = _dh_rows(*dh.base.tolist())
+    F = mul_dh(IDENTITY, *dh.base.tolist())
     out = []
     for row in dh.joints.tolist():
         out.append(F)
-        F = _mul_dh(F, *row)
+        F = mul_dh(F, *row)
     tt, dt = dh.tool.tolist()
-    out.append(_mul_dh(F, tt, dt, 0.0, 0.0))
+    out.append(mul_dh(F, tt, dt, 0.0, 0.0))
     return out
 
 
@@ -349,7 +333,18 @@ def _frames(dh: DHModel) -> np.ndarray:
 
 
 def dh_to_poe(dh: DHModel) -> POEModel:
-    """Standard general D-H -> base-form POE: xi_i = s_i Ad(F_i) (e_z, h_i e_z) or s_i Ad(F_i) (0, e_z); M = F_n L_n Ht."""
+    """The base-form POE model of a D-H table: xi_i = s_i Ad(F_i) (e_z, h_i e_z) or s_i Ad(F_i) (0, e_z);
+    M = F_n L_n Ht, F_i the frame of joint i at q = 0.
+
+    Parameters
+    ----------
+    dh : DHModel or ModifiedDHModel
+
+    Returns
+    -------
+    POEModel
+        Twists shape (n, 6), M shape (4, 4), in the table's length unit.
+    """
     if not isinstance(dh, DHModel):
         from poe2dh.core.dh import ModifiedDHModel, to_standard
 
@@ -379,7 +374,7 @@ def dh_to_poe(dh: DHModel) -> POEModel:
 
 
 def error_bound(conv: Conversion) -> float:
-    """Documented bound on max |p_DH(q) - p_POE(q)| over q with |s_i q_i| <= pi (length).
+    """Documented bound on max |p_DH(q) - p_POE(q)| over q with |s_i q_i| <= pi, in the length unit.
 
     With R = sum of |d| and |a| over all rows plus the travel pi (P) or pi |h|
     (H) of each joint -- a bound on the distance of any frame origin from the
@@ -389,6 +384,15 @@ def error_bound(conv: Conversion) -> float:
     rotation about an axis tilted by delta moves a point at distance <= 2 (L + R)
     from the pivot by <= 2 delta times that); plus, per kept step, twice its
     estimated cost KEEP_COST eps |d|.
+
+    Parameters
+    ----------
+    conv : Conversion
+
+    Returns
+    -------
+    float
+        A length (the table's unit); divide by ``conv.length_scale`` for the relative bound.
     """
     expect(conv, Conversion, "error_bound")
     dh = conv.dh

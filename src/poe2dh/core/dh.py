@@ -14,9 +14,10 @@ import math
 import numpy as np
 
 from poe2dh.core import _soa
-from poe2dh.core._render import Shown
+from poe2dh.core.render import Shown
 from poe2dh.core.joints import HELICAL, PRISMATIC, REVOLUTE, SCALE_SNAP, TYPES, as_floats, as_tuple, check_text_fields, exact_scale
 from poe2dh.core.poe import check_q
+from poe2dh.core.trig import cos_sin
 from poe2dh.core.units import check_unit
 from poe2dh.errors import ModelError, expect
 
@@ -49,7 +50,7 @@ def _check_joint_meta(n, types, pitch, scale, names, label):
     return types, pitch, scale, names
 
 
-def _validate(m, base_shape, tool_shape, label) -> None:
+def check_table(m, base_shape, tool_shape, label) -> None:
     """Check and normalise a (frozen) D-H model's fields in place: shapes, finiteness, joint metadata.
 
     One pass over Python floats per field (a numpy call per check costs more
@@ -124,18 +125,69 @@ class _Rows(Shown):
 
 @dataclass(frozen=True, eq=False, repr=False)
 class DHModel(_Rows):
-    """Standard general D-H: base (4,) = theta, d, alpha, a; joints (n, 4) = theta, d, alpha, a; tool (2,) = theta, d."""
+    """A serial robot as a standard general D-H table: ``T(q) = Hb . prod_i [Q_i(s_i q_i) L_i] . Ht``.
+
+    ``Hb = Rz(theta_b) Tz(d_b) Rx(alpha_b) Tx(a_b)``, ``L_i = Rz(theta_i) Tz(d_i) Rx(alpha_i) Tx(a_i)``,
+    ``Q_i(x) = Rz(j x) Tz(k x)`` ((j, k) = (1, 0) revolute, (0, 1) prismatic, (1, h_i) helical) and
+    ``Ht = Rz(theta_t) Tz(d_t)``.  Angles in rad, lengths in the length unit.
+
+    The fields robot, base_link, tip_link and length_unit are
+    :class:`~poe2dh.core.poe.POEModel`'s.
+
+    Parameters
+    ----------
+    base : array-like, shape (4,)
+        Hb's (theta, d, alpha, a).
+    joints : array-like, shape (n, 4)
+        Row i's (theta, d, alpha, a).
+    tool : array-like, shape (2,)
+        Ht's (theta, d).
+    types : str or sequence of str
+        One per joint: ``"R"``, ``"P"`` or ``"H"``.
+    pitch : array-like, shape (n,), optional
+        Helical pitches h_i (length unit per rad; 0 for R and P; default 0).
+    scale : array-like, shape (n,), optional
+        Joint scales s_i (> 0; default 1): the joint moves by s_i q_i.
+    names : sequence of str, optional
+        The joint names (default ``joint1`` ... ``jointn``).
+    lower : array-like, shape (n,), optional
+        Lower joint limits in q's unit (rad, or the length unit for P), -inf where unbounded.
+    upper : array-like, shape (n,), optional
+        Upper joint limits, +inf where unbounded; both limits or none.
+
+    Raises
+    ------
+    poe2dh.errors.ModelError
+        Naming the field: a shape, a NaN, a pitch on a non-helical joint, a scale <= 0, lower > upper.
+    """
 
     def __post_init__(self):
-        _validate(self, (4,), (2,), "D-H model")
+        check_table(self, (4,), (2,), "D-H model")
 
 
 @dataclass(frozen=True, eq=False, repr=False)
 class ModifiedDHModel(_Rows):
-    """Modified (Craig) D-H: base (2,) = theta, d; joints (n, 4) = alpha, a, theta, d; tool (4,) = alpha, a, theta, d."""
+    """A serial robot as a modified (Craig) D-H table: each row ``Rx(alpha) Tx(a) Rz(theta) Tz(d)``.
+
+    The same product as :class:`DHModel`'s regrouped: ``Rz(theta_b) Tz(d_b) . prod_i [Rx(alpha'_i)
+    Tx(a'_i) Rz(theta_i + j x) Tz(d_i + k x)] . Rx(alpha'_t) Tx(a'_t) Rz(theta_t) Tz(d_t)``, with
+    alpha'_(i+1) = alpha_i and a'_(i+1) = a_i of the standard table (:func:`to_modified`).
+
+    The joint fields (types, pitch, scale, names), the link and unit fields and the joint limits are
+    :class:`DHModel`'s.
+
+    Parameters
+    ----------
+    base : array-like, shape (2,)
+        (theta, d) of the base.
+    joints : array-like, shape (n, 4)
+        Row i's (alpha, a, theta, d).
+    tool : array-like, shape (4,)
+        The tool's (alpha, a, theta, d).
+    """
 
     def __post_init__(self):
-        _validate(self, (2,), (4,), "modified D-H model")
+        check_table(self, (2,), (4,), "modified D-H model")
 
 
 def _meta(m) -> dict:
@@ -145,7 +197,17 @@ def _meta(m) -> dict:
 
 
 def to_modified(m: DHModel) -> ModifiedDHModel:
-    """Standard -> modified: the same product regrouped (alpha'_(i+1) = alpha_i, a'_(i+1) = a_i)."""
+    """The modified table of a standard one: the same product regrouped (alpha'_(i+1) = alpha_i, a'_(i+1) = a_i).
+
+    Parameters
+    ----------
+    m : DHModel
+
+    Returns
+    -------
+    ModifiedDHModel
+        The same robot (the same FK, exactly: no number is recomputed).
+    """
     expect(m, DHModel, "to_modified")
     tb, db, ab, aab = m.base
     joints = np.empty((m.n, 4))
@@ -160,7 +222,16 @@ def to_modified(m: DHModel) -> ModifiedDHModel:
 
 
 def to_standard(m: ModifiedDHModel) -> DHModel:
-    """Modified -> standard: the inverse regrouping of :func:`to_modified`."""
+    """The standard table of a modified one: the inverse regrouping of :func:`to_modified`.
+
+    Parameters
+    ----------
+    m : ModifiedDHModel
+
+    Returns
+    -------
+    DHModel
+    """
     expect(m, ModifiedDHModel, "to_standard")
     alphas = np.concatenate([m.joints[:, 0], [m.tool[0]]])
     lengths = np.concatenate([m.joints[:, 1], [m.tool[1]]])
@@ -178,24 +249,17 @@ def jk(jtype: str, pitch: float) -> tuple[float, float]:
     return 1.0, float(pitch)
 
 
-def cos_sin(x):
-    """(cos x, sin x), exact at the doubles nearest 0, +-pi/2 and +-pi.
-
-    A table's pi/2 is the double nearest pi/2, whose cosine is 6.1e-17: the
-    table means a right angle, and the 6e-17 rad difference is far below
-    rounding, so the exact values give exact zeros in the frames and twists.
-    """
-    x = np.asarray(x, dtype=float)
-    c, s = np.cos(x), np.sin(x)
-    half = np.abs(x) == np.pi / 2
-    full = np.abs(x) == np.pi
-    c = np.where(half, 0.0, np.where(full, -1.0, c))
-    s = np.where(half, np.sign(x), np.where(full, 0.0, s))
-    return c, s
-
-
 def dh_matrix(theta, d, alpha, a) -> np.ndarray:
-    """Rz(theta) Tz(d) Rx(alpha) Tx(a) as a 4x4 matrix (scalars) or (..., 4, 4) (arrays)."""
+    """The D-H step Rz(theta) Tz(d) Rx(alpha) Tx(a) (angles in rad).
+
+    Parameters
+    ----------
+    theta, d, alpha, a : float or array-like, broadcastable to one shape S
+
+    Returns
+    -------
+    ndarray, shape S + (4, 4)
+    """
     theta, d, alpha, a = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (theta, d, alpha, a)))
     (ct, st), (ca, sa) = cos_sin(theta), cos_sin(alpha)
     T = np.zeros(theta.shape + (4, 4))
@@ -207,24 +271,23 @@ def dh_matrix(theta, d, alpha, a) -> np.ndarray:
 
 
 def fk(model: DHModel | ModifiedDHModel, q) -> np.ndarray:
-    """D-H FK: q (n,) -> (4, 4) or (N, n) -> (N, 4, 4), tool pose in the base frame."""
+    """Forward kinematics of a D-H table: the tool pose in the base frame.
+
+    Parameters
+    ----------
+    model : DHModel or ModifiedDHModel
+    q : array-like, shape (n,) or (N, n)
+        Joint values: rad (revolute, helical) or the length unit (prismatic).
+
+    Returns
+    -------
+    ndarray, shape (4, 4) or (N, 4, 4)
+    """
     expect(model, (DHModel, ModifiedDHModel), "fk")
     if isinstance(model, ModifiedDHModel):
         model = to_standard(model)
     Q, batched = check_q(q, model.n)
-    tb, db, ab, aab = model.base
-    F = _soa.from_matrix(dh_matrix(tb, db, ab, aab))
-    for i in range(model.n):
-        theta, d, alpha, a = model.joints[i]
-        j, k = jk(model.types[i], model.pitch[i])
-        x = model.scale[i] * Q[:, i]
-        th = theta + j * x if j else theta
-        dd = d + k * x if k else d
-        ca, sa = cos_sin(alpha)
-        ct, st = _soa.cos_sin(th) if np.ndim(th) else cos_sin(th)
-        F = _soa.mul_dh(F, ct, st, dd, float(ca), float(sa), a)
-    tt, dt = model.tool
-    ct, st = cos_sin(tt)
-    F = _soa.mul_dh(F, float(ct), float(st), dt, 1.0, 0.0, 0.0)
-    T = _soa.to_matrix(F, Q.shape[0])
+    steps = [(*jk(t, h), s, theta, d, alpha, a, 0.0, 0.0)
+             for (theta, d, alpha, a), t, h, s in zip(model.joints, model.types, model.pitch, model.scale)]
+    T = _soa.chain(dh_matrix(*model.base), steps, model.tool, Q)
     return T if batched else T[0]

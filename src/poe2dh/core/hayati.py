@@ -35,9 +35,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from poe2dh.core import _soa
-from poe2dh.core._render import Shown
-from poe2dh.core.dh import _validate, cos_sin, dh_matrix, jk
+from poe2dh.core.render import Shown
+from poe2dh.core.dh import check_table, dh_matrix, jk
 from poe2dh.core.poe import check_q
+from poe2dh.core.trig import cos_sin
 from poe2dh.errors import InputNote, ModelError
 
 __all__ = ['HayatiModel', 'DH_STEP', 'HAYATI_STEP', 'STEP_KINDS', 'PARAMETERS', 'POLAR_PARAMETERS', 'step_matrix',
@@ -63,11 +64,24 @@ TOOL_PARAMETERS = ("theta", "d")
 
 @dataclass(frozen=True, eq=False, repr=False)
 class HayatiModel(Shown):
-    """Mixed table: base (4,), joints (n, 4), tool (2,) = theta, d; kinds[0] is Hb's kind, kinds[i] L_i's.
+    """The parallel-safe table: a D-H table whose steps are D-H steps or Hayati steps (see the module).
 
     A row's four numbers are (theta, d, alpha, a) for a ``"dh"`` step and
-    (x, y, alpha, beta) for a ``"hayati"`` step.  Joint metadata (types,
-    pitch, scale, names) and the link/unit fields are as in the D-H model.
+    (x, y, alpha, beta) for a ``"hayati"`` step ``Tx(x) Ty(y) Rx(alpha) Ry(beta)``.
+
+    The joint fields (types, pitch, scale, names), the link and unit fields and the joint limits are
+    :class:`~poe2dh.core.dh.DHModel`'s (angles in rad, lengths in the length unit).
+
+    Parameters
+    ----------
+    base : array-like, shape (4,)
+        Hb's four numbers, of the kind ``kinds[0]``.
+    joints : array-like, shape (n, 4)
+        Row i's four numbers, of the kind ``kinds[i]``.
+    tool : array-like, shape (2,)
+        Ht's (theta, d).
+    kinds : sequence of {"dh", "hayati"}, length n + 1
+        The kind of Hb, then of each row.
     """
 
     base: np.ndarray
@@ -86,7 +100,7 @@ class HayatiModel(Shown):
     upper: np.ndarray | None = None
 
     def __post_init__(self):
-        _validate(self, (4,), (2,), "Hayati table")
+        check_table(self, (4,), (2,), "Hayati table")
         kinds = tuple(self.kinds)
         if len(kinds) != self.n + 1:
             raise ModelError(f"Hayati table: {len(kinds)} step kinds for {self.n} joints (expected base + one per joint)")
@@ -197,38 +211,19 @@ def frames(table: HayatiModel) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------- FK
-def _mul_ry(F: list, cb: float, sb: float) -> list:
-    """F @ Ry(beta): x <- cb x - sb z, z <- sb x + cb z (columns)."""
-    out = list(F)
-    for r in range(3):
-        x, z = F[3 * r], F[3 * r + 2]
-        out[3 * r] = cb * x - sb * z
-        out[3 * r + 2] = sb * x + cb * z
-    return out
-
-
 def fk(table: HayatiModel, q) -> np.ndarray:
-    """Mixed-table FK: q (n,) -> (4, 4) or (N, n) -> (N, 4, 4), tool pose in the base frame."""
+    """Forward kinematics of a parallel-safe table, as :func:`poe2dh.core.dh.fk` of a D-H table: q of shape
+    (n,) or (N, n) (rad, or the length unit for P) -> the tool pose in the base frame, (4, 4) or (N, 4, 4)."""
     Q, batched = check_q(q, table.n)
-    F = _soa.from_matrix(step_matrix(*table.step(0)))
+    steps = []
     for i in range(table.n):
         kind, (p0, p1, p2, p3) = table.step(i + 1)
         j, k = jk(table.types[i], table.pitch[i])
-        x = table.scale[i] * Q[:, i]
         # Q_i L_i = Rz(j x + theta) Tz(k x + d) Rx(alpha) Tx(a) for a D-H step; for a Hayati step
         # Rz(j x) Tz(k x) Tx(x) Ty(y) Rx(alpha) Ry(beta) (theta = d = 0; Tx and Rx commute).
-        theta, d, a, b = (p0, p1, p3, 0.0) if kind == DH_STEP else (0.0, 0.0, p0, p1)
-        th = theta + j * x if j else theta
-        dd = d + k * x if k else d
-        ca, sa = cos_sin(p2)
-        ct, st = _soa.cos_sin(th) if np.ndim(th) else cos_sin(th)
-        F = _soa.mul_dh(F, ct, st, dd, float(ca), float(sa), a, b)
-        if kind == HAYATI_STEP and p3 != 0.0:
-            cb, sb = cos_sin(p3)
-            F = _mul_ry(F, float(cb), float(sb))
-    ct, st = cos_sin(table.tool[0])
-    F = _soa.mul_dh(F, float(ct), float(st), table.tool[1], 1.0, 0.0, 0.0)
-    T = _soa.to_matrix(F, Q.shape[0])
+        steps.append((j, k, table.scale[i], p0, p1, p2, p3, 0.0, 0.0) if kind == DH_STEP else
+                     (j, k, table.scale[i], 0.0, 0.0, p2, p0, p1, p3))
+    T = _soa.chain(step_matrix(*table.step(0)), steps, table.tool, Q)
     return T if batched else T[0]
 
 

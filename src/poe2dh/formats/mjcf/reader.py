@@ -38,8 +38,8 @@ from poe2dh.core import lie
 from poe2dh.core.joints import PRISMATIC, REVOLUTE
 from poe2dh.core.poe import LocalPOE, POEModel, from_local, length_scale
 from poe2dh.errors import InputError, InputNote
-from poe2dh.formats._chain import Chain
-from poe2dh.formats._io import _refuse_entities
+from poe2dh.formats.chain import Chain
+from poe2dh.textio.files import refuse_entities
 
 __all__ = ['MJCFChain', 'compile_model', 'load_chain', 'load_mjcf', 'is_mjcf', 'mujoco_model']
 
@@ -118,8 +118,8 @@ def _gather(path: str, text: str, roots=()) -> tuple[str, dict, dict, str]:
     """
     from lxml import etree
 
-    from poe2dh.formats._io import MAX_BYTES
-    from poe2dh.formats._roots import folder_of, read_included, roots_of
+    from poe2dh.textio.files import MAX_BYTES
+    from poe2dh.textio.roots import folder_of, read_included, roots_of
 
     allowed = roots_of(path, roots)
     files, names, trees, keys = {}, {}, {}, {}
@@ -156,7 +156,7 @@ def _gather(path: str, text: str, roots=()) -> tuple[str, dict, dict, str]:
                 budget["bytes"] += len(sub)
                 if budget["bytes"] > MAX_BYTES:
                     raise InputError(f"{path}: the model and its includes are over the {MAX_BYTES} byte limit")
-                _refuse_entities(sub, full)
+                refuse_entities(sub, full)
                 key = keys[(real, sub_folder)] = f"poe2dh{len(keys)}_{os.path.basename(real)}"
                 sub_text, trees[key] = visit(sub, full, sub_folder, stack + [real])
                 files[key], names[key] = sub_text.encode("utf-8"), name
@@ -318,10 +318,10 @@ def mujoco_model(source, roots=()):
         return compile_model(source.path, source.mjcf_text, dict(source.files))
     if not isinstance(source, (str, os.PathLike)):
         return source
-    from poe2dh.formats._io import read_text
+    from poe2dh.textio.files import read_text
 
     text = read_text(source)
-    _refuse_entities(text, source)
+    refuse_entities(text, source)
     main, files, names, _ = _gather(source, text, roots)
     return compile_model(source, main, files, names)
 
@@ -414,12 +414,12 @@ def load_chain(path: str, base: str | None = None, tip: str | None = None, *, ro
     ``text``: the file's content when already read (path is then its label); ``roots``: folders besides
     the model's own that includes and attached models may come from.
     """
-    from poe2dh.formats._io import read_text
+    from poe2dh.textio.files import read_text
     from poe2dh.formats.mjcf.writer import TABLE_NUMERIC
 
     if text is None:
         text = read_text(path)
-    _refuse_entities(text, path)
+    refuse_entities(text, path)
     main, files, names, robot = _gather(path, text, roots)
     m = compile_model(path, main, files, names)
     mujoco = _mujoco(path)

@@ -1,4 +1,9 @@
-"""The registry of formats: which module reads and writes what, and ``load``/``export`` over it."""
+"""The registry of formats: which reader a file's kind gets and what it returns (:class:`Source`), and which
+writer each ``--format`` name is.
+
+A new format is one module in :mod:`poe2dh.formats` plus one row of :data:`REGISTRY` (a writer) or one
+branch of :func:`read_source` (a reader; its extension in :data:`poe2dh.io.sniff.INPUT_FORMATS`).
+"""
 
 from __future__ import annotations
 
@@ -11,13 +16,12 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from poe2dh.core.dh import DHModel
-from poe2dh.errors import InputError, expect
-from poe2dh.formats import _io
-from poe2dh.formats._io import parse_json
-from poe2dh.formats._table import TABLE_CONVENTIONS
+from poe2dh.errors import InputError
+from poe2dh.textio import files
+from poe2dh.textio.files import parse_json
 
-__all__ = ["EXTENSIONS", "FORMATS", "Format", "REGISTRY", "Source", "chain_limits", "convert_source", "export",
-           "hayati_source", "load", "loads", "read_table"]
+__all__ = ["EXPORTS", "EXTENSIONS", "FORMATS", "Format", "REGISTRY", "Source", "chain_limits", "export_kind",
+           "hayati_source", "read_source", "read_table", "with_chain_limits"]
 
 
 @dataclass(frozen=True)
@@ -62,51 +66,26 @@ EXTENSIONS = {"text": ".txt", "json": ".json", "csv": ".csv", "yaml": ".yaml", "
               "matlab": ".m", "rtb": ".py", "urdf": ".urdf", "mjcf": ".xml"}
 
 
-def export(model, fmt: str, convention: str = "standard", angle_unit: str = "rad",
-           precision: int | None = None, limits: dict | None = None) -> str:
-    """A table -> text of the given format (FORMATS) in the given convention and angle unit.
-
-    ``model`` is a standard DHModel or a HayatiModel (the parallel-safe table).
-    Convention "standard" or "modified" writes a DHModel (a HayatiModel is first
-    converted to standard D-H, ill-conditioned where its axes are near-parallel).
-    Convention "hayati" writes a HayatiModel as it is; a DHModel is first turned
-    into the canonical hayati table of the same robot (through its POE model:
-    exact, as the D-H table is its own robot).  So ``export(table, "json",
-    "hayati")`` works for either; pass the HayatiModel built from the POE model
-    (``poe_to_hayati``) to avoid the standard table's ill-conditioning entirely.
-    """
-    from poe2dh.core.hayati import HayatiModel
-
-    expect(model, (DHModel, HayatiModel), "export")
-    f = REGISTRY.get(fmt) if isinstance(fmt, str) else None
-    if f is None:
-        raise InputError(f"unknown format {fmt!r} (expected one of {', '.join(FORMATS)})")
-    if convention not in TABLE_CONVENTIONS:
-        raise InputError(f"unknown convention {convention!r} (expected standard, modified or hayati)")
-    if convention == "hayati" and not f.hayati:
-        raise InputError(f"the {fmt} export writes standard or modified D-H tables only; pass --convention standard "
-                         "(the robot is the same, only the table's form differs)")
-    if convention == "hayati" and not isinstance(model, HayatiModel):
-        from poe2dh.conversion.hayati import hayati_from_dh
-
-        model = hayati_from_dh(model)
-    elif convention != "hayati" and isinstance(model, HayatiModel):
-        from poe2dh.conversion.hayati import hayati_to_dh
-
-        model = hayati_to_dh(model)
-    if precision is not None and (not isinstance(precision, int) or isinstance(precision, bool)
-                                  or not 1 <= precision <= 17):
-        raise InputError(f"--precision must be between 1 and 17 significant digits, got {precision}")
-    if f.readable and precision is None:
-        precision = 6
-    if f.limits:
-        return f.writer()(model, convention, angle_unit, precision, limits)
-    return f.writer()(model, convention, angle_unit, precision)
-
-
 @dataclass(frozen=True)
 class Source:
-    """What was read: the base-form POE model and the file's kind ('urdf', 'xacro', 'mjcf', 'poe-json', 'dh-json', 'matrix')."""
+    """What :func:`poe2dh.io.load` read: the robot as a base-form POE model, and what the file holds besides.
+
+    Parameters
+    ----------
+    model : POEModel
+        The robot, n joints.
+    kind : str
+        The file's kind: ``"urdf"``, ``"xacro"``, ``"mjcf"``, ``"poe-json"``, ``"poe-yaml"``, ``"matrix"``,
+        ``"dh-json"``, ``"dh-csv"``, ``"dh-yaml"``.
+    path : str
+        The file (``"<stdin>"``, or loads's name, for text).
+    chain : URDFChain or MJCFChain, optional
+        A URDF's or MJCF's chain: joint limits, the text the oracle parses.
+    dh : DHModel, optional
+        The D-H table as read (table input, or the table an MJCF written by poe2dh carries).
+    hayati : HayatiModel, optional
+        The parallel-safe table as read (``dh`` is then None).
+    """
 
     model: object
     kind: str
@@ -152,73 +131,36 @@ class Source:
         return f"<Source {self.kind} {self.path!r}: {self.model!r}>"
 
 
-def load(path: str, types: str | None = None, unit: str | None = None, base: str | None = None,
-         tip: str | None = None, packages: dict | None = None, trust_xacro: bool = False, *, roots=(),
-         args: dict | None = None, input_format: str | None = None) -> Source:
-    """Read a model file -> Source with a base-form POEModel ("-": standard input).
+def chain_limits(chain) -> dict:
+    """{joint name: (lower, upper, effort, velocity)} of a URDF or MJCF chain, for the writers that keep limits."""
+    if hasattr(chain, "urdf_text"):
+        from poe2dh.formats.urdf.writer import urdf_limits
 
-    trust_xacro lets xacro run its Python; roots: folders besides the model's own that its includes and
-    packages may come from; args: xacro arguments; input_format: one of _input.INPUT_FORMATS, overriding the
-    extension (for "-", default: sniffed from the content).  See :mod:`poe2dh.formats._input`.
-    """
-    if not isinstance(path, (str, os.PathLike)):
-        raise InputError(f"load: expected a file path, got {type(path).__name__}")
-    path = os.fspath(path)
-    if not isinstance(path, str):
-        raise InputError("load: expected a file path as text")
-    _check_options(types, unit, base, tip, packages, trust_xacro, "load")
-    from poe2dh.formats import _input
-
-    if _input.looks_like_text(path):
-        raise InputError(f"load: expected a file path, got model text ({_input.excerpt(path)}); "
-                         "read text with poe2dh.loads(text)")
-    text = None
-    if path == "-":
-        text = _input.read_stdin()
-    label = _input.STDIN if path == "-" else path
-    return _named(label, lambda: _load(label, types, unit, base, tip, packages, trust_xacro, roots, args,
-                                       _input.kind(label, input_format, text), text))
+        return urdf_limits(chain.urdf_text)
+    return {name: (float(lo), float(up), None, None)
+            for name, lo, up, on in zip(chain.model.names, chain.lower, chain.upper, chain.limited) if on}
 
 
-def loads(text: str, format: str | None = None, *, types: str | None = None, unit: str | None = None,
-          base: str | None = None, tip: str | None = None, packages: dict | None = None, trust_xacro: bool = False,
-          roots=(), args: dict | None = None, name: str = "<string>") -> Source:
-    """Read a model from its text -> Source; format one of _input.INPUT_FORMATS (default: sniffed from the content).
+def hayati_source(src: Source):
+    """The hayati table of a source: the table as read (kept byte for byte), or the canonical one of its POE model."""
+    if src.hayati is not None:
+        return src.hayati
+    from poe2dh.conversion.hayati import poe_to_hayati
 
-    Relative includes and packages are looked for from the current folder; name labels the text in messages.
-    """
-    from poe2dh.formats import _input
-
-    if not isinstance(text, str):
-        raise InputError(f"loads: expected the model's text as str, got {type(text).__name__}")
-    _check_options(types, unit, base, tip, packages, trust_xacro, "loads")
-    text = _io.decode_text(text.encode("utf-8", "surrogatepass"), name)
-    return _named(name, lambda: _load(name, types, unit, base, tip, packages, trust_xacro, roots, args,
-                                      _input.kind(name, format, text), text))
+    return with_chain_limits(poe_to_hayati(src.model), src)
 
 
-def _check_options(types, unit, base, tip, packages, trust_xacro, where: str) -> None:
-    """load's and loads's options of the wrong type -> InputError naming the option (not numpy's error later)."""
-    for name, value in (("types", types), ("unit", unit), ("base", base), ("tip", tip)):
-        if value is not None and not isinstance(value, str):
-            raise InputError(f"{where}: {name} must be a string or None, got {type(value).__name__}")
-    if packages is not None and not (isinstance(packages, dict) and all(
-            isinstance(k, str) and isinstance(v, (str, os.PathLike)) for k, v in packages.items())):
-        raise InputError(f"{where}: packages must be a dict of package names to folders")
-    if not isinstance(trust_xacro, bool):
-        raise InputError(f"{where}: trust_xacro must be True or False, got {type(trust_xacro).__name__}")
+def with_chain_limits(table, src: Source):
+    """The table with the source chain's joint limits (URDF or MJCF), where every writer that can hold them finds them."""
+    if src.chain is None:
+        return table
+    from poe2dh.formats.table import with_limits
+
+    return with_limits(table, chain_limits(src.chain))
 
 
-def _named(label: str, read) -> Source:
-    try:
-        return read()
-    except InputError as e:  # a model's own check (ModelError) does not know the file: name it
-        if str(e).startswith(label):
-            raise
-        raise type(e)(f"{label}: {e}") from None
-
-
-def _load(path, types, unit, base, tip, packages, trust_xacro, roots, args, ext, text) -> Source:
+def read_source(path, types, unit, base, tip, packages, trust_xacro, roots, args, ext, text) -> Source:
+    """The model text (or file, text None) at path, read by the reader of its kind ext (an extension) -> Source."""
     if ext in (".urdf", ".xacro"):
         if types:
             raise InputError("--types applies to POE matrix files only; a URDF declares its joint types")
@@ -226,7 +168,7 @@ def _load(path, types, unit, base, tip, packages, trust_xacro, roots, args, ext,
         from poe2dh.formats.xacro import declares_xacro
 
         if text is None:
-            text = _io.read_text(path)
+            text = files.read_text(path)
         xacro = ext == ".xacro"
         if not xacro and declares_xacro(text):
             import warnings
@@ -247,14 +189,14 @@ def _load(path, types, unit, base, tip, packages, trust_xacro, roots, args, ext,
     if base or tip:
         raise InputError("--base/--tip apply to URDF and MJCF input only")
     if text is None:
-        text = _io.read_text(path)  # looked up on the module, so a test can substitute the one door
+        text = files.read_text(path)  # looked up on the module, so a test can substitute the one door
     if ext in (".yaml", ".yml") or (ext == ".csv" and _is_dh_csv(text)):
         return _load_table(text, path, ext, types, unit)
     if ext == ".json" or text.lstrip().startswith("{"):
         table = None
         doc = parse_json(text, path)
         schema = doc.get("schema") if isinstance(doc, dict) else None
-        from poe2dh.formats._table import DH_SCHEMA
+        from poe2dh.formats.table import DH_SCHEMA
         from poe2dh.formats.dh_json import from_dict
         from poe2dh.formats.poe_json import POE_SCHEMA, poe_from_json_dict
 
@@ -316,13 +258,13 @@ def _load_mjcf(path: str, types, base, tip, roots=(), text=None) -> Source:
     """A .xml file: MuJoCo MJCF (root <mujoco>) -> Source kind 'mjcf'; any other XML is refused, saying what it is."""
     import re
 
-    from poe2dh.formats._io import _refuse_entities
+    from poe2dh.textio.files import refuse_entities
     from poe2dh.formats.mjcf.reader import is_mjcf, load_chain
     from poe2dh.formats.mjcf.writer import kept_table
 
     if text is None:
-        text = _io.read_text(path)
-    _refuse_entities(text, path)
+        text = files.read_text(path)
+    refuse_entities(text, path)
     if not is_mjcf(text):
         head = re.sub(r"^(\s*(<\?.*?\?>|<!--.*?-->))*\s*", "", text, flags=re.S)
         tag = re.match(r"<([\w:.-]+)", head)
@@ -337,17 +279,7 @@ def _load_mjcf(path: str, types, base, tip, roots=(), text=None) -> Source:
     chain = load_chain(path, base=base, tip=tip, roots=roots, text=text)
     src = Source(_checked(chain.model, path), "mjcf", path, chain)
     kept = kept_table(chain)  # the exact table a poe2dh-written MJCF carries; its joint ranges are the chain's
-    return src if kept is None else replace(src, dh=_with_chain_limits(kept, src))
-
-
-def chain_limits(chain) -> dict:
-    """{joint name: (lower, upper, effort, velocity)} of a URDF or MJCF chain, for the writers that keep limits."""
-    if hasattr(chain, "urdf_text"):
-        from poe2dh.formats.urdf.writer import urdf_limits
-
-        return urdf_limits(chain.urdf_text)
-    return {name: (float(lo), float(up), None, None)
-            for name, lo, up, on in zip(chain.model.names, chain.lower, chain.upper, chain.limited) if on}
+    return src if kept is None else replace(src, dh=with_chain_limits(kept, src))
 
 
 def _checked(model, path):
@@ -386,7 +318,7 @@ def _load_table(text: str, path: str, ext: str, types, unit) -> Source:
         table = dh_from_csv(text, path)
         model, kind = _table_poe(table), "dh-csv"
     else:
-        from poe2dh.formats._table import DH_SCHEMA
+        from poe2dh.formats.table import DH_SCHEMA
         from poe2dh.formats.dh_json import from_dict
         from poe2dh.formats.dh_yaml import load_yaml
         from poe2dh.formats.poe_json import POE_SCHEMA, poe_from_json_dict
@@ -427,63 +359,6 @@ def _table_source(model, kind: str, path: str, table) -> Source:
     return Source(model, kind, path, dh=table)
 
 
-def hayati_source(src: Source):
-    """The hayati table of a source: the table as read (kept byte for byte), or the canonical one of its POE model."""
-    if src.hayati is not None:
-        return src.hayati
-    from poe2dh.conversion.hayati import poe_to_hayati
-
-    return _with_chain_limits(poe_to_hayati(src.model), src)
-
-
-def _with_chain_limits(table, src: Source):
-    """The table with the source chain's joint limits (URDF or MJCF), where every writer that can hold them finds them."""
-    if src.chain is None:
-        return table
-    from poe2dh.formats._table import with_limits
-
-    return with_limits(table, chain_limits(src.chain))
-
-
-def convert_source(src: Source, warn: bool = True, target: float | None = None):
-    """The D-H table of a source with its diagnostics: converted from the POE model, or the table as read.
-
-    A D-H table read from a file is kept as it is (re-deriving it through its
-    POE model would change its last digits, and a hand-written table need not
-    be the canonical one); it is still checked -- its POE model built and
-    normalised, and the conversion of that model run for the diagnostics and
-    the error bound, which then describe how far the table can be from its
-    POE model.
-    """
-
-    from poe2dh.conversion.standard import convert
-
-    conv = convert(src.model, **({} if target is None else {"target": target}), warn=warn and src.dh is None)
-    if src.dh is not None:
-        return replace(conv, dh=src.dh)
-    return replace(conv, dh=_with_chain_limits(conv.dh, src)) if src.chain is not None else conv
-
-
-def standard_table(table, what: str, warn: bool = True) -> DHModel:
-    """The standard D-H table of a DHModel, ModifiedDHModel, Conversion, POEModel or loaded Source (converted with
-    warn); anything else is an InputError: '<what> a D-H table, a Conversion, a POE model or a Source, got ...'."""
-    from poe2dh.conversion.standard import Conversion, convert
-    from poe2dh.core.dh import ModifiedDHModel, to_standard
-    from poe2dh.core.poe import POEModel
-
-    if isinstance(table, Source):
-        table = convert_source(table, warn=warn)
-    if isinstance(table, POEModel):
-        table = convert(table, warn=warn)
-    if isinstance(table, Conversion):
-        table = table.dh
-    if isinstance(table, ModifiedDHModel):
-        table = to_standard(table)
-    if not isinstance(table, DHModel):
-        raise InputError(f"{what} a D-H table, a Conversion, a POE model or a Source, got {type(table).__name__}")
-    return table
-
-
 def read_table(path: str) -> DHModel:
     """A D-H table file (JSON, CSV or YAML, any convention) -> standard DHModel (a hayati table converted)."""
     from poe2dh.core.hayati import HayatiModel
@@ -497,7 +372,7 @@ def read_table(path: str) -> DHModel:
 
 
 def _read_table(path: str):
-    from poe2dh.formats._io import parse_json, read_text
+    from poe2dh.textio.files import parse_json, read_text
     from poe2dh.formats.dh_json import from_dict
 
     ext = os.path.splitext(path)[1].lower()
