@@ -173,8 +173,8 @@ def test_loads_and_load_of_text():
     src, ref = poe2dh.loads(text), poe2dh.load(UR5E)
     assert src.kind == "urdf" and np.array_equal(src.model.twists, ref.model.twists) and src.path == "<string>"
     assert np.array_equal(poe2dh.loads(text, "urdf", tip="wrist_2_link").model.twists, ref.model.twists[:5])
-    with pytest.raises(InputError, match=r"<string>: XML, but neither a URDF"):
-        poe2dh.loads("<sdf/>")
+    with pytest.raises(InputError, match=r"<string>: XML, but neither a URDF .* nor an SDFormat"):
+        poe2dh.loads("<world/>")
     with pytest.raises(InputError) as e:
         poe2dh.load(text)  # text where a path belongs
     msg = str(e.value)

@@ -31,6 +31,7 @@ OPTIONAL = {
     "pandas": ("pandas", "pandas"),
     "xacrodoc": ("xacrodoc", "xacro"),
     "mujoco": ("mujoco", "mjcf"),
+    "pydrake": ("drake", "sdf"),
 }
 
 

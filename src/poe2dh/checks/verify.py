@@ -10,6 +10,10 @@ Oracles, in order of independence:
   the base body; Pinocchio's own MJCF parse of the file is checked
   against MuJoCo beside it (a cross-check line: where Pinocchio cannot read
   or misreads a file, MuJoCo stays the reference and verify does not fail).
+* ``drake``: for SDFormat input, Drake parses the model (what the reader read,
+  meshes never opened) and ``CalcRelativeTransform`` gives the tip frame's
+  pose in the base frame at each configuration (the reader used Drake's plant
+  at q = 0 only).
 * ``pinocchio-from-poe``: for inputs Pinocchio cannot parse (POE and D-H files,
   URDFs with Drake screw joints), a Pinocchio model is built in code from the
   POE model's normalised twists (RevoluteUnaligned, PrismaticUnaligned,
@@ -36,6 +40,7 @@ from poe2dh.errors import InputError, VerificationError
 from poe2dh.checks._pinocchio import _link_frame, _quiet_stderr
 from poe2dh.formats._escape import visible
 from poe2dh.formats.mjcf.reader import MJCFChain
+from poe2dh.formats.sdf.reader import SDFChain
 
 
 DEFAULT_TOLERANCE = 1e-9
@@ -377,6 +382,13 @@ def verify_source(src, conv, samples: int = 1000, seed: int = 0, tolerance: floa
             return T_ref
 
         oracle = "mujoco (MuJoCo's own compile of the MJCF: tip body pose in the base body)"
+    elif isinstance(chain, SDFChain):
+        from poe2dh.checks.drake import ORACLE, drake_fk
+
+        def oracle_fk(Q):
+            return drake_fk(chain, Q)
+
+        oracle = ORACLE
     elif chain is not None and HELICAL not in model.types:
         oracle_fk = _oracle_urdf(chain)
         oracle = "pinocchio-urdf (Pinocchio's own parse of the URDF)"

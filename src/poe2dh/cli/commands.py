@@ -23,9 +23,10 @@ def _load(args):
 
 
 def _sources(args) -> dict:
-    """load's keywords for where a model's files come from and how it reads: --root, xacro arguments, --input-format."""
+    """load's keywords for where a model's files come from and how it reads: --root, xacro arguments, --input-format,
+    --model."""
     return dict(roots=tuple(getattr(args, "root", None) or ()), args=getattr(args, "xacro_args", None) or None,
-                input_format=getattr(args, "input_format", None))
+                input_format=getattr(args, "input_format", None), model=getattr(args, "model", None))
 
 
 def cmd_convert(args) -> int:
@@ -153,18 +154,23 @@ def cmd_compare(args) -> int:
     from poe2dh.errors import InputError
 
     packages = _packages(args.package)
-    # A chain file (URDF, xacro, MJCF) holds a tree the chain is chosen from; a table or POE file is one chain.
-    tree = [os.path.splitext(p)[1].lower() in (".urdf", ".xacro", ".xml") or p == "-"
-            or args.input_format in ("urdf", "xacro", "mjcf") for p in (args.a, args.b)]
+    # A chain file (URDF, xacro, MJCF, SDF) holds a tree the chain is chosen from; a table or POE file is one chain.
+    tree = [os.path.splitext(p)[1].lower() in (".urdf", ".xacro", ".xml", ".sdf") or p == "-"
+            or args.input_format in ("urdf", "xacro", "mjcf", "sdf") for p in (args.a, args.b)]
     if (args.base or args.tip) and not any(tree):
-        raise InputError("--base/--tip apply to URDF and MJCF input only, and neither A nor B is one")
+        raise InputError("--base/--tip apply to URDF, MJCF and SDFormat input only, and neither A nor B is one")
     if (args.base_b or args.tip_b) and not tree[1]:
-        raise InputError(f"--base-b/--tip-b apply to a URDF or MJCF B only; {args.b} is not one")
+        raise InputError(f"--base-b/--tip-b apply to a URDF, MJCF or SDFormat B only; {args.b} is not one")
+    # --model names a model of an SDFormat file: it goes to the SDF side(s) only
+    sdf = [os.path.splitext(p)[1].lower() == ".sdf" or args.input_format == "sdf" for p in (args.a, args.b)]
+    if args.model is not None and not any(sdf):
+        raise InputError("--model applies to SDFormat input only, and neither A nor B is one")
     chain_a = dict(base=args.base, tip=args.tip, packages=packages) if tree[0] else {}
     chain_b = dict(base=args.base_b or args.base, tip=args.tip_b or args.tip, packages=packages) if tree[1] else {}
     trust = _trust(args, args.a, args.b)
-    sa = load(args.a, unit=args.unit_a, trust_xacro=trust, **chain_a, **_sources(args))
-    sb = load(args.b, unit=args.unit_b, trust_xacro=trust, **chain_b, **_sources(args))
+    model_a, model_b = (dict(_sources(args), model=args.model if on else None) for on in sdf)
+    sa = load(args.a, unit=args.unit_a, trust_xacro=trust, **chain_a, **model_a)
+    sb = load(args.b, unit=args.unit_b, trust_xacro=trust, **chain_b, **model_b)
     res = compare_sources(sa, sb, free_base=args.free_base, free_tool=args.free_tool, samples=args.samples,
                           seed=args.seed, tolerance=args.tolerance)
     if args.format == "json":

@@ -16,14 +16,15 @@ from poe2dh.errors import InputError
 #: What a file's extension says it holds, for the refusals (the formats of every command, and images).
 KINDS = {".txt": "text (or a POE matrix)", ".json": "JSON", ".csv": "CSV", ".yaml": "YAML", ".yml": "YAML",
          ".md": "markdown", ".tex": "LaTeX", ".m": "a MATLAB script", ".py": "a Python (rtb) script",
-         ".urdf": "a URDF", ".xacro": "a xacro file", ".xml": "an MJCF model", ".png": "an image",
+         ".urdf": "a URDF", ".xacro": "a xacro file", ".xml": "an MJCF model", ".sdf": "an SDFormat model",
+         ".png": "an image",
          ".svg": "an image", ".pdf": "an image"}
 
 #: Per command: the option holding the format of -o, the format each extension means, the default.
 REPORTS = {".txt": "text", ".json": "json"}
 FORMAT_OF = {
     "convert": ({".txt": "text", ".json": "json", ".csv": "csv", ".yaml": "yaml", ".yml": "yaml", ".md": "markdown",
-                 ".tex": "latex", ".m": "matlab", ".py": "rtb", ".urdf": "urdf", ".xml": "mjcf"}, "text"),
+                 ".tex": "latex", ".m": "matlab", ".py": "rtb", ".urdf": "urdf", ".xml": "mjcf", ".sdf": "sdf"}, "text"),
     "dh2poe": ({".json": "json", ".txt": "txt"}, "text"),
     "verify": (REPORTS, "text"),
     "identifiability": (REPORTS, "text"),

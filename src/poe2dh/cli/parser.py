@@ -10,7 +10,7 @@ PROG = "poe2dh"
 
 
 #: ``convert --format`` choices (poe2dh.exporters.FORMATS; listed here so the parser imports nothing).
-CONVERT_FORMATS = ["text", "json", "csv", "yaml", "markdown", "latex", "matlab", "rtb", "urdf", "mjcf"]
+CONVERT_FORMATS = ["text", "json", "csv", "yaml", "markdown", "latex", "matlab", "rtb", "urdf", "mjcf", "sdf"]
 
 
 #: Largest --samples accepted: a million configurations verify in minutes and fit in memory.
@@ -54,30 +54,40 @@ def _packages(items):
 def _add_input(p, urdf=True, many=False):
     if many:
         p.add_argument("input", nargs="+",
-                       help="URDF/xacro, MJCF (.xml), POE matrix (.txt/.csv), POE JSON or D-H JSON table (- reads "
+                       help="URDF/xacro, MJCF (.xml), SDFormat (.sdf), POE matrix (.txt/.csv), POE JSON or D-H JSON "
+                            "table (- reads "
                             "standard input; NAME:=VALUE anywhere is a xacro argument); several files or folders run "
                             "as a batch (one line per failure, a summary table, the worst exit status)")
         p.add_argument("--glob", metavar="PATTERN", default=None,
                        help="which files of a folder input are read (default: *.urdf)")
         _add_quiet(p)
     else:
-        p.add_argument("input", help="URDF/xacro, MJCF (.xml), POE matrix (.txt/.csv), POE JSON or D-H JSON table "
-                                     "(- reads standard input; NAME:=VALUE anywhere is a xacro argument)")
+        p.add_argument("input", help="URDF/xacro, MJCF (.xml), SDFormat (.sdf), POE matrix (.txt/.csv), POE JSON or "
+                                     "D-H JSON table (- reads standard input; NAME:=VALUE anywhere is a xacro "
+                                     "argument)")
     p.add_argument("--types", help="joint types of a POE matrix, e.g. RRPRRH (default: inferred from the twists)")
     p.add_argument("--unit", help="length unit label of a POE matrix file, e.g. mm (URDF: m)")
     if urdf:
         p.add_argument("--base", help="URDF: base link of the chain (default: the root link); MJCF: base body "
                                          "(default: the worldbody's only child when it is fixed or floating, "
-                                         "else world)")
-        p.add_argument("--tip", help="URDF: tip link, MJCF: tip body (default: end of the longest chain of "
-                                     "movable joints)")
+                                         "else world); SDFormat: link or frame (default: the model's root link, "
+                                         "or world when it moves on a joint to the world)")
+        p.add_argument("--tip", help="URDF: tip link, MJCF: tip body, SDFormat: link or frame (default: end of the "
+                                     "longest chain of movable joints)")
+        _add_model_option(p)
         _add_model_sources(p)
     _add_input_format(p, "the input")
 
 
+def _add_model_option(p, what: str = "the input"):
+    p.add_argument("--model", metavar="NAME", default=None,
+                   help=f"SDFormat: the model of {what} the chain is read from (a world with several; "
+                        "default: the file's only model)")
+
+
 #: --input-format values (poe2dh.formats.registry.INPUT_FORMATS, which checks them; listed here so the parser
 #: imports nothing).
-INPUT_FORMATS = ["urdf", "xacro", "mjcf", "json", "yaml", "csv", "txt"]
+INPUT_FORMATS = ["urdf", "xacro", "mjcf", "sdf", "json", "yaml", "csv", "txt"]
 
 
 def _add_input_format(p, what: str):
@@ -107,11 +117,12 @@ def xacro_args(argv: list[str]) -> tuple[list[str], dict]:
 def _add_model_sources(p):
     """--package, --root and --trust-xacro: where a model's includes and packages may come from."""
     p.add_argument("--package", action="append", metavar="NAME=DIR",
-                   help="xacro: resolve $(find NAME) and package://NAME to DIR, and allow its files (repeatable; "
-                        "default: the model's own package, then ROS_PACKAGE_PATH and AMENT_PREFIX_PATH)")
+                   help="xacro: resolve $(find NAME) and package://NAME to DIR, SDFormat: package://NAME and "
+                        "model://NAME, and allow its files (repeatable; default: the model's own package, then "
+                        "ROS_PACKAGE_PATH and AMENT_PREFIX_PATH)")
     p.add_argument("--root", action="append", metavar="DIR",
-                   help="allow includes (MJCF, xacro) and packages inside DIR besides the model's own folder "
-                        "(repeatable)")
+                   help="allow includes (MJCF, xacro, SDFormat) and packages inside DIR besides the model's own "
+                        "folder; SDFormat's model://NAME is looked for as DIR/NAME (repeatable)")
     _add_trust(p)
 
 
@@ -180,8 +191,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--format", choices=CONVERT_FORMATS, default=None,
                    help="text, json (poe2dh/general-dh/v1), csv, yaml, markdown, latex, matlab (Robotics System "
                         "Toolbox script), rtb (Robotics Toolbox for Python script), urdf (D-H frames as links), mjcf "
-                        "(MuJoCo model, D-H frames as bodies); default: from -o's extension (.txt .json .csv .yaml "
-                        ".md .tex .m .py .urdf .xml), else text")
+                        "(MuJoCo model, D-H frames as bodies), sdf (SDFormat 1.9, D-H frames as links); default: from "
+                        "-o's extension (.txt .json .csv .yaml .md .tex .m .py .urdf .xml .sdf), else text")
     c.add_argument("--convention", choices=["standard", "modified", "hayati"], default="standard",
                    help="standard or modified D-H, or hayati: the parallel-safe table, a hayati step "
                         "Tx(x) Ty(y) Rx(alpha) Ry(beta) where consecutive axes are nearer parallel than "
@@ -231,14 +242,17 @@ def build_parser() -> argparse.ArgumentParser:
     _add_report_output(v)
 
     m = sub.add_parser("compare", help="are two models the same robot? FK of A vs B; exit 1 when they differ")
-    m.add_argument("a", help="model A: URDF, POE (matrix/JSON/YAML) or D-H table (JSON/CSV/YAML)")
+    m.add_argument("a", help="model A: URDF, MJCF, SDFormat, POE (matrix/JSON/YAML) or D-H table (JSON/CSV/YAML)")
     m.add_argument("b", help="model B, the same kinds; joints are matched in chain order")
     m.add_argument("--free-base", action="store_true", help="factor out a constant base transform (reported)")
     m.add_argument("--free-tool", action="store_true", help="factor out a constant tool transform (reported)")
-    m.add_argument("--base", help="URDF/MJCF: base link (body) of the chain, for both inputs (default: the root)")
-    m.add_argument("--tip", help="URDF/MJCF: tip link (body), for both inputs (default: end of the longest chain of movable joints)")
-    m.add_argument("--base-b", help="URDF/MJCF: base of B's chain where it differs from --base")
-    m.add_argument("--tip-b", help="URDF/MJCF: tip of B's chain where it differs from --tip")
+    m.add_argument("--base", help="URDF/MJCF/SDFormat: base link (body, frame) of the chain, for both inputs "
+                                  "(default: the root)")
+    m.add_argument("--tip", help="URDF/MJCF/SDFormat: tip link (body, frame), for both inputs (default: end of the "
+                                 "longest chain of movable joints)")
+    m.add_argument("--base-b", help="URDF/MJCF/SDFormat: base of B's chain where it differs from --base")
+    m.add_argument("--tip-b", help="URDF/MJCF/SDFormat: tip of B's chain where it differs from --tip")
+    _add_model_option(m, "A and B")
     _add_input_format(m, "A and B")
     m.add_argument("--unit-a", help="length unit of A when its file does not say (e.g. mm)")
     m.add_argument("--unit-b", help="length unit of B when its file does not say")

@@ -8,7 +8,7 @@ import numpy as np
 
 from poe2dh.core.poe import LocalPOE, POEModel
 
-__all__ = ['Chain']
+__all__ = ['Chain', 'chain_limits']
 
 
 @dataclass(frozen=True, eq=False)
@@ -25,3 +25,16 @@ class Chain:
     lower: np.ndarray
     upper: np.ndarray
     continuous: tuple
+
+
+def chain_limits(chain) -> dict:
+    """{joint name: (lower, upper, effort, velocity)} of a URDF, MJCF or SDF chain, for the writers that keep limits
+    (None where the chain has none)."""
+    if hasattr(chain, "urdf_text"):
+        from poe2dh.formats.urdf.writer import urdf_limits
+
+        return urdf_limits(chain.urdf_text)
+    if hasattr(chain, "joint_limits"):  # an SDF chain: Drake's limits, efforts and velocities
+        return dict(chain.joint_limits)
+    return {name: (float(lo), float(up), None, None)
+            for name, lo, up, on in zip(chain.model.names, chain.lower, chain.upper, chain.limited) if on}

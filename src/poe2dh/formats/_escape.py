@@ -16,7 +16,7 @@ import re
 from poe2dh.errors import InputError
 
 __all__ = ['visible', 'unvisible', 'terminal', 'matlab_str', 'xml_comment', 'xml_attr', 'xml_attr_text', 'latex',
-           'markdown', 'yaml_str', 'py_str', 'csv_name', 'csv_name_read']
+           'xml_text', 'markdown', 'yaml_str', 'py_str', 'csv_name', 'csv_name_read']
 
 
 _TEX_SPECIAL = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "#": r"\#", "_": r"\_",
@@ -130,6 +130,15 @@ def xml_attr(s, what: str) -> str:
     from xml.sax.saxutils import quoteattr  # imports urllib.request: ~0.1 s of start-up, XML writers only
 
     return "".join(c if c.isprintable() else f"&#{ord(c)};" for c in quoteattr(xml_attr_text(s, what)))
+
+
+def xml_text(s, what: str) -> str:
+    """s as XML element text that parses back to s exactly: &, < and > escaped, every non-printable character
+    (tab, line breaks, U+0085, U+2028, bidi overrides) as a character reference; InputError naming what if
+    XML 1.0 cannot hold s."""
+    from xml.sax.saxutils import escape
+
+    return "".join(c if c.isprintable() else f"&#{ord(c)};" for c in escape(xml_attr_text(s, what)))
 
 
 def xml_attr_text(s, what: str) -> str:

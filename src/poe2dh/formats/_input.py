@@ -1,7 +1,7 @@
 """How a model's text arrives (a file, standard input, a string) and which reader its kind is.
 
 The kind is --input-format's, else the file's extension, else (standard input, a string) the
-content's: XML by its root element, JSON, YAML (a ``schema:`` line), a D-H CSV (its header), else a
+content's: XML by its root element (<robot>, <mujoco>, <sdf>), JSON, YAML (a ``schema:`` line), a D-H CSV (its header), else a
 POE matrix.  A model's text where a file name belongs (``poe2dh.load(xml_text)``) is named as such.
 """
 
@@ -19,8 +19,8 @@ __all__ = ["INPUT_FORMATS", "STDIN", "excerpt", "kind", "looks_like_text", "read
 
 
 #: The extension each --input-format reads the input as.
-INPUT_FORMATS = {"urdf": ".urdf", "xacro": ".xacro", "mjcf": ".xml", "json": ".json", "yaml": ".yaml", "csv": ".csv",
-                 "txt": ".txt"}
+INPUT_FORMATS = {"urdf": ".urdf", "xacro": ".xacro", "mjcf": ".xml", "sdf": ".sdf", "json": ".json", "yaml": ".yaml",
+                 "csv": ".csv", "txt": ".txt"}
 
 
 def looks_like_text(path: str) -> bool:
@@ -61,17 +61,20 @@ def kind(label: str, input_format: str | None, text: str | None) -> str:
 def sniff(text: str, label: str) -> str:
     """The extension text would carry: XML by its root element, JSON, YAML (a schema line), a D-H CSV, else a POE matrix."""
     from poe2dh.formats.mjcf.reader import is_mjcf
+    from poe2dh.formats.sdf.reader import is_sdf
 
     head = text.lstrip("\ufeff \t\r\n")
     if head.startswith("<"):
         if is_mjcf(head):
             return ".xml"
+        if is_sdf(head):
+            return ".sdf"
         if re.search(r"<robot\b", head):
             from poe2dh.formats.xacro import declares_xacro
 
             return ".xacro" if declares_xacro(head) else ".urdf"
-        raise InputError(f"{label}: XML, but neither a URDF (<robot>) nor an MJCF (<mujoco>) model; "
-                         "pass --input-format")
+        raise InputError(f"{label}: XML, but neither a URDF (<robot>), an MJCF (<mujoco>) nor an SDFormat (<sdf>) "
+                         "model; pass --input-format")
     if head.startswith("{"):
         return ".json"
     if re.search(r"^schema\s*:", text, re.M):

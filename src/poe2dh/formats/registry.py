@@ -13,6 +13,7 @@ import numpy as np
 from poe2dh.core.dh import DHModel
 from poe2dh.errors import InputError, expect
 from poe2dh.formats import _io
+from poe2dh.formats._chain import chain_limits  # the registry's name for it
 from poe2dh.formats._io import parse_json
 from poe2dh.formats._table import TABLE_CONVENTIONS
 
@@ -54,12 +55,13 @@ REGISTRY = {f.name: f for f in (
     Format("urdf", "poe2dh.formats.urdf.writer", "urdf_text", limits=True, summary="one link per D-H frame"),
     Format("mjcf", "poe2dh.formats.mjcf.writer", "mjcf_text", limits=True, hayati=False,
            summary="MuJoCo model, one body per D-H frame; reads back exactly"),
+    Format("sdf", "poe2dh.formats.sdf.writer", "sdf_text", limits=True, hayati=False, summary="SDFormat 1.9 model"),
 )}
 FORMATS = tuple(REGISTRY)
 
 #: The file extension of each export format, for outputs named after their input (convert INPUTS -o FOLDER).
 EXTENSIONS = {"text": ".txt", "json": ".json", "csv": ".csv", "yaml": ".yaml", "markdown": ".md", "latex": ".tex",
-              "matlab": ".m", "rtb": ".py", "urdf": ".urdf", "mjcf": ".xml"}
+              "matlab": ".m", "rtb": ".py", "urdf": ".urdf", "mjcf": ".xml", "sdf": ".sdf"}
 
 
 def export(model, fmt: str, convention: str = "standard", angle_unit: str = "rad",
@@ -111,8 +113,8 @@ class Source:
     model: object
     kind: str
     path: str
-    chain: object = None  # URDFChain (URDF/xacro) or MJCFChain (MJCF): limits, the text for the oracle
-    dh: object = None  # the D-H table as read: D-H table input, or the table an MJCF written by poe2dh carries
+    chain: object = None  # URDFChain (URDF/xacro), MJCFChain (MJCF), SDFChain (SDF): limits, the text for the oracle
+    dh: object = None  # the D-H table as read: D-H table input, or the table an MJCF or SDF written by poe2dh carries
     hayati: object = None  # the HayatiModel as read, for a hayati table (same kinds; dh is then None)
 
     @property
@@ -154,19 +156,19 @@ class Source:
 
 def load(path: str, types: str | None = None, unit: str | None = None, base: str | None = None,
          tip: str | None = None, packages: dict | None = None, trust_xacro: bool = False, *, roots=(),
-         args: dict | None = None, input_format: str | None = None) -> Source:
+         args: dict | None = None, input_format: str | None = None, model: str | None = None) -> Source:
     """Read a model file -> Source with a base-form POEModel ("-": standard input).
 
     trust_xacro lets xacro run its Python; roots: folders besides the model's own that its includes and
     packages may come from; args: xacro arguments; input_format: one of _input.INPUT_FORMATS, overriding the
-    extension (for "-", default: sniffed from the content).  See :mod:`poe2dh.formats._input`.
+    extension (for "-", default: sniffed from the content); model: an SDFormat world's model.  See :mod:`_input`.
     """
     if not isinstance(path, (str, os.PathLike)):
         raise InputError(f"load: expected a file path, got {type(path).__name__}")
     path = os.fspath(path)
     if not isinstance(path, str):
         raise InputError("load: expected a file path as text")
-    _check_options(types, unit, base, tip, packages, trust_xacro, "load")
+    _check_options(types, unit, base, tip, packages, trust_xacro, "load", model)
     from poe2dh.formats import _input
 
     if _input.looks_like_text(path):
@@ -177,12 +179,12 @@ def load(path: str, types: str | None = None, unit: str | None = None, base: str
         text = _input.read_stdin()
     label = _input.STDIN if path == "-" else path
     return _named(label, lambda: _load(label, types, unit, base, tip, packages, trust_xacro, roots, args,
-                                       _input.kind(label, input_format, text), text))
+                                       _input.kind(label, input_format, text), text, model))
 
 
 def loads(text: str, format: str | None = None, *, types: str | None = None, unit: str | None = None,
           base: str | None = None, tip: str | None = None, packages: dict | None = None, trust_xacro: bool = False,
-          roots=(), args: dict | None = None, name: str = "<string>") -> Source:
+          roots=(), args: dict | None = None, name: str = "<string>", model: str | None = None) -> Source:
     """Read a model from its text -> Source; format one of _input.INPUT_FORMATS (default: sniffed from the content).
 
     Relative includes and packages are looked for from the current folder; name labels the text in messages.
@@ -191,15 +193,15 @@ def loads(text: str, format: str | None = None, *, types: str | None = None, uni
 
     if not isinstance(text, str):
         raise InputError(f"loads: expected the model's text as str, got {type(text).__name__}")
-    _check_options(types, unit, base, tip, packages, trust_xacro, "loads")
+    _check_options(types, unit, base, tip, packages, trust_xacro, "loads", model)
     text = _io.decode_text(text.encode("utf-8", "surrogatepass"), name)
     return _named(name, lambda: _load(name, types, unit, base, tip, packages, trust_xacro, roots, args,
-                                      _input.kind(name, format, text), text))
+                                      _input.kind(name, format, text), text, model))
 
 
-def _check_options(types, unit, base, tip, packages, trust_xacro, where: str) -> None:
+def _check_options(types, unit, base, tip, packages, trust_xacro, where: str, model=None) -> None:
     """load's and loads's options of the wrong type -> InputError naming the option (not numpy's error later)."""
-    for name, value in (("types", types), ("unit", unit), ("base", base), ("tip", tip)):
+    for name, value in (("types", types), ("unit", unit), ("base", base), ("tip", tip), ("model", model)):
         if value is not None and not isinstance(value, str):
             raise InputError(f"{where}: {name} must be a string or None, got {type(value).__name__}")
     if packages is not None and not (isinstance(packages, dict) and all(
@@ -218,7 +220,16 @@ def _named(label: str, read) -> Source:
         raise type(e)(f"{label}: {e}") from None
 
 
-def _load(path, types, unit, base, tip, packages, trust_xacro, roots, args, ext, text) -> Source:
+def _load(path, types, unit, base, tip, packages, trust_xacro, roots, args, ext, text, model=None) -> Source:
+    if model is not None and ext != ".sdf":
+        raise InputError("--model applies to SDFormat input only (a model of a world file)")
+    if ext == ".sdf":  # SDFormat, read by Drake (with the D-H table a poe2dh-written file carries)
+        if types:
+            raise InputError("--types applies to POE matrix files only; an SDFormat model declares its joint types")
+        from poe2dh.formats.sdf.reader import load_chain
+
+        chain = load_chain(path, base, tip, model=model, packages=packages, roots=roots, text=text)
+        return Source(_checked(chain.model, path), "sdf", path, chain, dh=chain.kept)
     if ext in (".urdf", ".xacro"):
         if types:
             raise InputError("--types applies to POE matrix files only; a URDF declares its joint types")
@@ -245,7 +256,7 @@ def _load(path, types, unit, base, tip, packages, trust_xacro, roots, args, ext,
     if ext == ".xml":
         return _load_mjcf(path, types, base, tip, roots, text)
     if base or tip:
-        raise InputError("--base/--tip apply to URDF and MJCF input only")
+        raise InputError("--base/--tip apply to URDF, MJCF and SDFormat input only")
     if text is None:
         text = _io.read_text(path)  # looked up on the module, so a test can substitute the one door
     if ext in (".yaml", ".yml") or (ext == ".csv" and _is_dh_csv(text)):
@@ -273,7 +284,7 @@ def _load(path, types, unit, base, tip, packages, trust_xacro, roots, args, ext,
             model, table = _with_unit(model, unit), None if table is None else _with_unit(table, unit)
         return _table_source(_checked(model, path), kind, path, table)
     if text.lstrip().startswith("<"):
-        raise InputError(f"{path}: looks like XML; name it .urdf (or .xacro) to load it as a URDF, .xml as MJCF")
+        raise InputError(f"{path}: looks like XML; name it .urdf (.xacro) for URDF, .xml for MJCF, .sdf for SDFormat")
     kind = export_kind(text)
     if kind is not None:
         raise InputError(f"{path}: that is {EXPORTS[kind]}, which poe2dh does not read back; read the model it "
@@ -331,23 +342,13 @@ def _load_mjcf(path: str, types, base, tip, roots=(), text=None) -> Source:
         if tag.group(1) == "robot":
             raise InputError(f"{path}: a URDF (root <robot>) in a .xml file; name it .urdf to load it as a URDF")
         raise InputError(f"{path}: root element <{tag.group(1)}>, not an MJCF model (<mujoco>); poe2dh reads "
-                         "MJCF as .xml, URDF as .urdf and xacro as .xacro")
+                         "MJCF as .xml, URDF as .urdf, xacro as .xacro and SDFormat as .sdf")
     if types:
         raise InputError("--types applies to POE matrix files only; an MJCF declares its joint types")
     chain = load_chain(path, base=base, tip=tip, roots=roots, text=text)
     src = Source(_checked(chain.model, path), "mjcf", path, chain)
     kept = kept_table(chain)  # the exact table a poe2dh-written MJCF carries; its joint ranges are the chain's
     return src if kept is None else replace(src, dh=_with_chain_limits(kept, src))
-
-
-def chain_limits(chain) -> dict:
-    """{joint name: (lower, upper, effort, velocity)} of a URDF or MJCF chain, for the writers that keep limits."""
-    if hasattr(chain, "urdf_text"):
-        from poe2dh.formats.urdf.writer import urdf_limits
-
-        return urdf_limits(chain.urdf_text)
-    return {name: (float(lo), float(up), None, None)
-            for name, lo, up, on in zip(chain.model.names, chain.lower, chain.upper, chain.limited) if on}
 
 
 def _checked(model, path):

@@ -48,8 +48,8 @@ def show_text(src, convention: str = "standard", angle_unit: str = "rad", digits
     dh = conv.dh
     chain = getattr(src, "chain", None)
     local = chain.local if chain is not None else to_local(model, joint_frames(model))
-    local_label = "D-H joint frames" if chain is None else \
-        "MJCF joint frames" if hasattr(chain, "mjcf_text") else "URDF joint frames"
+    local_label = "D-H joint frames" if chain is None else "MJCF joint frames" if hasattr(chain, "mjcf_text") else \
+        "SDFormat joint frames" if hasattr(chain, "sdf_text") else "URDF joint frames"
     tool = to_tool(model)
     doc = to_dict(dh, convention, angle_unit)
     f = FIELDS[convention]

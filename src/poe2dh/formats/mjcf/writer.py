@@ -187,8 +187,9 @@ def _std_row(r, k) -> list:
     return [float(r[0]), k * float(r[1]), float(r[2]), k * float(r[3])]
 
 
-def kept_table(chain):
-    """The D-H table our writer stored in the file, when it still describes the chain read; else None.
+def kept_table(chain, stored_in: str = f"<numeric name={TABLE_NUMERIC!r}>"):
+    """The D-H table our writer stored in the file (stored_in: where, for the note), when it still describes the
+    chain read; else None.
 
     Kept only when its size fits and its FK equals the body tree's (the POE
     model read) to rounding at random configurations (1e-12 of the reach, or
@@ -203,11 +204,14 @@ def kept_table(chain):
         return None
     model = chain.model
     data = list(chain.table)
-    if len(data) != 7 + 4 * model.n or data[0] != model.n or not all(math.isfinite(x) for x in data):
+    n = model.n
+    # n, base, rows, tool (metres, radians); an SDF's table adds each joint's pitch (metres per radian)
+    if len(data) not in (7 + 4 * n, 7 + 5 * n) or data[0] != n or not all(math.isfinite(x) for x in data):
         return None
-    a = np.array(data[1:])
+    a = np.array(data[1:7 + 4 * n])
+    pitch = np.array(data[7 + 4 * n:]) if len(data) == 7 + 5 * n else None
     try:
-        table = DHModel(a[:4], a[4:-2].reshape(model.n, 4), a[-2:], model.types, names=model.names,
+        table = DHModel(a[:4], a[4:-2].reshape(n, 4), a[-2:], model.types, pitch=pitch, names=model.names,
                         robot=model.robot, base_link=model.base_link, tip_link=model.tip_link, length_unit="m")
     except ModelError:
         return None
@@ -218,7 +222,7 @@ def kept_table(chain):
     # Rounding grows with the table's lengths (a near-parallel pair's long d): 1e-12 of their sum, at least of L.
     S = float(np.abs(table.joints[:, [1, 3]]).sum() + np.abs(table.base[[1, 3]]).sum() + abs(table.tool[1]))
     if err > 1e-12 * max(1.0, S / L):
-        warnings.warn(f"{chain.path}: the D-H table stored in <numeric name={TABLE_NUMERIC!r}> differs from the "
+        warnings.warn(f"{chain.path}: the D-H table stored in {stored_in} differs from the "
                       f"bodies by {err:.3g} (x reach); the table is converted from the bodies", InputNote,
                       stacklevel=3)
         return None
