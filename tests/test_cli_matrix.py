@@ -23,6 +23,7 @@ import argparse
 import contextlib
 import functools
 import hashlib
+import importlib.util
 import io
 import json
 import itertools
@@ -96,8 +97,9 @@ SAMPLE_VALUES = {
     "--tip-b": "tool0",
     "--package": f"robots={ROBOTS}",
     "--root": str(ROBOTS),
+    "--model": "ur5e",  # the model of the SDF twin (tests/data/sdf/ur5e.sdf)
     "--input-format": lambda k, c: {"urdf": "urdf", "screw-urdf": "urdf", "prismatic-urdf": "urdf", "mjcf": "mjcf",
-                                    "poe-matrix-txt": "txt", "dh-csv": "csv", "dh-yaml": "yaml"}.get(k.name, "json"),
+                                    "sdf": "sdf", "poe-matrix-txt": "txt", "dh-csv": "csv", "dh-yaml": "yaml"}.get(k.name, "json"),
     "--precision": "4",
     "--samples": "5",
     "--seed": "3",
@@ -129,6 +131,9 @@ ALWAYS = ("--samples",)
 #: screw chain (helical and prismatic joints), a POE matrix and a D-H table cover every reading path an
 #: option takes, at under half the cost of all nine kinds (calibrate's fits dominate the matrix's time).
 OPTION_KINDS = ("urdf", "screw-urdf", "poe-matrix-txt", "dh-json")
+
+#: Options that mean something for one input kind only: tried on it too (and refused on the others).
+OPTION_EXTRA_KINDS = {"--model": ("sdf",)}
 
 #: Options that only work together with others (each the one place that says so): a calibrated
 #: URDF needs fixed joint scales, since a URDF joint reads q, not s * q.
@@ -235,6 +240,8 @@ def kinds(tmp_path_factory) -> list[Kind]:
         Kind("prismatic-urdf", ROBOTS / "scara.urdf", "RRPR", True),
         Kind("mjcf", ROBOTS.parent / "tests" / "data" / "mjcf" / "ur5e.xml", "RRRRRR", True),
     ]
+    if importlib.util.find_spec("pydrake") is not None:  # SDFormat input is the sdf extra's
+        ks.append(Kind("sdf", ROBOTS.parent / "tests" / "data" / "sdf" / "ur5e.sdf", "RRRRRR", True))
     for k in ks:
         # unit joint scales in the truth, so calibrate --fix-scale (and --urdf-output) explain them too
         k.measurements = made(["simulate", k.path, "--perturb", "1e-3", "--noise", "1e-5", "--samples", "16",
@@ -266,7 +273,9 @@ def cases(command: str, parser: argparse.ArgumentParser, kind: Kind, root: Path)
         for (o, _), v in zip(chosen, values):
             argv += [o, v]
         yield " ".join([command, kind.name, *values]), argv, case, None
-    for o, a in optional if kind.name in OPTION_KINDS else ():
+    for o, a in optional:
+        if kind.name not in OPTION_KINDS and kind.name not in OPTION_EXTRA_KINDS.get(o, ()):
+            continue
         if o in ALWAYS:
             continue  # in every case already
         case = Case(root, command)
@@ -339,12 +348,14 @@ def expected(command: str, kind: str, option: str | None, chosen: dict) -> tuple
     if option == "--types" and kind != "poe-matrix-txt":
         rules.append((2, "--types applies to POE matrix files only"))
     if option in ("--base", "--tip", "--base-b", "--tip-b") and kind in CHAINLESS:
-        rules.append((2, "apply to"))  # URDF and MJCF input only
+        rules.append((2, "apply to"))  # URDF, MJCF and SDFormat input only
+    if option == "--model" and kind != "sdf":
+        rules.append((2, "--model applies to SDFormat"))
     fmt, conv, angles = chosen.get("--format"), chosen.get("--convention"), chosen.get("--angles")
     if command == "convert":
-        if fmt == "urdf" and angles == "deg":
+        if fmt in ("urdf", "sdf") and angles == "deg":
             rules.append((2, "always in radians"))
-        if fmt == "mjcf" and conv == "hayati":
+        if fmt in ("mjcf", "sdf") and conv == "hayati":
             rules.append((2, "standard or modified D-H tables only"))
         if fmt in ("matlab", "rtb", "mjcf") and kind in HELICAL_KINDS:
             rules.append((2, "is helical"))
