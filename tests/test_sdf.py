@@ -14,21 +14,17 @@
 from __future__ import annotations
 
 import json
-import os
-import re
-import subprocess
-import sys
-import warnings
+import math
 from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
 
 from conftest import cli_run
 from poe2dh.core import dh as dh_mod
 from poe2dh.core.poe import length_scale
 from poe2dh.conversion.standard import poe_to_dh
-from poe2dh.errors import InputError, MissingDependency
 from poe2dh.formats.registry import EXTENSIONS, convert_source, load, loads
 
 pydrake = pytest.importorskip("pydrake", reason="drake is a test dependency (pip install -e '.[test]')")
@@ -185,3 +181,103 @@ def test_exports_of_an_sdf_read_back_as_the_same_robot(tmp_path, twins, name):
     assert dict(back.chain.joint_limits) == dict(src.chain.joint_limits)  # efforts and velocities too
     assert cli_run("convert", out, "-o", again).returncode == 0
     assert again.read_bytes() == out.read_bytes()
+
+
+# --------------------------------------------------------------------------- property tests over random chains
+
+
+def _rpy_matrix(r, p, y):
+    """Rz(y) Ry(p) Rx(r), SDFormat's roll-pitch-yaw (written here, not poe2dh's)."""
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr], [-sp, cp * sr, cp * cr]])
+
+
+coords = st.floats(-0.5, 0.5, allow_nan=False, allow_infinity=False)
+angles = st.floats(-math.pi, math.pi, allow_nan=False, allow_infinity=False)
+#: SDFormat refuses a subnormal number as out of range (tested with the hostile numbers); the readers' inputs have none
+normal_coords = st.floats(-0.5, 0.5, allow_nan=False, allow_infinity=False, allow_subnormal=False)
+normal_angles = st.floats(-math.pi, math.pi, allow_nan=False, allow_infinity=False, allow_subnormal=False)
+
+
+@st.composite
+def random_sdf(draw):
+    """A random serial chain as SDFormat, in one of two spellings of the same numbers: URDF-like (each joint posed
+    relative_to its parent link, each link relative_to its joint, axes in the joint frame), or every link posed in
+    the model frame (composed here) with the axes expressed_in the model frame."""
+    n = draw(st.integers(1, 6))
+    style = draw(st.sampled_from(["relative", "model"]))
+    joints, X = [], np.eye(4)
+    for i in range(n):
+        xyz, rpy = [draw(normal_coords) for _ in range(3)], [draw(normal_angles) for _ in range(3)]
+        axis = np.array([draw(normal_coords) for _ in range(3)])
+        if np.linalg.norm(axis) < 0.1:
+            axis = np.array([0.0, 0.0, 1.0])
+        kind = draw(st.sampled_from(["revolute", "revolute", "prismatic"]))
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = _rpy_matrix(*rpy), xyz
+        X = X @ T
+        joints.append((kind, xyz, rpy, axis, X.copy()))
+    lines = ['<sdf version="1.9"><model name="rand"><link name="l0"/>']
+    for i, (kind, xyz, rpy, axis, Xi) in enumerate(joints, 1):
+        if style == "relative":
+            pose, link = f'<pose relative_to="l{i - 1}">{" ".join(map(repr, xyz + rpy))}</pose>', \
+                f'<link name="l{i}"><pose relative_to="j{i}"/></link>'
+            ax = f"<xyz>{' '.join(map(repr, axis.tolist()))}</xyz>"
+        else:
+            R = Xi[:3, :3]
+            r, p, y = (math.atan2(R[2, 1], R[2, 2]), math.atan2(-R[2, 0], math.hypot(R[2, 1], R[2, 2])),
+                       math.atan2(R[1, 0], R[0, 0]))
+            pose, link = "", f'<link name="l{i}"><pose>{" ".join(map(repr, [*Xi[:3, 3].tolist(), r, p, y]))}</pose></link>'
+            ax = f'<xyz expressed_in="__model__">{" ".join(map(repr, (R @ axis).tolist()))}</xyz>'
+        lines.append(f'<joint name="j{i}" type="{kind}">{pose}<parent>l{i - 1}</parent><child>l{i}</child>'
+                     f"<axis>{ax}<limit><lower>-2</lower><upper>2</upper></limit></axis></joint>{link}")
+    return "".join(lines) + "</model></sdf>", n
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(random_sdf(), st.integers(0, 2**32 - 1))
+def test_random_chains_read_as_drakes_fk_says(case, seed):
+    text, n = case
+    src = loads(text, "sdf")
+    conv = convert_source(src, warn=False)
+    Q = np.random.default_rng(seed).uniform(-2, 2, (8, n))
+    T = drake_fk(src.chain, Q)
+    L = length_scale(src.model)
+    from poe2dh.conversion.standard import error_bound
+    from poe2dh.core.poe import fk as poe_fk
+
+    assert np.abs(poe_fk(src.model, Q) - T).max() <= 1e-12 * L
+    assert np.abs(dh_mod.fk(conv.dh, Q) - T).max() <= max(1e-12 * L, 2 * error_bound(conv))
+
+
+@st.composite
+def random_tables(draw):
+    from poe2dh.core.dh import DHModel
+
+    n = draw(st.integers(1, 6))
+    row = lambda: [draw(angles), draw(coords), draw(angles), draw(coords)]  # noqa: E731
+    types = tuple(draw(st.sampled_from(["R", "P", "H"])) for _ in range(n))
+    pitch = np.array([draw(st.floats(-0.1, 0.1)) if t == "H" else 0.0 for t in types])
+    lo = np.array([-1.5 if t != "P" else -0.2 for t in types])
+    return DHModel(np.array(row()), np.array([row() for _ in range(n)]), np.array([draw(angles), draw(coords)]),
+                   types, pitch=pitch, names=tuple(f"q{i}" for i in range(n)), robot="r", base_link="b",
+                   tip_link="t", length_unit="m", lower=lo, upper=-lo)
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(random_tables(), st.sampled_from(["standard", "modified"]))
+def test_random_tables_written_as_sdf_load_in_drake_and_read_back(tmp_path_factory, table, convention):
+    from poe2dh.formats.registry import export
+
+    p = tmp_path_factory.mktemp("t") / "t.sdf"
+    text = export(table, "sdf", convention)
+    p.write_text(text)
+    Q = np.random.default_rng(1).uniform(-1, 1, (8, table.n))
+    L = max(1.0, float(np.abs(table.joints[:, [1, 3]]).sum()))
+    assert np.abs(_drake_by_path(p, "b", "t", Q) - dh_mod.fk(table, Q)).max() <= 1e-12 * L
+    back = load(str(p))
+    assert np.array_equal(back.dh.joints, table.joints) and np.array_equal(back.dh.pitch, table.pitch)
+    np.testing.assert_array_equal(back.chain.lower[np.array(table.types) != "H"],
+                                  table.lower[np.array(table.types) != "H"])
+    assert export(back.dh, "sdf", convention) == text

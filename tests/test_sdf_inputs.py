@@ -7,6 +7,7 @@ and the files' own numbers.
 
 from __future__ import annotations
 
+import importlib.util
 import io
 import json
 import subprocess
@@ -66,7 +67,8 @@ def test_without_drake_in_a_fresh_process(tmp_path):
         p.stderr
 
 
-pytest.importorskip("pydrake", reason="drake is a test dependency (pip install -e '.[test]')")
+#: Every test below the missing-extra ones reads SDF with Drake (a test dependency: pip install -e '.[test]').
+drake = pytest.mark.skipif(importlib.util.find_spec("pydrake") is None, reason="drake is a test dependency")
 
 
 def _drake_by_path(path, base: str, tip: str, Q):
@@ -75,6 +77,7 @@ def _drake_by_path(path, base: str, tip: str, Q):
     return by_path(path, base, tip, Q)
 
 
+@drake
 def test_every_model_command_reads_sdf(tmp_path):
     scara = SDF / "scara.sdf"
     run = cli_run("show", scara)
@@ -96,6 +99,7 @@ def test_every_model_command_reads_sdf(tmp_path):
     assert run.returncode == 2 and "--types" in run.stderr
 
 
+@drake
 def test_a_batch_of_sdf_files_with_glob(tmp_path):
     folder = tmp_path / "robots"
     folder.mkdir()
@@ -109,6 +113,7 @@ def test_a_batch_of_sdf_files_with_glob(tmp_path):
     assert (out / "ur5e.json").read_text() == cli_run("convert", SDF / "ur5e.sdf", "--format", "json").stdout
 
 
+@drake
 def test_standard_input_loads_and_input_format(monkeypatch, tmp_path):
     text = (SDF / "ur5e.sdf").read_text()
     expect = cli_run("convert", SDF / "ur5e.sdf", "--format", "json").stdout
@@ -126,6 +131,7 @@ def test_standard_input_loads_and_input_format(monkeypatch, tmp_path):
     assert run.returncode == 2 and "SDFormat as .sdf" in run.stderr, run.stderr
 
 
+@drake
 def test_a_world_and_its_models(capsys):
     """A world: one model read by default, several named by --model (its pose in the world is not the chain's)."""
     world = SDF / "world.sdf"
@@ -143,6 +149,7 @@ def test_a_world_and_its_models(capsys):
         load(str(world), model=3)
 
 
+@drake
 def test_base_and_tip_name_links_or_frames():
     run = cli_run("verify", SDF / "ur5e.sdf", "--tip", "flange", "--samples", "30", "--format", "json")
     rep = json.loads(run.stdout)
@@ -158,6 +165,7 @@ def test_base_and_tip_name_links_or_frames():
     assert run.returncode == 2 and "is not below base" in run.stderr
 
 
+@drake
 def test_missing_meshes_and_drakes_notes(tmp_path):
     """Geometry is never read (no SceneGraph): a mesh that is not there changes nothing; Drake's warnings are notes."""
     text = (SDF / "ur5e.sdf").read_text().replace(
@@ -183,6 +191,7 @@ def _drake_examples() -> Path:
     return Path(pydrake.__file__).parent / "share" / "drake" / "examples"
 
 
+@drake
 def test_drakes_own_example_robots_verify(capsys):
     """Third-party SDFs: Drake's acrobot, cart-pole (a chain from the world) and a desk with a drawer; each verified
     against Drake's FK, and read the same through its sdf export."""
@@ -201,6 +210,7 @@ def test_drakes_own_example_robots_verify(capsys):
         in run.stderr, run.stderr
 
 
+@drake
 def test_a_robot_with_a_loop_says_how_to_go_on(erd):
     cassie = erd / "cassie_description" / "robots" / "cassie_v2.sdf"
     run = cli_run("convert", cassie)
@@ -211,6 +221,7 @@ def test_a_robot_with_a_loop_says_how_to_go_on(erd):
 # --------------------------------------------------------------------------- the sdf export's edge cases
 
 
+@drake
 def test_export_with_a_world_base_and_escaped_names(tmp_path):
     """A base named 'world' is SDFormat's world frame (the frames before the first joint are <frame>s); names with
     XML's specials and non-printables read back as they were, in Drake's parse too."""
@@ -228,6 +239,7 @@ def test_export_with_a_world_base_and_escaped_names(tmp_path):
     assert np.abs(T - dh_mod.fk(dh, Q)).max() <= 1e-13 * length_scale(back.model)
 
 
+@drake
 def test_export_refusals_say_what_to_do():
     dh = convert_source(load(str(ROBOTS / "ur5e.urdf")), warn=False).dh
     for bad, what in ((replace(dh, tip_link="__tool"), "start with '__'"), (replace(dh, tip_link=" t"), "space"),
@@ -241,6 +253,7 @@ def test_export_refusals_say_what_to_do():
         export(dh, "sdf", "hayati")
 
 
+@drake
 def test_a_rounded_export_carries_no_table_and_reads_back_to_rounding(tmp_path):
     out = tmp_path / "r.sdf"
     assert cli_run("convert", ROBOTS / "stanford_arm.urdf", "--precision", "8", "-o", out).returncode == 0

@@ -62,15 +62,15 @@ def _input_error(message):
 
 def load(path, base: str | None = None, tip: str | None = None, types: str | None = None,
          unit: str | None = None, *, packages: dict | None = None, trust_xacro: bool = False, roots=(),
-         args: dict | None = None, input_format: str | None = None) -> Source:
-    """Any model file (URDF, xacro, MJCF, POE matrix/JSON/YAML, D-H JSON/CSV/YAML) -> Source.
+         args: dict | None = None, input_format: str | None = None, model: str | None = None) -> Source:
+    """Any model file (URDF, xacro, MJCF, SDFormat, POE matrix/JSON/YAML, D-H JSON/CSV/YAML) -> Source.
 
     ``src.model`` is the base-form POEModel, ``src.dh`` the D-H table as read (table input),
     ``src.limits`` the joint limits (URDF); base/tip select a URDF chain, types and unit describe a
     POE matrix file.  trust_xacro lets xacro run its Python (only for files you trust); roots are
     folders besides the model's own its includes may come from; args are xacro arguments
-    ({name: value}); input_format (urdf, xacro, mjcf, json, yaml, csv, txt) overrides the extension.
-    The model's text itself goes to :func:`loads`.
+    ({name: value}); input_format (urdf, xacro, mjcf, sdf, json, yaml, csv, txt) overrides the extension;
+    model names the model of an SDFormat world.  The model's text itself goes to :func:`loads`.
     """
     import os
 
@@ -80,21 +80,21 @@ def load(path, base: str | None = None, tip: str | None = None, types: str | Non
         raise _input_error(f"load: expected a file path (str or os.PathLike), got {type(path).__name__}")
 
     return _load_file(os.fspath(path), types=types, unit=unit, base=base, tip=tip, packages=packages,
-                      trust_xacro=trust_xacro, roots=roots, args=args, input_format=input_format)
+                      trust_xacro=trust_xacro, roots=roots, args=args, input_format=input_format, model=model)
 
 
 def loads(text: str, format: str | None = None, *, base: str | None = None, tip: str | None = None,
           types: str | None = None, unit: str | None = None, packages: dict | None = None,
-          trust_xacro: bool = False, roots=(), args: dict | None = None) -> Source:
+          trust_xacro: bool = False, roots=(), args: dict | None = None, model: str | None = None) -> Source:
     """A model's text -> Source, as :func:`load` reads a file; format as load's input_format (default: from the
-    content: <robot> URDF or xacro, <mujoco> MJCF, JSON, YAML, a D-H CSV, else a POE matrix).
+    content: <robot> URDF or xacro, <mujoco> MJCF, <sdf> SDFormat, JSON, YAML, a D-H CSV, else a POE matrix).
 
     Relative includes (xacro, MJCF) are looked for from the current folder.
     """
     from poe2dh.formats.registry import loads as _loads
 
     return _loads(text, format, types=types, unit=unit, base=base, tip=tip, packages=packages,
-                  trust_xacro=trust_xacro, roots=roots, args=args)
+                  trust_xacro=trust_xacro, roots=roots, args=args, model=model)
 
 
 def convert(model, target: float | None = None, warn: bool = True) -> Conversion:

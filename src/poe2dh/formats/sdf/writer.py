@@ -13,6 +13,7 @@ revolution), and the file then says version 1.10.
 from __future__ import annotations
 
 import math
+import sys
 import warnings
 import xml.etree.ElementTree as ET
 
@@ -122,7 +123,7 @@ def sdf_text(model: DHModel, convention: str = "standard", angle_unit: str = "ra
             continue
         jname, parent, child = el.get("name"), el.find("parent").get("link"), el.find("child").get("link")
         xyz, rpy = el.find("origin").get("xyz"), el.find("origin").get("rpy")
-        pose = f"{xyz} {rpy}"
+        pose = _normal(f"{xyz} {rpy}")
         movable = el.get("type") != "fixed"
         rel = "__model__" if parent == WORLD else parent
         if comment and not comment.startswith("limits unknown"):
@@ -190,9 +191,15 @@ def _axis(el, model: DHModel, i: int, k: float, limits: dict) -> list:
         fields += [(key, lim.get(key)) for key, v in (("effort", effort), ("velocity", velocity))
                    if v is not None and math.isfinite(v) and v > 0]
     if fields:
-        lines.append("        <limit>" + "".join(f"<{key}>{v}</{key}>" for key, v in fields) + "</limit>")
+        lines.append("        <limit>" + "".join(f"<{key}>{_normal(v)}</{key}>" for key, v in fields) + "</limit>")
     lines.append("      </axis>")
     return lines
+
+
+def _normal(numbers: str) -> str:
+    """The numbers with every subnormal one (below 2.2e-308 in magnitude) written as 0: SDFormat refuses those as out
+    of range (C's strtod says so), and none is a length or angle apart from 0 to any rounding of the table."""
+    return " ".join("0.0" if 0 < abs(float(x)) < sys.float_info.min else x for x in numbers.split())
 
 
 def _std_row(r, k) -> list:
