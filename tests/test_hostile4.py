@@ -399,8 +399,8 @@ def _markup_counts(kind: str, text: str) -> list:
 
 def _read_back(kind: str, text: str, tmp_path: Path):
     """poe2dh's own reader of the text (a model, or Measurements), or None if the format has no reader."""
-    ext = {"json": ".json", "yaml": ".yaml", "csv": ".csv", "urdf": ".urdf", "mjcf": ".xml", "poe-json": ".json",
-           "poe-matrix": ".txt"}.get(kind)
+    ext = {"json": ".json", "yaml": ".yaml", "csv": ".csv", "urdf": ".urdf", "mjcf": ".xml", "sdf": ".sdf",
+           "poe-json": ".json", "poe-matrix": ".txt"}.get(kind)
     if ext is None:
         return None
     path = tmp_path / f"t{ext}"
@@ -438,6 +438,17 @@ def _target_check(kind: str, label: str, text: str, group: str, table) -> None:
                "base_link": mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, 1),
                "tip_link": mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, m.nbody - 1),
                "names": mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, 0)}
+    elif kind == "sdf":
+        pytest.importorskip("pydrake")
+        from pydrake.multibody.parsing import Parser
+        from pydrake.multibody.plant import MultibodyPlant
+
+        plant = MultibodyPlant(0.0)
+        [mi] = Parser(plant).AddModelsFromString(text, "sdf")
+        bodies = [plant.get_body(b).name() for b in plant.GetBodyIndices(mi)]
+        joints = [plant.get_joint(j) for j in plant.GetJointIndices(mi)]
+        got = {"robot": plant.GetModelInstanceName(mi), "base_link": bodies[0], "tip_link": bodies[-1],
+               "names": next(j.name() for j in joints if j.num_positions())}
     elif kind == "rtb":
         tree = ast.parse(text)
         consts = {n.value for n in ast.walk(tree) if isinstance(n, ast.Constant) and isinstance(n.value, str)}
@@ -454,9 +465,10 @@ def _target_check(kind: str, label: str, text: str, group: str, table) -> None:
 
 @pytest.mark.parametrize("group", GROUPS)
 def test_every_field_through_every_writer(group, tmp_path):
-    """Each hostile string in every field, through each writer: an InputError (XML cannot hold it; URDF and
-    MJCF convert only known units), or text that encodes as UTF-8, holds no raw control, formatting or
-    separator character, has the benign run's line count and markup structure, and that the target
+    """Each hostile string in every field, through each writer: an InputError (XML cannot hold it, SDFormat a
+    line break in a name; URDF, MJCF and SDFormat convert only known units), or text that encodes as UTF-8,
+    holds no raw control, formatting or separator character, has the benign run's line count and markup
+    structure, and that the target
     parses back to the same values; poe2dh's reader reads it back as itself, or refuses what no input
     may hold (NUL, lone surrogates, units that are not units)."""
     from poe2dh.errors import InputError
@@ -472,9 +484,11 @@ def test_every_field_through_every_writer(group, tmp_path):
             try:
                 text = write(t)
             except InputError as e:
-                xml = kind in ("urdf", "mjcf")
+                xml = kind in ("urdf", "mjcf", "sdf")
+                # SDFormat reads a name in element text (<child>) with its tabs and line breaks as spaces
+                sdf = kind == "sdf" and group == "names" and re.search(r"[\t\n\r]", value)
                 # a model built on the way (modified, hayati, POE) checks its unit as any constructor does
-                if not ((xml and XML_INVALID.search(value)) or (group == "length_unit" and "length unit" in str(e))):
+                if not ((xml and XML_INVALID.search(value)) or sdf or (group == "length_unit" and "length unit" in str(e))):
                     wrong.append(f"{key} via {label}: refused: {e}")
                 continue
             try:

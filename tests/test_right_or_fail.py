@@ -177,7 +177,8 @@ def test_each_missing_optional_package_is_one_line_naming_its_extra(tmp_path, mo
     cases = [("matplotlib", ("plot", ROBOTS / "ur5e.urdf", "-o", tmp_path / "a.png"), "plot"),
              ("yaml", ("convert", table), "yaml"),
              ("xacrodoc", ("convert", xacro, "--package", f"demo_description={xacro.parents[1]}"), "xacro"),
-             ("mujoco", ("verify", DATA / "mjcf" / "ur5e.xml", "--samples", "5"), "mjcf")]
+             ("mujoco", ("verify", DATA / "mjcf" / "ur5e.xml", "--samples", "5"), "mjcf"),
+             ("pydrake", ("verify", DATA / "sdf" / "ur5e.sdf", "--samples", "5"), "sdf")]
     from poe2dh.errors import OPTIONAL
 
     # every optional package is tried here, but pandas (an API feature: test_api) and mpl_toolkits (with

@@ -145,7 +145,8 @@ def test_verify_names_drake_and_catches_a_misread_axis(capsys, monkeypatch):
     monkeypatch.setattr(reader, "_joint_twist", flipped)
     run = cli_run("verify", SDF / "ur5e.sdf", "--samples", "50", "--format", "json")
     rep = json.loads(run.stdout)
-    assert run.returncode == 1 and rep["dh"]["max_position_relative"] > 1e-3 and rep["poe"]["max_position_relative"] > 1e-3
+    assert run.returncode == 1
+    assert rep["dh"]["max_position_relative"] > 1e-3 and rep["poe"]["max_position_relative"] > 1e-3
 
 
 def test_compare_with_the_urdf_twin_through_the_cli():
@@ -228,7 +229,8 @@ def random_sdf(draw):
             R = Xi[:3, :3]
             r, p, y = (math.atan2(R[2, 1], R[2, 2]), math.atan2(-R[2, 0], math.hypot(R[2, 1], R[2, 2])),
                        math.atan2(R[1, 0], R[0, 0]))
-            pose, link = "", f'<link name="l{i}"><pose>{" ".join(map(repr, [*Xi[:3, 3].tolist(), r, p, y]))}</pose></link>'
+            numbers = " ".join(map(repr, [*Xi[:3, 3].tolist(), r, p, y]))
+            pose, link = "", f'<link name="l{i}"><pose>{numbers}</pose></link>'
             ax = f'<xyz expressed_in="__model__">{" ".join(map(repr, (R @ axis).tolist()))}</xyz>'
         lines.append(f'<joint name="j{i}" type="{kind}">{pose}<parent>l{i - 1}</parent><child>l{i}</child>'
                      f"<axis>{ax}<limit><lower>-2</lower><upper>2</upper></limit></axis></joint>{link}")

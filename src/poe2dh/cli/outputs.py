@@ -24,7 +24,8 @@ KINDS = {".txt": "text (or a POE matrix)", ".json": "JSON", ".csv": "CSV", ".yam
 REPORTS = {".txt": "text", ".json": "json"}
 FORMAT_OF = {
     "convert": ({".txt": "text", ".json": "json", ".csv": "csv", ".yaml": "yaml", ".yml": "yaml", ".md": "markdown",
-                 ".tex": "latex", ".m": "matlab", ".py": "rtb", ".urdf": "urdf", ".xml": "mjcf", ".sdf": "sdf"}, "text"),
+                 ".tex": "latex", ".m": "matlab", ".py": "rtb", ".urdf": "urdf", ".xml": "mjcf", ".sdf": "sdf"},
+                "text"),
     "dh2poe": ({".json": "json", ".txt": "txt"}, "text"),
     "verify": (REPORTS, "text"),
     "identifiability": (REPORTS, "text"),

@@ -147,7 +147,7 @@ def xml_attr_text(s, what: str) -> str:
     m = _XML_INVALID.search(s)
     if m:
         raise InputError(f"{what} {visible(s)!r} holds {_esc(m.group())}, which XML 1.0 cannot represent; "
-                         "rename it to write an XML format (URDF, MJCF)")
+                         "rename it to write an XML format (URDF, MJCF, SDFormat)")
     return s
 
 

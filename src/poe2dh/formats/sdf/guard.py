@@ -63,7 +63,8 @@ def _parse(text: str, where: str):
         raise InputError(f"{where}: not well-formed XML: {_excerpt(str(e), 120)}") from None
     info = root.getroottree().docinfo
     dtd = info.internalDTD
-    if info.system_url or info.public_id or (dtd is not None and (list(dtd.iterentities()) or list(dtd.iterelements()))):
+    declares = dtd is not None and (list(dtd.iterentities()) or list(dtd.iterelements()))
+    if info.system_url or info.public_id or declares:
         raise InputError(f"{where}: DOCTYPE with entity declarations or external references is refused "
                          "(a robot model never needs them)")
     return root

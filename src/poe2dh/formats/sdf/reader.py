@@ -137,7 +137,7 @@ def _default_tip(plant, base_body, children, model: str, where: str):
         body, count = stack.pop()
         for joint in children.get(int(body.index()), []):
             child, kind = joint.child_body(), joint.type_name()
-            if kind not in MOVABLE and kind != FIXED:
+            if (kind not in MOVABLE and kind != FIXED) or not _in_model(plant, child, model):
                 continue
             n = count + (kind in MOVABLE)
             if kind in MOVABLE and n > best:
@@ -145,7 +145,7 @@ def _default_tip(plant, base_body, children, model: str, where: str):
             elif kind in MOVABLE and n == best:
                 ends.append(child)
             stack.append((child, n))
-    name = _relative(base_body.scoped_name().get_full(), model) if base_body.index() else WORLD
+    name = _relative(base_body.scoped_name().get_full(), model) if int(base_body.index()) else WORLD
     if best == 0:
         raise InputError(f"{where}: no revolute, prismatic or screw joint below {name!r} (pass --base LINK to start "
                          "elsewhere)")
@@ -208,9 +208,10 @@ def load_chain(path: str, base: str | None = None, tip: str | None = None, *, mo
             parent = _frame_name(plant, joint.parent_body().body_frame(), robot)
             child = _frame_name(plant, joint.child_body().body_frame(), robot)
             free = " (Drake's joint of a link free in the world)" if "floating" in kind else ""
+            before = "" if parent == WORLD else f", or --tip {parent} to end it before"
             raise InputError(f"{path}: joint {joint.name()!r} on the chain {base_name} -> {tip_name} is {kind}{free}; "
                              "only revolute, continuous, prismatic, screw and fixed joints convert: pass --base "
-                             f"{child} to start the chain after it, or --tip {parent} to end it before")
+                             f"{child} to start the chain after it{before}")
     if not movable:
         raise InputError(f"{path}: no revolute, prismatic or screw joint on the chain {base_name} -> {tip_name}")
     context = plant.CreateDefaultContext()

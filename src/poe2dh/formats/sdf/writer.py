@@ -1,4 +1,4 @@
-"""D-H table as SDFormat 1.9 (one link per D-H frame, as the URDF export), and the table it carries for an exact read-back.
+"""D-H table as SDFormat 1.9 (a link per D-H frame, as the URDF export), and the table it carries for a read-back.
 
 The frames, names, origins and limits are the URDF export's (:func:`poe2dh.formats.urdf.writer.urdf_text`,
 whose every origin is one exact D-H step), written in SDFormat's terms: each joint's pose
@@ -6,13 +6,14 @@ whose every origin is one exact D-H step), written in SDFormat's terms: each joi
 of the joint frame, limits inside ``<axis><limit>``.  A base named ``world`` is SDFormat's world frame:
 the frames before the first movable joint are then ``<frame>`` elements and that joint's parent is
 ``world``.  A base or tip link of a nested model (``hand::palm``, as the SDF reader names it) is written
-inside nested models of those names, so it reads back with its name.  Helical joints are SDFormat 1.10 screw joints (``<screw_thread_pitch>``, metres per
-revolution), and the file then says version 1.10.
+inside nested models of those names, so it reads back with its name.  Helical joints are SDFormat 1.10
+screw joints (``<screw_thread_pitch>``, metres per revolution), and the file then says version 1.10.
 """
 
 from __future__ import annotations
 
 import math
+import re
 import sys
 import warnings
 import xml.etree.ElementTree as ET
@@ -36,6 +37,10 @@ def _sdf_name(name: str, what: str, scoped: bool = False) -> str:
     InputError naming what otherwise."""
     parts = name.split("::") if scoped else [name]
     for part in parts:
+        if re.search(r"[\t\n\r]| {2}", part):
+            # a name in element text (<parent>, <child>) is read with XML whitespace collapsed to one space
+            raise InputError(f"{what} {name!r}: SDFormat reads names with a tab or line break, or two spaces in a row, "
+                             "as one space; rename it, or export to urdf or mjcf")
         if not part or part != part.strip() or "::" in part or part.startswith("__") or part == WORLD:
             raise InputError(f"{what} {name!r}: SDFormat names cannot be empty, start or end with a space, start "
                              f"with '__', hold '::' (but for a nested model's link) or be '{WORLD}' (a base may be "
