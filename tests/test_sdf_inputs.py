@@ -226,7 +226,7 @@ def test_export_with_a_world_base_and_escaped_names(tmp_path):
     """A base named 'world' is SDFormat's world frame (the frames before the first joint are <frame>s); names with
     XML's specials and non-printables read back as they were, in Drake's parse too."""
     dh = convert_source(load(str(ROBOTS / "panda.urdf")), warn=False).dh
-    names = tuple(f'j{i} <&">\t\u00e9\u2028x' if i == 3 else n for i, n in enumerate(dh.names, 1))
+    names = tuple(f'j{i} <&">\u00e9\u2028\u202ex' if i == 3 else n for i, n in enumerate(dh.names, 1))
     dh = replace(dh, base_link="world", names=names, robot='r&d "panda"')
     text = export(dh, "sdf")
     p = tmp_path / "w.sdf"
@@ -243,7 +243,8 @@ def test_export_with_a_world_base_and_escaped_names(tmp_path):
 def test_export_refusals_say_what_to_do():
     dh = convert_source(load(str(ROBOTS / "ur5e.urdf")), warn=False).dh
     for bad, what in ((replace(dh, tip_link="__tool"), "start with '__'"), (replace(dh, tip_link=" t"), "space"),
-                      (replace(dh, names=("tool0",) + dh.names[1:]), "one namespace")):
+                      (replace(dh, names=("tool0",) + dh.names[1:]), "one namespace"),
+                      (replace(dh, names=("a\tb",) + dh.names[1:]), "as one space")):
         with pytest.raises(InputError, match=what) as e:
             export(bad, "sdf")
         assert "export to urdf or mjcf" in str(e.value)
