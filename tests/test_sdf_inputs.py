@@ -173,7 +173,8 @@ def test_missing_meshes_and_drakes_notes(tmp_path):
         '<link name="base_link"><visual name="v"><geometry><mesh><uri>package://nowhere/base.dae</uri></mesh>'
         '</geometry></visual><collision name="c"><geometry><mesh><uri>meshes/missing.stl</uri></mesh></geometry>'
         '</collision><sensor name="cam" type="camera"/></link>').replace(
-        "</model>", '<plugin filename="libgz-sim-joint-state-publisher-system.so" name="x"/></model>')
+        "</model>", '<plugin filename="libgz-sim-joint-state-publisher-system.so" name="x"><joint_name>2nd_joint'
+        "</joint_name><rate>10Hz</rate><gain>0.5 1e-3</gain></plugin></model>")  # words that start as numbers
     p = tmp_path / "meshes.sdf"
     p.write_text(text)
     run = cli_run("verify", p, "--samples", "30")

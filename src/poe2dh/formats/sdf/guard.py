@@ -75,8 +75,9 @@ _NAMED = {"name", "relative_to", "attached_to", "expressed_in", "canonical_link"
           "type", "filename", "parent", "child", "uri", "rotation_format", "degrees", "merge", "static",
           "element_id", "action", "frame"}
 
-#: A token C's strtod (SDFormat's and Drake's number reader) takes as a number: decimal, hex, nan, inf.
-_NUMERIC = re.compile(r"[+-]?(\d|\.\d|nan|inf|0x)", re.I)
+#: A token C's strtod (SDFormat's and Drake's number reader) reads whole as a number: decimal, hex, nan, inf.
+_NUMERIC = re.compile(r"[+-]?(\d+\.?\d*(e[+-]?\d+)?|\.\d+(e[+-]?\d+)?|0x[0-9a-f]*\.?[0-9a-f]*(p[+-]?\d+)?|nan(\(\w*\))?"
+                      r"|inf(inity)?)", re.I)
 
 
 def _numbers(el, where: str) -> None:
@@ -90,7 +91,7 @@ def _numbers(el, where: str) -> None:
 
     def check(value, what):
         toks = value.split()
-        if toks and all(_NUMERIC.match(t) for t in toks):
+        if toks and all(_NUMERIC.fullmatch(t) for t in toks):
             for t in toks:
                 if not is_number(t) or not math.isfinite(float(t)):
                     named = f" {el.get('name')!r}" if el.get("name") else ""
