@@ -166,6 +166,24 @@ def test_base_and_tip_name_links_or_frames():
 
 
 @drake
+def test_a_mimic_joint_ends_the_default_chain_and_is_refused_on_one(tmp_path):
+    """As for URDF: every joint of a table has its own variable, so a joint that mimics another (SDFormat's <mimic>)
+    ends the default chain, and a chain named through it is refused."""
+    p = tmp_path / "m.sdf"
+    p.write_text('<sdf version="1.11"><model name="m"><link name="a"/><link name="b"><pose relative_to="j"/></link>'
+                 '<link name="c"><pose relative_to="k"/></link><joint name="j" type="revolute"><pose relative_to="a"/>'
+                 "<parent>a</parent><child>b</child><axis><xyz>0 0 1</xyz></axis></joint><joint name=\"k\" "
+                 'type="revolute"><pose relative_to="b">1 0 0 0 0 0</pose><parent>b</parent><child>c</child><axis>'
+                 '<xyz>0 0 1</xyz><mimic joint="j"><multiplier>2</multiplier><offset>0</offset></mimic></axis>'
+                 "</joint></model></sdf>")
+    run = cli_run("convert", p, "--format", "json")
+    assert run.returncode == 0 and [j["name"] for j in json.loads(run.stdout)["joints"]] == ["j"], run.stderr
+    run = cli_run("convert", p, "--tip", "c")
+    assert run.returncode == 2 and "joint 'k' on the chain a -> c mimics another" in run.stderr
+    assert "pass --tip b" in run.stderr
+
+
+@drake
 def test_missing_meshes_and_drakes_notes(tmp_path):
     """Geometry is never read (no SceneGraph): a mesh that is not there changes nothing; Drake's warnings are notes."""
     text = (SDF / "ur5e.sdf").read_text().replace(

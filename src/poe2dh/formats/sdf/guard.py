@@ -202,8 +202,9 @@ class _Sources:
         return os.path.join(folder, best.text.strip()), f" (its model.config names {best.text.strip()!r})"
 
 
-def gather(path: str, text: str, roots=(), packages=None) -> tuple[str, dict, dict, tuple | None]:
-    """(model text for Drake, {key: bytes}, {key: the URI as written}, the carried D-H table or None).
+def gather(path: str, text: str, roots=(), packages=None) -> tuple[str, dict, dict, tuple | None, set]:
+    """(model text for Drake, {key: bytes}, {key: the URI as written}, the carried D-H table or None, the names of
+    the joints that mimic another: SDFormat's <mimic> or Drake's <drake:mimic>, in any of the files).
 
     Each file an <include> names is read here through the guards and renamed in the text to a key Drake
     finds beside the model in its folder, so Drake opens no file of its own.
@@ -214,7 +215,7 @@ def gather(path: str, text: str, roots=(), packages=None) -> tuple[str, dict, di
     from poe2dh.formats._roots import read_included
 
     src = _Sources(path, roots, packages)
-    files, names, keys, trees = {}, {}, {}, {}
+    files, names, keys, trees, mimics = {}, {}, {}, {}, set()
     budget = {"bytes": len(text)}
 
     def visit(text, where, folder, stack):
@@ -224,6 +225,10 @@ def gather(path: str, text: str, roots=(), packages=None) -> tuple[str, dict, di
             if not isinstance(el.tag, str):
                 continue
             _numbers(el, where)
+            if _local(el.tag) == "mimic" and el.getparent() is not None:
+                joint = el.getparent() if _local(el.getparent().tag) == "joint" else el.getparent().getparent()
+                if joint is not None and joint.get("name"):
+                    mimics.add(joint.get("name"))
             if el.tag != "include":
                 continue
             uri_el = el.find("uri")
@@ -266,7 +271,7 @@ def gather(path: str, text: str, roots=(), packages=None) -> tuple[str, dict, di
     if not root.get("version"):
         raise InputError(f"{path}: <sdf> has no version attribute (SDFormat needs one, e.g. version=\"1.9\")")
     _bound_size(path, root, trees)
-    return text, files, names, _carried_table(root)
+    return text, files, names, _carried_table(root), mimics
 
 
 def _bound_size(path: str, root, trees: dict) -> None:

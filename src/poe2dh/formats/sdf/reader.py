@@ -129,15 +129,16 @@ def _default_base(plant, inboard, model: str, where: str):
     return joint.child_body().body_frame()
 
 
-def _default_tip(plant, base_body, children, model: str, where: str):
-    """End of the unique longest chain of movable joints below the base body, then a unique run of fixed joints."""
+def _default_tip(plant, base_body, children, model: str, where: str, mimics=frozenset()):
+    """End of the unique longest chain of movable joints below the base body, then a unique run of fixed joints;
+    chains stop before a mimic joint (it has no variable of its own)."""
     best, ends = 0, []
     stack = [(base_body, 0)]
     while stack:
         body, count = stack.pop()
         for joint in children.get(int(body.index()), []):
             child, kind = joint.child_body(), joint.type_name()
-            if (kind not in MOVABLE and kind != FIXED) or not _in_model(plant, child, model):
+            if (kind not in MOVABLE and kind != FIXED) or not _in_model(plant, child, model) or joint.name() in mimics:
                 continue
             n = count + (kind in MOVABLE)
             if kind in MOVABLE and n > best:
@@ -177,7 +178,7 @@ def load_chain(path: str, base: str | None = None, tip: str | None = None, *, mo
 
     if text is None:
         text = read_text(path)
-    main, files, names, table = gather(path, text, roots, packages)
+    main, files, names, table, mimics = gather(path, text, roots, packages)
     plant, instances = drake_plant(path, main, files, names)
     robot = _choose_model(plant, instances, model, path)
     inboard, children = {}, {}  # by body index: the joint a body hangs from, the joints hanging from it
@@ -189,7 +190,7 @@ def load_chain(path: str, base: str | None = None, tip: str | None = None, *, mo
     if tip is not None:
         ft = _frame(plant, robot, tip, path, "--tip")
     else:
-        ft = _default_tip(plant, fb.body(), children, robot, path)
+        ft = _default_tip(plant, fb.body(), children, robot, path, mimics)
     base_name, tip_name = _frame_name(plant, fb, robot), _frame_name(plant, ft, robot)
     chain = []
     body = int(ft.body().index())
@@ -202,6 +203,11 @@ def load_chain(path: str, base: str | None = None, tip: str | None = None, *, mo
     movable = []
     for joint in chain:
         kind = joint.type_name()
+        if kind in MOVABLE and joint.name() in mimics:
+            raise InputError(f"{path}: joint {joint.name()!r} on the chain {base_name} -> {tip_name} mimics another; "
+                             "poe2dh gives every joint its own variable and does not support mimic joints: pass --tip "
+                             f"{_frame_name(plant, joint.parent_body().body_frame(), robot)} to end the chain before "
+                             "it")
         if kind in MOVABLE:
             movable.append(joint)
         elif kind != FIXED:
