@@ -1,7 +1,7 @@
 """The file formats: one module per format, its reader and writer side by side.
 
 * :mod:`~poe2dh.formats.urdf` (reader, D-H writer, calibrated URDF), :mod:`~poe2dh.formats.xacro` (read
-  through the sandbox), :mod:`~poe2dh.formats.mjcf`;
+  through the sandbox), :mod:`~poe2dh.formats.mjcf`, :mod:`~poe2dh.formats.sdf` (read by Drake);
 * POE models: :mod:`~poe2dh.formats.poe_matrix`, :mod:`~poe2dh.formats.poe_json`;
 * D-H tables, read back exactly: :mod:`~poe2dh.formats.dh_json`, :mod:`~poe2dh.formats.dh_csv`,
   :mod:`~poe2dh.formats.dh_yaml`;

@@ -24,8 +24,8 @@ __all__ = ["EXTENSIONS", "FORMATS", "Format", "REGISTRY", "Source", "chain_limit
 
 def load(path, base: str | None = None, tip: str | None = None, types: str | None = None,
          unit: str | None = None, *, packages: dict | None = None, trust_xacro: bool = False, roots=(),
-         args: dict | None = None, input_format: str | None = None) -> Source:
-    """Read a model file: URDF, xacro, MJCF, POE matrix, POE JSON or YAML, D-H JSON, CSV or YAML.
+         args: dict | None = None, input_format: str | None = None, model: str | None = None) -> Source:
+    """Read a model file: URDF, xacro, MJCF, SDFormat, POE matrix, POE JSON or YAML, D-H JSON, CSV or YAML.
 
     Parameters
     ----------
@@ -33,9 +33,10 @@ def load(path, base: str | None = None, tip: str | None = None, types: str | Non
         The file; ``"-"`` reads standard input (its format from ``input_format``, else from the content).
         A model's text goes to :func:`loads` instead.
     base : str, optional
-        URDF or MJCF: the link (body) the chain starts at (default: the root).
+        URDF, MJCF or SDFormat: the link (body, frame) the chain starts at (default: the root).
     tip : str, optional
-        URDF or MJCF: the link the chain ends at (default: the end of the longest chain of movable joints).
+        URDF, MJCF or SDFormat: the link the chain ends at (default: the end of the longest chain of movable
+        joints).
     types : str, optional
         POE matrix only: the joint types, one letter each (``"RRPH"``: revolute, prismatic, helical).
     unit : str, optional
@@ -49,8 +50,10 @@ def load(path, base: str | None = None, tip: str | None = None, types: str | Non
         Folders besides the model's own that its includes and packages may be read from.
     args : dict of str to str, optional
         xacro arguments (``{name: value}``).
-    input_format : {"urdf", "xacro", "mjcf", "json", "yaml", "csv", "txt"}, optional
+    input_format : {"urdf", "xacro", "mjcf", "sdf", "json", "yaml", "csv", "txt"}, optional
         Read the file as this format, whatever its extension.
+    model : str, optional
+        SDFormat: the model of a world file to read (default: its only model).
 
     Returns
     -------
@@ -69,27 +72,29 @@ def load(path, base: str | None = None, tip: str | None = None, types: str | Non
     path = os.fspath(path)
     if not isinstance(path, str):
         raise InputError("load: expected a file path as text")
-    _check_options(types, unit, base, tip, packages, trust_xacro, "load")
+    _check_options(types, unit, base, tip, packages, trust_xacro, "load", model)
     if sniff.looks_like_text(path):
         raise InputError(f"load: expected a file path, got model text ({sniff.excerpt(path)}); "
                          "read text with poe2dh.loads(text)")
     text = sniff.read_stdin() if path == "-" else None
     label = sniff.STDIN if path == "-" else path
     return _named(label, lambda: read_source(label, types, unit, base, tip, packages, trust_xacro, roots, args,
-                                             sniff.kind(label, input_format, text), text))
+                                             sniff.kind(label, input_format, text), text, model))
 
 
 def loads(text: str, format: str | None = None, *, base: str | None = None, tip: str | None = None,
           types: str | None = None, unit: str | None = None, packages: dict | None = None,
-          trust_xacro: bool = False, roots=(), args: dict | None = None, name: str = "<string>") -> Source:
+          trust_xacro: bool = False, roots=(), args: dict | None = None, name: str = "<string>",
+          model: str | None = None) -> Source:
     """Read a model from its text, as :func:`load` reads a file.
 
     Parameters
     ----------
     text : str
         The model's text.
-    format : {"urdf", "xacro", "mjcf", "json", "yaml", "csv", "txt"}, optional
-        Its format; default from the content: ``<robot>`` URDF or xacro, ``<mujoco>`` MJCF, JSON, YAML (a
+    format : {"urdf", "xacro", "mjcf", "sdf", "json", "yaml", "csv", "txt"}, optional
+        Its format; default from the content: ``<robot>`` URDF or xacro, ``<mujoco>`` MJCF, ``<sdf>``
+        SDFormat, JSON, YAML (a
         ``schema:`` line), a D-H CSV (its header), else a POE matrix.
     base : str, optional
         As for :func:`load`.
@@ -110,6 +115,8 @@ def loads(text: str, format: str | None = None, *, base: str | None = None, tip:
         As for :func:`load`.
     name : str, default "<string>"
         What messages call the text.
+    model : str, optional
+        As for :func:`load`.
 
     Returns
     -------
@@ -118,15 +125,15 @@ def loads(text: str, format: str | None = None, *, base: str | None = None, tip:
     """
     if not isinstance(text, str):
         raise InputError(f"loads: expected the model's text as str, got {type(text).__name__}")
-    _check_options(types, unit, base, tip, packages, trust_xacro, "loads")
+    _check_options(types, unit, base, tip, packages, trust_xacro, "loads", model)
     text = files.decode_text(text.encode("utf-8", "surrogatepass"), name)
     return _named(name, lambda: read_source(name, types, unit, base, tip, packages, trust_xacro, roots, args,
-                                            sniff.kind(name, format, text), text))
+                                            sniff.kind(name, format, text), text, model))
 
 
-def _check_options(types, unit, base, tip, packages, trust_xacro, where: str) -> None:
+def _check_options(types, unit, base, tip, packages, trust_xacro, where: str, model=None) -> None:
     """load's and loads's options of the wrong type -> InputError naming the option (not numpy's error later)."""
-    for name, value in (("types", types), ("unit", unit), ("base", base), ("tip", tip)):
+    for name, value in (("types", types), ("unit", unit), ("base", base), ("tip", tip), ("model", model)):
         if value is not None and not isinstance(value, str):
             raise InputError(f"{where}: {name} must be a string or None, got {type(value).__name__}")
     if packages is not None and not (isinstance(packages, dict) and all(

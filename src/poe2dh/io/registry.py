@@ -17,6 +17,7 @@ import numpy as np
 
 from poe2dh.core.dh import DHModel
 from poe2dh.errors import InputError
+from poe2dh.formats.chain import chain_limits  # the front door's name for it too
 from poe2dh.textio import files
 from poe2dh.textio.files import parse_json
 
@@ -58,12 +59,13 @@ REGISTRY = {f.name: f for f in (
     Format("urdf", "poe2dh.formats.urdf.writer", "urdf_text", limits=True, summary="one link per D-H frame"),
     Format("mjcf", "poe2dh.formats.mjcf.writer", "mjcf_text", limits=True, hayati=False,
            summary="MuJoCo model, one body per D-H frame; reads back exactly"),
+    Format("sdf", "poe2dh.formats.sdf.writer", "sdf_text", limits=True, hayati=False, summary="SDFormat 1.9 model"),
 )}
 FORMATS = tuple(REGISTRY)
 
 #: The file extension of each export format, for outputs named after their input (convert INPUTS -o FOLDER).
 EXTENSIONS = {"text": ".txt", "json": ".json", "csv": ".csv", "yaml": ".yaml", "markdown": ".md", "latex": ".tex",
-              "matlab": ".m", "rtb": ".py", "urdf": ".urdf", "mjcf": ".xml"}
+              "matlab": ".m", "rtb": ".py", "urdf": ".urdf", "mjcf": ".xml", "sdf": ".sdf"}
 
 
 @dataclass(frozen=True)
@@ -79,10 +81,10 @@ class Source:
         ``"dh-json"``, ``"dh-csv"``, ``"dh-yaml"``.
     path : str
         The file (``"<stdin>"``, or loads's name, for text).
-    chain : URDFChain or MJCFChain, optional
-        A URDF's or MJCF's chain: joint limits, the text the oracle parses.
+    chain : URDFChain, MJCFChain or SDFChain, optional
+        A URDF's, MJCF's or SDFormat model's chain: joint limits, the text the oracle parses.
     dh : DHModel, optional
-        The D-H table as read (table input, or the table an MJCF written by poe2dh carries).
+        The D-H table as read (table input, or the table an MJCF or SDF written by poe2dh carries).
     hayati : HayatiModel, optional
         The parallel-safe table as read (``dh`` is then None).
     """
@@ -91,7 +93,7 @@ class Source:
     kind: str
     path: str
     chain: object = None  # URDFChain (URDF/xacro) or MJCFChain (MJCF): limits, the text for the oracle
-    dh: object = None  # the D-H table as read: D-H table input, or the table an MJCF written by poe2dh carries
+    dh: object = None  # the D-H table as read: D-H table input, or the table an MJCF or SDF written by poe2dh carries
     hayati: object = None  # the HayatiModel as read, for a hayati table (same kinds; dh is then None)
 
     @property
@@ -131,16 +133,6 @@ class Source:
         return f"<Source {self.kind} {self.path!r}: {self.model!r}>"
 
 
-def chain_limits(chain) -> dict:
-    """{joint name: (lower, upper, effort, velocity)} of a URDF or MJCF chain, for the writers that keep limits."""
-    if hasattr(chain, "urdf_text"):
-        from poe2dh.formats.urdf.writer import urdf_limits
-
-        return urdf_limits(chain.urdf_text)
-    return {name: (float(lo), float(up), None, None)
-            for name, lo, up, on in zip(chain.model.names, chain.lower, chain.upper, chain.limited) if on}
-
-
 def hayati_source(src: Source):
     """The hayati table of a source: the table as read (kept byte for byte), or the canonical one of its POE model."""
     if src.hayati is not None:
@@ -159,8 +151,19 @@ def with_chain_limits(table, src: Source):
     return with_limits(table, chain_limits(src.chain))
 
 
-def read_source(path, types, unit, base, tip, packages, trust_xacro, roots, args, ext, text) -> Source:
-    """The model text (or file, text None) at path, read by the reader of its kind ext (an extension) -> Source."""
+def read_source(path, types, unit, base, tip, packages, trust_xacro, roots, args, ext, text, model=None) -> Source:
+    """The model text (or file, text None) at path, read by the reader of its kind ext (an extension) -> Source.
+
+    model names the model of an SDFormat world (SDFormat input only)."""
+    if model is not None and ext != ".sdf":
+        raise InputError("--model applies to SDFormat input only (a model of a world file)")
+    if ext == ".sdf":  # SDFormat, read by Drake (with the D-H table a poe2dh-written file carries)
+        if types:
+            raise InputError("--types applies to POE matrix files only; an SDFormat model declares its joint types")
+        from poe2dh.formats.sdf.reader import load_chain as load_sdf_chain
+
+        chain = load_sdf_chain(path, base, tip, model=model, packages=packages, roots=roots, text=text)
+        return Source(_checked(chain.model, path), "sdf", path, chain, dh=chain.kept)
     if ext in (".urdf", ".xacro"):
         if types:
             raise InputError("--types applies to POE matrix files only; a URDF declares its joint types")
@@ -187,7 +190,7 @@ def read_source(path, types, unit, base, tip, packages, trust_xacro, roots, args
     if ext == ".xml":
         return _load_mjcf(path, types, base, tip, roots, text)
     if base or tip:
-        raise InputError("--base/--tip apply to URDF and MJCF input only")
+        raise InputError("--base/--tip apply to URDF, MJCF and SDFormat input only")
     if text is None:
         text = files.read_text(path)  # looked up on the module, so a test can substitute the one door
     if ext in (".yaml", ".yml") or (ext == ".csv" and _is_dh_csv(text)):
@@ -215,7 +218,7 @@ def read_source(path, types, unit, base, tip, packages, trust_xacro, roots, args
             model, table = _with_unit(model, unit), None if table is None else _with_unit(table, unit)
         return _table_source(_checked(model, path), kind, path, table)
     if text.lstrip().startswith("<"):
-        raise InputError(f"{path}: looks like XML; name it .urdf (or .xacro) to load it as a URDF, .xml as MJCF")
+        raise InputError(f"{path}: looks like XML; name it .urdf (.xacro) for URDF, .xml for MJCF, .sdf for SDFormat")
     kind = export_kind(text)
     if kind is not None:
         raise InputError(f"{path}: that is {EXPORTS[kind]}, which poe2dh does not read back; read the model it "
@@ -273,7 +276,7 @@ def _load_mjcf(path: str, types, base, tip, roots=(), text=None) -> Source:
         if tag.group(1) == "robot":
             raise InputError(f"{path}: a URDF (root <robot>) in a .xml file; name it .urdf to load it as a URDF")
         raise InputError(f"{path}: root element <{tag.group(1)}>, not an MJCF model (<mujoco>); poe2dh reads "
-                         "MJCF as .xml, URDF as .urdf and xacro as .xacro")
+                         "MJCF as .xml, URDF as .urdf, xacro as .xacro and SDFormat as .sdf")
     if types:
         raise InputError("--types applies to POE matrix files only; an MJCF declares its joint types")
     chain = load_chain(path, base=base, tip=tip, roots=roots, text=text)
